@@ -9,6 +9,46 @@ from collections.abc import Sequence
 
 import numpy as np
 
+from core._maps_common import DEFAULT_MAX_CELLS
+from core._maps_movingai import (
+    MOVINGAI_BLOCKED,
+    MOVINGAI_FREE,
+    Scenario,
+    format_movingai_map,
+    format_movingai_scen,
+    length_matches,
+    length_tolerance,
+    parse_movingai_map,
+    parse_movingai_scen,
+    printed_decimals,
+    read_movingai_map,
+    read_movingai_scen,
+    write_movingai_map,
+    write_movingai_scen,
+)
+
+__all__ = [
+    "BLOCKED_CHARS",
+    "DEFAULT_MAX_CELLS",
+    "FREE_CHARS",
+    "MOVINGAI_BLOCKED",
+    "MOVINGAI_FREE",
+    "Scenario",
+    "format_movingai_map",
+    "format_movingai_scen",
+    "format_rows",
+    "length_matches",
+    "length_tolerance",
+    "parse_movingai_map",
+    "parse_movingai_scen",
+    "parse_rows",
+    "printed_decimals",
+    "read_movingai_map",
+    "read_movingai_scen",
+    "write_movingai_map",
+    "write_movingai_scen",
+]
+
 FREE_CHARS = frozenset(".")
 BLOCKED_CHARS = frozenset("#@")
 

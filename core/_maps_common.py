@@ -1,0 +1,64 @@
+"""Checks shared by the map readers and writers (private; see `core.maps`)."""
+
+from __future__ import annotations
+
+import os
+from pathlib import Path
+
+import numpy as np
+
+#: Largest grid the readers accept by default (matches the server's ``max_cells``).
+DEFAULT_MAX_CELLS = 4096 * 4096
+#: Largest text map file the readers accept by default [bytes].
+DEFAULT_MAX_TEXT_BYTES = 64 * 1024 * 1024
+
+
+def check_cells(height: int, width: int, *, name: str, max_cells: int | None) -> None:
+    """Refuse a grid of ``height x width`` cells before allocating it."""
+    if height < 1 or width < 1:
+        raise ValueError(f"{name}: map must be at least 1 x 1, got {height} x {width}")
+    if max_cells is not None and height * width > max_cells:
+        raise ValueError(
+            f"{name}: map is {height} x {width} = {height * width} cells, "
+            f"more than the limit of {max_cells}"
+        )
+
+
+def check_free(free: np.ndarray) -> np.ndarray:
+    """The grid as a 2-D bool array (True = free), or ValueError naming ``free``."""
+    arr = np.asarray(free)
+    if arr.ndim != 2:
+        raise ValueError(f"free must be a 2-D array, got shape {arr.shape}")
+    if arr.shape[0] < 1 or arr.shape[1] < 1:
+        raise ValueError(f"free must be at least 1 x 1, got shape {arr.shape}")
+    if arr.dtype != bool:
+        raise ValueError(f"free must have dtype bool, got {arr.dtype}")
+    return arr
+
+
+def read_bytes(path: str | os.PathLike, *, max_bytes: int | None = DEFAULT_MAX_TEXT_BYTES) -> bytes:
+    """The file's bytes, refusing files larger than ``max_bytes`` before reading them."""
+    path = Path(path)
+    if path.is_dir():
+        raise ValueError(f"{path.name}: is a directory, not a map file")
+    size = path.stat().st_size
+    if max_bytes is not None and size > max_bytes:
+        raise ValueError(f"{path.name}: file is {size} bytes, more than the limit of {max_bytes}")
+    return path.read_bytes()
+
+
+def read_text(path: str | os.PathLike, *, max_bytes: int | None = DEFAULT_MAX_TEXT_BYTES) -> str:
+    """The file's text (UTF-8; ASCII is all the text formats need)."""
+    path = Path(path)
+    data = read_bytes(path, max_bytes=max_bytes)
+    return decode_text(data, name=path.name)
+
+
+def decode_text(data: bytes, *, name: str) -> str:
+    """UTF-8 text, or ValueError naming the file when it is binary."""
+    if b"\x00" in data[:4096]:
+        raise ValueError(f"{name}: looks like a binary file, expected text")
+    try:
+        return data.decode("utf-8-sig")
+    except UnicodeDecodeError as exc:
+        raise ValueError(f"{name}: not valid UTF-8 text (byte {exc.start})") from None
