@@ -1,0 +1,274 @@
+// The toolbar and side-panel controls (running, field parameters, noise, replanning) and
+// the stats panel. Controls send changes to the session model; model changes update them.
+
+const $ = (id) => document.getElementById(id);
+
+const SQRT2 = Math.SQRT2;
+// d_row, d_col order of the 3 x 3 kernel; null = move forbidden, centre unused.
+export const KERNELS = {
+  chebyshev: [[1, 1, 1], [1, null, 1], [1, 1, 1]],
+  octile: [[SQRT2, 1, SQRT2], [1, null, 1], [SQRT2, 1, SQRT2]],
+  manhattan: [[null, 1, null], [1, null, 1], [null, 1, null]],
+  diagonal: [[1, 3, 1], [3, null, 3], [1, 3, 1]],
+};
+
+export function formatNumber(x, digits = 3) {
+  if (x == null || Number.isNaN(x)) return "–";
+  if (!Number.isFinite(x)) return "∞";
+  return String(+Number(x).toFixed(digits));
+}
+
+const NOISE = [
+  // checkbox, slider, readout, params.noise key
+  ["sel-noise-on", "sel-bits", "sel-bits-out", "selection_bits"],
+  ["lta-noise-on", "lta-bits", "lta-bits-out", "lta_bits"],
+  ["sta-noise-on", "sta-bits", "sta-bits-out", "sta_bits"],
+];
+
+export class Controls {
+  constructor(model, { renderer, painter, notify, plan }) {
+    this.model = model;
+    this.renderer = renderer;
+    this.painter = painter;
+    this.notify = notify;
+    this.planAction = plan;
+    this.kernelInputs = [];
+    this.buildKernel();
+    this.bind();
+    model.addEventListener("change", (e) => this.onChange(e.detail));
+  }
+
+  // ---- wiring ----
+  bind() {
+    const m = this.model;
+    const guard = (fn) => async () => {
+      try {
+        await fn();
+      } catch (err) {
+        this.notify(err.message);
+      }
+    };
+
+    for (const btn of document.querySelectorAll("button.tool")) {
+      btn.addEventListener("click", () => this.setTool(btn.dataset.tool));
+    }
+    const brush = $("brush-size");
+    brush.addEventListener("input", () => {
+      this.painter.brushSize = Number(brush.value);
+      $("brush-size-out").textContent = brush.value;
+    });
+
+    $("btn-play").addEventListener("click", () => this.togglePlay());
+    $("btn-step").addEventListener("click", guard(() => m.step(1)));
+    $("btn-reset").addEventListener("click", guard(() => m.reset()));
+    $("btn-run").addEventListener("click", guard(() => this.runToStart()));
+    $("btn-plan").addEventListener("click", () => this.planAction());
+    const fps = $("fps");
+    fps.addEventListener("input", () => {
+      $("fps-out").textContent = `${fps.value} fps`;
+      m.setFps(Number(fps.value));
+    });
+
+    $("metric").addEventListener("change", () => {
+      const name = $("metric").value;
+      if (name === "custom") this.sendKernel();
+      else {
+        this.showKernel(KERNELS[name]);
+        m.setParams({ metric: name });
+      }
+    });
+    $("corner-cutting").addEventListener("change", () =>
+      m.setParams({ corner_cutting: $("corner-cutting").checked }));
+    const inh = $("inhibition");
+    inh.addEventListener("input", () => ($("inhibition-out").textContent = inh.value));
+    inh.addEventListener("change", () => m.setParams({ inhibition: Number(inh.value) }));
+    $("engine").addEventListener("change", () => m.setParams({ engine: $("engine").value }));
+    $("selection").addEventListener("change", () => m.setParams({ selection: $("selection").value }));
+
+    for (const [boxId, sliderId, outId, key] of NOISE) {
+      const box = $(boxId);
+      const slider = $(sliderId);
+      const send = () => m.setParams({ noise: { [key]: box.checked ? Number(slider.value) : null } });
+      box.addEventListener("change", () => {
+        slider.disabled = !box.checked;
+        this.showBits(outId, box.checked ? Number(slider.value) : null);
+        send();
+      });
+      slider.addEventListener("input", () => this.showBits(outId, Number(slider.value)));
+      slider.addEventListener("change", send);
+    }
+    $("lta-model").addEventListener("change", () =>
+      m.setParams({ noise: { lta_model: $("lta-model").value } }));
+    $("noise-seed").addEventListener("change", () => {
+      const v = $("noise-seed").value.trim();
+      m.setParams({ noise: { seed: v === "" ? null : Math.trunc(Number(v)) } });
+    });
+    $("replan").addEventListener("change", () => m.setParams({ replan: $("replan").checked }));
+    $("max-replans").addEventListener("change", () =>
+      m.setParams({ max_replans: Math.max(0, Math.trunc(Number($("max-replans").value) || 0)) }));
+  }
+
+  buildKernel() {
+    const host = $("kernel");
+    const names = [
+      ["up-left", "up", "up-right"],
+      ["left", "self", "right"],
+      ["down-left", "down", "down-right"],
+    ];
+    for (let r = 0; r < 3; r++) {
+      for (let c = 0; c < 3; c++) {
+        const input = document.createElement("input");
+        input.type = "number";
+        input.min = "0";
+        input.step = "0.1";
+        input.id = `kernel-${r}-${c}`;
+        input.setAttribute("aria-label", `Cost of moving ${names[r][c]}`);
+        if (r === 1 && c === 1) {
+          input.disabled = true;
+          input.placeholder = "0";
+          input.setAttribute("aria-label", "Cost of staying (always 0)");
+        } else {
+          input.addEventListener("change", () => {
+            $("metric").value = "custom";
+            this.sendKernel();
+          });
+        }
+        host.appendChild(input);
+        this.kernelInputs.push(input);
+      }
+    }
+    this.showKernel(KERNELS.chebyshev);
+  }
+
+  readKernel() {
+    const k = [[], [], []];
+    this.kernelInputs.forEach((input, i) => {
+      const r = Math.floor(i / 3);
+      if (i === 4) k[r].push(null);
+      else k[r].push(input.value.trim() === "" ? null : Number(input.value));
+    });
+    return k;
+  }
+
+  showKernel(kernel) {
+    this.kernelInputs.forEach((input, i) => {
+      if (i === 4) return;
+      const v = kernel[Math.floor(i / 3)][i % 3];
+      input.value = v == null || !Number.isFinite(v) ? "" : String(+v.toFixed(4));
+    });
+  }
+
+  sendKernel() {
+    this.model.setParams({ metric: { kernel: this.readKernel() } });
+  }
+
+  showBits(outId, bits) {
+    $(outId).textContent = bits == null ? "off" : `${bits} bit${Math.abs(bits) === 1 ? "" : "s"}`;
+  }
+
+  setTool(tool) {
+    this.painter.setTool(tool);
+    for (const btn of document.querySelectorAll("button.tool")) {
+      btn.setAttribute("aria-pressed", String(btn.dataset.tool === tool));
+    }
+  }
+
+  togglePlay() {
+    const m = this.model;
+    if (m.playing) m.pause();
+    else m.play(Number($("fps").value));
+  }
+
+  async runToStart() {
+    const m = this.model;
+    if (!m.start) {
+      this.notify("place the start first: the wave runs until it reaches the start");
+      return;
+    }
+    const s = await m.run();
+    if (s && s.start_active === false) {
+      this.notify("the wave never reached the start: it is walled off from the goal", "info");
+    }
+  }
+
+  // ---- model -> controls ----
+  onChange(what) {
+    if (what === "params") this.showParams();
+    if (what === "status" || what === "plan" || what === "grid" || what === "sta") this.showStats();
+  }
+
+  showParams() {
+    const p = this.model.params;
+    if (typeof p.metric === "string" && KERNELS[p.metric]) {
+      $("metric").value = p.metric;
+      this.showKernel(KERNELS[p.metric]);
+    } else if (p.metric && typeof p.metric === "object" && Array.isArray(p.metric.kernel)) {
+      $("metric").value = "custom";
+      this.showKernel(p.metric.kernel.map((row) => row.map((v) => (v == null ? null : Number(v)))));
+    }
+    $("corner-cutting").checked = !!p.corner_cutting;
+    if (typeof p.inhibition === "number") {
+      $("inhibition").value = String(p.inhibition);
+      $("inhibition-out").textContent = String(p.inhibition);
+    }
+    if (p.engine) $("engine").value = p.engine;
+    if (p.selection) $("selection").value = p.selection;
+    const noise = p.noise || {};
+    for (const [boxId, sliderId, outId, key] of NOISE) {
+      const bits = noise[key];
+      $(boxId).checked = bits != null;
+      $(sliderId).disabled = bits == null;
+      if (bits != null) $(sliderId).value = String(bits);
+      this.showBits(outId, bits ?? null);
+    }
+    if (noise.lta_model) $("lta-model").value = noise.lta_model;
+    $("noise-seed").value = noise.seed == null ? "" : String(noise.seed);
+    $("replan").checked = !!p.replan;
+    if (typeof p.max_replans === "number") $("max-replans").value = String(p.max_replans);
+  }
+
+  showStats() {
+    const m = this.model;
+    $("stat-tick").textContent = String(m.tick);
+    $("stat-active").textContent = String(m.activeCount);
+    $("stat-start-active").textContent = m.startActive ? "yes" : "no";
+    $("stat-size").textContent = m.grid ? `${m.grid.height} × ${m.grid.width}` : "–";
+    $("stat-viewers").textContent = m.viewers == null ? "–" : String(m.viewers);
+    const play = $("btn-play");
+    play.textContent = m.playing ? "Pause" : "Play";
+    play.setAttribute("aria-pressed", String(m.playing));
+
+    const plan = m.plan;
+    const cost = $("stat-cost");
+    const outcome = $("stat-outcome");
+    outcome.className = "";
+    if (!plan) {
+      cost.textContent = "–";
+      cost.dataset.cost = "";
+      $("stat-steps").textContent = "–";
+      outcome.textContent = "–";
+      $("stat-replans").textContent = "–";
+      $("stat-engine").textContent = "–";
+      return;
+    }
+    cost.textContent = formatNumber(plan.cost);
+    cost.dataset.cost = plan.cost == null ? "" : String(plan.cost);
+    const steps = Array.isArray(plan.path) ? Math.max(0, plan.path.length - 1) : null;
+    $("stat-steps").textContent = steps == null ? "–" : String(steps);
+    if (plan.reached) {
+      outcome.textContent = "reached the goal";
+      outcome.className = "ok";
+    } else if (plan.stop) {
+      outcome.textContent = `stopped early at (${plan.stop[0]}, ${plan.stop[1]})` +
+        (plan.reason ? ` — ${plan.reason}` : "");
+      outcome.className = "warn";
+    } else {
+      outcome.textContent = plan.reason || "did not reach the goal";
+      outcome.className = "bad";
+    }
+    const stops = plan.early_stops || [];
+    $("stat-replans").textContent = String(plan.replans ?? 0) +
+      (stops.length ? ` (stops: ${stops.map((s) => `(${s[0]}, ${s[1]})`).join(" ")})` : "");
+    $("stat-engine").textContent = plan.engine || "–";
+  }
+}

@@ -1,0 +1,170 @@
+// Where maps come from: a blank grid, seeded random obstacles, the paper's demo map, the
+// server's map library (save / load / delete by name), file import and PNG export.
+
+import { api, ApiError } from "./api.js";
+import { Grid, randomGrid } from "./grid.js";
+
+const $ = (id) => document.getElementById(id);
+const NAME = /^[A-Za-z0-9][A-Za-z0-9_.-]{0,63}$/;
+
+export class Library {
+  constructor(model, { notify }) {
+    this.model = model;
+    this.notify = notify;
+    this.bind();
+  }
+
+  bind() {
+    const guard = (fn) => async () => {
+      try {
+        await fn();
+      } catch (err) {
+        this.notify(err.message);
+      }
+    };
+    $("btn-clear").addEventListener("click", guard(() => this.clear()));
+    $("btn-random").addEventListener("click", guard(() => this.random()));
+    $("btn-demo").addEventListener("click", guard(() => this.demo()));
+    $("btn-save").addEventListener("click", guard(() => this.save()));
+    $("btn-load").addEventListener("click", guard(() => this.load($("map-list").value)));
+    $("btn-delete").addEventListener("click", guard(() => this.remove($("map-list").value)));
+    $("btn-import").addEventListener("click", guard(() => this.importFiles()));
+    $("btn-export").addEventListener("click", guard(() => this.exportPng()));
+    const density = $("rand-density");
+    density.addEventListener("input", () => ($("rand-density-out").textContent = density.value));
+    $("map-list").addEventListener("change", () => {
+      if ($("map-list").value) $("map-name").value = $("map-list").value;
+    });
+    this.model.addEventListener("change", (e) => {
+      if (e.detail === "grid" && this.model.grid) {
+        $("map-height").value = String(this.model.grid.height);
+        $("map-width").value = String(this.model.grid.width);
+      }
+    });
+  }
+
+  size() {
+    const h = Math.trunc(Number($("map-height").value));
+    const w = Math.trunc(Number($("map-width").value));
+    if (!(h >= 2 && h <= 4096)) throw new Error(`rows must be a whole number from 2 to 4096, got ${$("map-height").value}`);
+    if (!(w >= 2 && w <= 4096)) throw new Error(`cols must be a whole number from 2 to 4096, got ${$("map-width").value}`);
+    return [h, w];
+  }
+
+  // Start and goal survive a new grid when they still fit; otherwise they are cleared.
+  markersFor(h, w) {
+    const fit = (cell) => (cell && cell[0] < h && cell[1] < w ? cell : null);
+    return { start: fit(this.model.start), goal: fit(this.model.goal) };
+  }
+
+  async clear() {
+    const [h, w] = this.size();
+    await this.model.setGrid(new Grid(h, w), this.markersFor(h, w));
+  }
+
+  async random() {
+    const [h, w] = this.size();
+    const density = Number($("rand-density").value);
+    const seed = Math.max(0, Math.trunc(Number($("rand-seed").value) || 0));
+    const m = this.model;
+    try {
+      const s = await api.randomMap(m.id, { density, seed, height: h, width: w });
+      if (s) m.applySummary(s, { full: true });
+    } catch (err) {
+      // An older server without the endpoint: make the same kind of map here.
+      if (!(err instanceof ApiError) || (err.status !== 404 && err.status !== 405)) throw err;
+      const { start, goal } = this.markersFor(h, w);
+      await m.setGrid(randomGrid(h, w, density, seed, [start, goal]), { start, goal });
+    }
+  }
+
+  async demo() {
+    const m = this.model;
+    const s = await api.demoMap(m.id, { seed: 0 });
+    if (s) m.applySummary(s, { full: true });
+  }
+
+  async refreshList(select = null) {
+    const maps = await api.listMaps();
+    const list = $("map-list");
+    const keep = select ?? list.value;
+    list.replaceChildren();
+    if (!maps.length) {
+      const opt = document.createElement("option");
+      opt.value = "";
+      opt.textContent = "(no saved maps)";
+      list.append(opt);
+    }
+    for (const info of maps) {
+      const opt = document.createElement("option");
+      opt.value = info.name;
+      opt.textContent = `${info.name} (${info.height}×${info.width})`;
+      list.append(opt);
+    }
+    if (keep && maps.some((i) => i.name === keep)) list.value = keep;
+  }
+
+  name() {
+    const name = $("map-name").value.trim();
+    if (!name) throw new Error("type a name for the map first");
+    if (!NAME.test(name)) {
+      throw new Error(`"${name}" is not a valid map name: use letters, digits, '_', '.', '-' (up to 64, starting with a letter or digit)`);
+    }
+    return name;
+  }
+
+  async save() {
+    const name = this.name();
+    const m = this.model;
+    await m.flushPaint();
+    await api.putMap(name, {
+      grid: { rows: m.grid.toRows() },
+      start: m.start,
+      goal: m.goal,
+      meta: { source: "page" },
+    });
+    await this.refreshList(name);
+    this.notify(`saved "${name}"`, "info", { timeout: 2500 });
+  }
+
+  async load(name) {
+    if (!name) throw new Error("no saved map selected");
+    const map = await api.getMap(name);
+    await this.model.setGrid(Grid.fromRows(map.grid.rows), { start: map.start, goal: map.goal });
+    $("map-name").value = name;
+  }
+
+  async remove(name) {
+    if (!name) throw new Error("no saved map selected");
+    await api.deleteMap(name);
+    await this.refreshList();
+    this.notify(`deleted "${name}"`, "info", { timeout: 2500 });
+  }
+
+  async importFiles() {
+    const files = [...$("import-file").files];
+    if (!files.length) throw new Error("choose a file to import first (PNG, PGM + YAML, or .map)");
+    let name = $("map-name").value.trim();
+    if (!name) {
+      name = files[0].name.replace(/\.[^.]*$/, "").replace(/[^A-Za-z0-9_.-]/g, "-").slice(0, 64);
+      if (!/^[A-Za-z0-9]/.test(name)) name = `map-${name}`;
+      $("map-name").value = name;
+    }
+    this.name(); // validates
+    await api.importMap(name, files);
+    await this.refreshList(name);
+    await this.load(name);
+    this.notify(`imported "${name}"`, "info", { timeout: 2500 });
+  }
+
+  async exportPng() {
+    const name = this.name();
+    await this.save();
+    const a = document.createElement("a");
+    a.href = api.exportUrl(name, "png");
+    a.download = `${name}.png`;
+    document.body.append(a);
+    a.click();
+    a.remove();
+  }
+}

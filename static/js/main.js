@@ -1,0 +1,166 @@
+// Boot: read the config, open the session named in the URL (or create one), wire the
+// renderer, painter, controls, library and shortcuts together.
+
+import { api, ApiError } from "./api.js";
+import { Controls } from "./controls.js";
+import { Grid } from "./grid.js";
+import { installShortcuts } from "./keys.js";
+import { Library } from "./library.js";
+import { notify } from "./messages.js";
+import { Painter } from "./paint.js";
+import { Renderer } from "./render.js";
+import { SessionModel } from "./session.js";
+
+const $ = (id) => document.getElementById(id);
+
+const model = new SessionModel();
+model.onError = (text) => notify(text);
+const canvas = $("map");
+const renderer = new Renderer(canvas);
+const painter = new Painter(canvas, renderer, model, { hover: $("hover"), onError: notify });
+
+const view = { mode: $("view-mode").value };
+
+function syncRenderer() {
+  if (!model.grid) return;
+  renderer.setModel({
+    grid: model.grid,
+    sta: model.sta,
+    lta: model.lta,
+    ltaMax: model.ltaMax,
+    start: model.start,
+    goal: model.goal,
+    path: model.plan?.path || null,
+    stops: model.plan?.early_stops || [],
+    mode: view.mode,
+  });
+}
+model.addEventListener("change", (e) => {
+  if (e.detail === "plan" && !model.plan) renderer.startWalk(null);
+  if (["grid", "markers", "sta", "lta", "plan"].includes(e.detail)) syncRenderer();
+  if (e.detail === "grid") document.body.dataset.size = `${model.grid.height}x${model.grid.width}`;
+});
+$("view-mode").addEventListener("change", () => {
+  view.mode = $("view-mode").value;
+  syncRenderer();
+});
+
+async function planAndWalk() {
+  try {
+    const result = await model.planPath();
+    const steps = result.path.length;
+    renderer.startWalk(result.path, Math.max(12, steps / 4));
+    if (!result.reached) {
+      notify(result.reason || "the robot did not reach the goal", "info");
+    }
+  } catch (err) {
+    notify(err.message);
+  }
+}
+
+const controls = new Controls(model, { renderer, painter, notify, plan: planAndWalk });
+const library = new Library(model, { notify });
+
+installShortcuts({
+  playPause: () => controls.togglePlay(),
+  step: () => model.step(1).catch((e) => notify(e.message)),
+  reset: () => model.reset().catch((e) => notify(e.message)),
+  runToStart: () => controls.runToStart().catch((e) => notify(e.message)),
+  plan: planAndWalk,
+  fit: () => renderer.fit(),
+  tool: (t) => controls.setTool(t),
+  brush: (d) => {
+    const b = $("brush-size");
+    b.value = String(Number(b.value) + d);
+    b.dispatchEvent(new Event("input"));
+  },
+});
+$("btn-fit").addEventListener("click", () => renderer.fit());
+
+function setUrl(id) {
+  const url = new URL(location.href);
+  url.searchParams.set("session", id);
+  history.replaceState(null, "", url);
+  document.body.dataset.session = id;
+}
+
+async function newSession() {
+  // The paper's demo map from the library when the server has it, else a small blank map.
+  try {
+    return await model.create({ map: "paper-demo" });
+  } catch (err) {
+    if (!(err instanceof ApiError) || (err.status !== 404 && err.status !== 422)) throw err;
+  }
+  const grid = new Grid(40, 60);
+  return model.create({ grid: { rows: grid.toRows() }, start: [20, 50], goal: [20, 9] });
+}
+
+async function boot() {
+  const config = await api.config().catch(() => null);
+  const viserPort = config?.viser_port ?? null;
+  const btn3d = $("btn-3d");
+  btn3d.hidden = viserPort == null;
+  btn3d.addEventListener("click", () => {
+    window.open(`http://${location.hostname}:${viserPort}/?session=${encodeURIComponent(model.id)}`,
+      "_blank", "noopener");
+  });
+
+  const wanted = new URL(location.href).searchParams.get("session");
+  if (wanted) {
+    try {
+      await model.open(wanted);
+    } catch (err) {
+      if (!(err instanceof ApiError) || err.status !== 404) throw err;
+      notify(`session ${wanted} no longer exists; started a new one`, "info");
+      await newSession();
+    }
+  } else {
+    await newSession();
+  }
+  setUrl(model.id);
+  syncRenderer();
+  renderer.fit();
+  await library.refreshList().catch((err) => notify(err.message));
+  if (model.tick > 0) model.fetchLta().catch(() => {});
+}
+
+const ready = boot()
+  .then(() => {
+    document.body.dataset.ready = "true";
+  })
+  .catch((err) => {
+    document.body.dataset.ready = "error";
+    notify(`could not start the page: ${err.message}`, "error", { timeout: 0 });
+  });
+
+// Debug / test hook: read-only views of the page state.
+window.neurofield = {
+  model,
+  renderer,
+  painter,
+  controls,
+  library,
+  api,
+  ready,
+  state() {
+    return {
+      id: model.id,
+      rows: model.grid ? model.grid.toRows() : null,
+      start: model.start,
+      goal: model.goal,
+      params: model.params,
+      tick: model.tick,
+      activeCount: model.activeCount,
+      startActive: model.startActive,
+      playing: model.playing,
+      plan: model.plan,
+      ltaTick: model.ltaTick,
+      pendingPaint: model.paintQueue.length + (model.painting ? 1 : 0),
+      view: { ...renderer.view },
+    };
+  },
+  // Canvas point (CSS pixels, relative to the canvas) at the centre of cell (row, col).
+  cellCenter(r, c) {
+    return renderer.center([r, c]);
+  },
+};

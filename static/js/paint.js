@@ -1,0 +1,135 @@
+// Mouse editing on the map canvas: brush painting and erasing, placing and dragging the
+// start and goal, wheel zoom and drag panning, and the hover read-out.
+
+import { lineCells, sameCell } from "./grid.js";
+
+export class Painter {
+  constructor(canvas, renderer, model, { hover, onError }) {
+    this.canvas = canvas;
+    this.renderer = renderer;
+    this.model = model;
+    this.hover = hover;
+    this.onError = onError;
+    this.tool = "wall";
+    this.brushSize = 1;
+    this.drag = null; // {kind: "paint"|"marker"|"pan", ...}
+        canvas.addEventListener("pointerdown", (e) => this.down(e));
+    canvas.addEventListener("pointermove", (e) => this.move(e));
+    canvas.addEventListener("pointerup", (e) => this.up(e));
+    canvas.addEventListener("pointercancel", (e) => this.up(e));
+    canvas.addEventListener("pointerleave", () => (this.hover.textContent = ""));
+    canvas.addEventListener("contextmenu", (e) => e.preventDefault());
+    canvas.addEventListener("wheel", (e) => this.wheel(e), { passive: false });
+  }
+
+  setTool(tool) {
+    this.tool = tool;
+    this.canvas.classList.toggle("pan-tool", tool === "pan");
+  }
+
+  point(e) {
+    const rect = this.canvas.getBoundingClientRect();
+    return [e.clientX - rect.left, e.clientY - rect.top];
+  }
+
+  cell(e) {
+    const [x, y] = this.point(e);
+    return this.renderer.cellAt(x, y);
+  }
+
+  down(e) {
+    const m = this.model;
+    if (!m.grid) return;
+    this.canvas.focus({ preventScroll: true });
+    const [x, y] = this.point(e);
+    if (e.button === 1 || e.button === 2 || this.tool === "pan") {
+      this.drag = { kind: "pan", x, y };
+      this.canvas.classList.add("panning");
+    } else if (e.button === 0) {
+      const cell = this.renderer.cellAt(x, y);
+      if (!m.grid.inside(cell[0], cell[1])) return;
+      const onStart = sameCell(cell, m.start);
+      const onGoal = sameCell(cell, m.goal);
+      if (this.tool === "start" || this.tool === "goal") {
+        this.drag = { kind: "marker", which: this.tool };
+        this.renderer.preview = { which: this.tool, cell };
+      } else if (onStart || onGoal) {
+        const which = onStart ? "start" : "goal";
+        this.drag = { kind: "marker", which };
+        this.renderer.preview = { which, cell };
+      } else {
+        const obstacle = this.tool === "wall";
+        this.drag = { kind: "paint", obstacle, last: cell };
+        m.paint(m.grid.brush(cell[0], cell[1], this.brushSize), obstacle);
+      }
+      this.renderer.request();
+    }
+    if (this.drag) this.canvas.setPointerCapture(e.pointerId);
+    e.preventDefault();
+  }
+
+  move(e) {
+    const m = this.model;
+    const [x, y] = this.point(e);
+    const cell = this.renderer.cellAt(x, y);
+    this.showHover(cell);
+    const d = this.drag;
+    if (!d) return;
+    if (d.kind === "pan") {
+      this.renderer.panBy(x - d.x, y - d.y);
+      d.x = x;
+      d.y = y;
+    } else if (d.kind === "paint") {
+      if (sameCell(cell, d.last)) return;
+      const cells = [];
+      for (const [r, c] of lineCells(d.last, cell)) cells.push(...m.grid.brush(r, c, this.brushSize));
+      d.last = cell;
+      m.paint(cells, d.obstacle);
+    } else if (d.kind === "marker") {
+      const r = Math.max(0, Math.min(m.grid.height - 1, cell[0]));
+      const c = Math.max(0, Math.min(m.grid.width - 1, cell[1]));
+      this.renderer.preview = { which: d.which, cell: [r, c] };
+      this.renderer.request();
+    }
+  }
+
+  up(e) {
+    const d = this.drag;
+    this.drag = null;
+    this.canvas.classList.remove("panning");
+    if (this.canvas.hasPointerCapture?.(e.pointerId)) this.canvas.releasePointerCapture(e.pointerId);
+    if (!d || d.kind !== "marker" || !this.renderer.preview) return;
+    const preview = this.renderer.preview;
+    const { which, cell } = preview;
+    const settle = () => {
+      if (this.renderer.preview === preview) this.renderer.preview = null;
+      this.renderer.request();
+    };
+    if (sameCell(cell, this.model[which])) {
+      settle();
+      return;
+    }
+    // Keep showing the marker where it was dropped until the server has answered.
+    const done = which === "start" ? this.model.setStart(cell) : this.model.setGoal(cell);
+    done.finally(settle);
+  }
+
+  wheel(e) {
+    e.preventDefault();
+    const [x, y] = this.point(e);
+    const factor = Math.exp(-e.deltaY * (e.deltaMode === 1 ? 0.05 : 0.0015));
+    this.renderer.zoomAt(x, y, factor);
+  }
+
+  showHover([r, c]) {
+    const m = this.model;
+    if (!m.grid || !m.grid.inside(r, c)) {
+      this.hover.textContent = "";
+      return;
+    }
+    const k = r * m.grid.width + c;
+    let text = `(${r}, ${c}) ${m.grid.free[k] ? "free" : "obstacle"}`;
+    if (m.lta && m.grid.free[k]) text += ` · LTA ${+m.lta[k].toFixed(3)}`;
+    this.hover.textContent = text;
+  }
+}

@@ -1,0 +1,315 @@
+// Canvas rendering: the grid, STA wavefronts (paper fig 1), LTA heat map (fig 2, light =
+// large), start, goal, path and the walking robot. Cells are composed into one ImageData
+// (1 pixel per cell) on an offscreen canvas and drawn scaled with smoothing off, so cells
+// stay crisp at every zoom and a 4096 x 4096 map is a single drawImage.
+
+import { isActive } from "./stream.js";
+
+const rgba = (r, g, b, a = 255) => ((a << 24) | (b << 16) | (g << 8) | r) >>> 0; // little-endian
+
+const COLORS = {
+  free: rgba(21, 27, 38),
+  wall: rgba(91, 101, 120),
+  wave: rgba(124, 242, 255),
+  waveOnHeat: rgba(150, 245, 255),
+  unreached: rgba(12, 14, 20),
+};
+
+// inferno, sampled at 9 stops; the LUT interpolates 256 entries (dark = small LTA).
+const INFERNO = [
+  [0, 0, 4], [31, 12, 72], [85, 15, 109], [136, 34, 106], [186, 54, 85],
+  [227, 89, 51], [249, 140, 10], [249, 201, 50], [252, 255, 164],
+];
+const HEAT = new Uint32Array(256);
+for (let i = 0; i < 256; i++) {
+  const x = (i / 255) * (INFERNO.length - 1);
+  const j = Math.min(INFERNO.length - 2, Math.floor(x));
+  const f = x - j;
+  const [a, b] = [INFERNO[j], INFERNO[j + 1]];
+  HEAT[i] = rgba(
+    Math.round(a[0] + f * (b[0] - a[0])),
+    Math.round(a[1] + f * (b[1] - a[1])),
+    Math.round(a[2] + f * (b[2] - a[2])),
+  );
+}
+// Heat starts a little above black so reached-but-far cells stay distinguishable from walls.
+const heat = (t) => HEAT[Math.max(0, Math.min(255, Math.round(24 + t * 231)))];
+
+export class Renderer {
+  constructor(canvas) {
+    this.canvas = canvas;
+    this.ctx = canvas.getContext("2d");
+    this.off = document.createElement("canvas");
+    this.offCtx = this.off.getContext("2d");
+    this.image = null;
+    this.pixels = null;
+    this.view = { scale: 8, ox: 0, oy: 0 };
+    this.size = { w: 1, h: 1, dpr: 1 };
+    this.model = null; // set by main: { grid, sta, lta, ltaMax, start, goal, path, stops, mode }
+    this.walk = null; // { path, t0, cellsPerSecond }
+    this.preview = null; // { which: "start" | "goal", cell } while the painter drags a marker
+    this.dirty = true;
+    this.pending = false;
+    this.fitted = false;
+    new ResizeObserver(() => this.resize()).observe(canvas);
+    this.resize();
+  }
+
+  resize() {
+    const rect = this.canvas.getBoundingClientRect();
+    const dpr = window.devicePixelRatio || 1;
+    const old = this.size;
+    const w = Math.max(1, rect.width);
+    const h = Math.max(1, rect.height);
+    // Keep the cell under the old centre in the centre: the view survives window resizes.
+    if (this.fitted) {
+      this.view.ox += (w - old.w) / 2;
+      this.view.oy += (h - old.h) / 2;
+    }
+    this.size = { w, h, dpr };
+    this.canvas.width = Math.round(w * dpr);
+    this.canvas.height = Math.round(h * dpr);
+    if (!this.fitted && this.model?.grid) this.fit();
+    this.request();
+  }
+
+  setModel(model) {
+    const prev = this.model?.grid;
+    this.model = model;
+    if (!prev || prev.height !== model.grid.height || prev.width !== model.grid.width) {
+      this.fitted = false;
+      this.fit();
+    }
+    this.invalidate();
+  }
+
+  invalidate() {
+    this.dirty = true;
+    this.request();
+  }
+
+  request() {
+    if (this.pending) return;
+    this.pending = true;
+    requestAnimationFrame(() => {
+      this.pending = false;
+      this.draw();
+    });
+  }
+
+  // ---- view transform (CSS pixels) ----
+  fit() {
+    const g = this.model?.grid;
+    if (!g || this.size.w < 2) return;
+    const pad = 16;
+    const scale = Math.max(
+      0.05,
+      Math.min((this.size.w - 2 * pad) / g.width, (this.size.h - 2 * pad) / g.height),
+    );
+    this.view.scale = scale;
+    this.view.ox = (this.size.w - g.width * scale) / 2;
+    this.view.oy = (this.size.h - g.height * scale) / 2;
+    this.fitted = true;
+    this.request();
+  }
+
+  zoomAt(x, y, factor) {
+    const v = this.view;
+    const next = Math.max(0.05, Math.min(96, v.scale * factor));
+    const f = next / v.scale;
+    v.ox = x - (x - v.ox) * f;
+    v.oy = y - (y - v.oy) * f;
+    v.scale = next;
+    this.request();
+  }
+
+  panBy(dx, dy) {
+    this.view.ox += dx;
+    this.view.oy += dy;
+    this.request();
+  }
+
+  // Cell (row, col) under canvas point (x, y) in CSS pixels; may lie outside the grid.
+  cellAt(x, y) {
+    const v = this.view;
+    return [Math.floor((y - v.oy) / v.scale), Math.floor((x - v.ox) / v.scale)];
+  }
+
+  // ---- composition ----
+  compose() {
+    const m = this.model;
+    const g = m.grid;
+    if (!this.image || this.image.width !== g.width || this.image.height !== g.height) {
+      this.off.width = g.width;
+      this.off.height = g.height;
+      this.image = this.offCtx.createImageData(g.width, g.height);
+      this.pixels = new Uint32Array(this.image.data.buffer);
+    }
+    const px = this.pixels;
+    const free = g.free;
+    const n = free.length;
+    const showWaves = (m.mode === "both" || m.mode === "sta") && m.sta;
+    const lta = (m.mode === "both" || m.mode === "lta") && m.lta && m.lta.length === n ? m.lta : null;
+    const bits = showWaves && m.sta.height === g.height && m.sta.width === g.width ? m.sta.bits : null;
+    const inv = lta && m.ltaMax > 0 ? 1 / m.ltaMax : 0;
+    for (let k = 0; k < n; k++) {
+      if (!free[k]) {
+        px[k] = COLORS.wall;
+        continue;
+      }
+      let color = COLORS.free;
+      if (lta) color = lta[k] > 0 ? heat(lta[k] * inv) : m.mode === "lta" ? COLORS.unreached : COLORS.free;
+      if (bits && isActive(bits, k)) color = lta ? COLORS.waveOnHeat : COLORS.wave;
+      px[k] = color;
+    }
+    this.offCtx.putImageData(this.image, 0, 0);
+    this.dirty = false;
+  }
+
+  draw() {
+    const m = this.model;
+    const ctx = this.ctx;
+    const { w, h, dpr } = this.size;
+    ctx.setTransform(1, 0, 0, 1, 0, 0);
+    ctx.fillStyle = "#090b10";
+    ctx.fillRect(0, 0, this.canvas.width, this.canvas.height);
+    if (!m?.grid) return;
+    if (this.dirty) this.compose();
+    const g = m.grid;
+    const v = this.view;
+    ctx.setTransform(dpr, 0, 0, dpr, 0, 0);
+    ctx.imageSmoothingEnabled = false;
+    ctx.drawImage(this.off, v.ox, v.oy, g.width * v.scale, g.height * v.scale);
+    ctx.strokeStyle = "#2a3345";
+    ctx.lineWidth = 1;
+    ctx.strokeRect(v.ox - 0.5, v.oy - 0.5, g.width * v.scale + 1, g.height * v.scale + 1);
+    if (v.scale >= 10) this.drawGridLines(g, w, h);
+    this.drawPath(m.path);
+    for (const s of m.stops || []) this.drawCross(s, "#f2c14e");
+    const p = this.preview;
+    this.drawMarker(p?.which === "goal" ? p.cell : m.goal, "#ff5d73", "square");
+    this.drawMarker(p?.which === "start" ? p.cell : m.start, "#4cd38a", "circle");
+    this.drawRobot();
+  }
+
+  drawGridLines(g, w, h) {
+    const ctx = this.ctx;
+    const v = this.view;
+    const c0 = Math.max(0, Math.floor(-v.ox / v.scale));
+    const c1 = Math.min(g.width, Math.ceil((w - v.ox) / v.scale));
+    const r0 = Math.max(0, Math.floor(-v.oy / v.scale));
+    const r1 = Math.min(g.height, Math.ceil((h - v.oy) / v.scale));
+    ctx.beginPath();
+    for (let c = c0; c <= c1; c++) {
+      const x = Math.round(v.ox + c * v.scale) + 0.5;
+      ctx.moveTo(x, v.oy + r0 * v.scale);
+      ctx.lineTo(x, v.oy + r1 * v.scale);
+    }
+    for (let r = r0; r <= r1; r++) {
+      const y = Math.round(v.oy + r * v.scale) + 0.5;
+      ctx.moveTo(v.ox + c0 * v.scale, y);
+      ctx.lineTo(v.ox + c1 * v.scale, y);
+    }
+    ctx.strokeStyle = "rgba(0, 0, 0, 0.28)";
+    ctx.lineWidth = 1;
+    ctx.stroke();
+  }
+
+  center([r, c]) {
+    const v = this.view;
+    return [v.ox + (c + 0.5) * v.scale, v.oy + (r + 0.5) * v.scale];
+  }
+
+  drawMarker(cell, color, shape) {
+    if (!cell) return;
+    const ctx = this.ctx;
+    const [x, y] = this.center(cell);
+    const s = Math.max(9, this.view.scale * 0.9);
+    ctx.fillStyle = color;
+    ctx.strokeStyle = "#0b0d12";
+    ctx.lineWidth = 2;
+    ctx.beginPath();
+    if (shape === "circle") ctx.arc(x, y, s / 2, 0, 2 * Math.PI);
+    else ctx.rect(x - s / 2, y - s / 2, s, s);
+    ctx.fill();
+    ctx.stroke();
+  }
+
+  drawCross(cell, color) {
+    const ctx = this.ctx;
+    const [x, y] = this.center(cell);
+    const s = Math.max(6, this.view.scale * 0.45);
+    ctx.strokeStyle = color;
+    ctx.lineWidth = 2.5;
+    ctx.beginPath();
+    ctx.moveTo(x - s, y - s);
+    ctx.lineTo(x + s, y + s);
+    ctx.moveTo(x + s, y - s);
+    ctx.lineTo(x - s, y + s);
+    ctx.stroke();
+  }
+
+  drawPath(path) {
+    if (!path || path.length < 2) return;
+    const ctx = this.ctx;
+    ctx.save();
+    ctx.lineJoin = "round";
+    ctx.lineCap = "round";
+    ctx.beginPath();
+    path.forEach((cell, i) => {
+      const [x, y] = this.center(cell);
+      if (i === 0) ctx.moveTo(x, y);
+      else ctx.lineTo(x, y);
+    });
+    ctx.strokeStyle = "rgba(0, 0, 0, 0.55)";
+    ctx.lineWidth = Math.max(4, this.view.scale * 0.42);
+    ctx.stroke();
+    ctx.strokeStyle = "#ffd166";
+    ctx.lineWidth = Math.max(2, this.view.scale * 0.24);
+    ctx.stroke();
+    ctx.restore();
+  }
+
+  // ---- the walking robot ----
+  startWalk(path, cellsPerSecond) {
+    this.walk = path && path.length ? { path, t0: performance.now(), cellsPerSecond } : null;
+    this.animate();
+  }
+
+  walkPosition() {
+    const wk = this.walk;
+    if (!wk) return null;
+    const t = ((performance.now() - wk.t0) / 1000) * wk.cellsPerSecond;
+    const last = wk.path.length - 1;
+    if (t >= last) return { cell: wk.path[last], done: true };
+    const i = Math.floor(t);
+    const f = t - i;
+    const [a, b] = [wk.path[i], wk.path[i + 1]];
+    return { cell: [a[0] + f * (b[0] - a[0]), a[1] + f * (b[1] - a[1])], done: false };
+  }
+
+  animate() {
+    const pos = this.walkPosition();
+    this.request();
+    if (pos && !pos.done) requestAnimationFrame(() => this.animate());
+  }
+
+  drawRobot() {
+    const pos = this.walkPosition();
+    if (!pos) return;
+    const ctx = this.ctx;
+    const [x, y] = this.center(pos.cell);
+    const r = Math.max(6, this.view.scale * 0.55);
+    ctx.save();
+    ctx.shadowColor = "rgba(255, 255, 255, 0.6)";
+    ctx.shadowBlur = 10;
+    ctx.fillStyle = "#ffffff";
+    ctx.strokeStyle = "#1d4454";
+    ctx.lineWidth = 2.5;
+    ctx.beginPath();
+    ctx.arc(x, y, r, 0, 2 * Math.PI);
+    ctx.fill();
+    ctx.stroke();
+    ctx.restore();
+  }
+}

@@ -1,0 +1,374 @@
+// The page's copy of one server session: grid, start, goal, params, the latest STA frame,
+// LTA and plan. It talks to the REST API and the websocket and announces every change with
+// a "change" event whose detail says what changed ("grid", "markers", "params", "status",
+// "sta", "lta", "plan").
+
+import { api } from "./api.js";
+import { Grid, sameCell } from "./grid.js";
+import { countActive, Stream } from "./stream.js";
+
+export const DEFAULT_PARAMS = {
+  metric: "chebyshev",
+  corner_cutting: true,
+  inhibition: 18,
+  disturbance: 1,
+  engine: "auto",
+  selection: "argmax",
+  noise: { selection_bits: null, lta_bits: null, lta_model: "state", sta_bits: null, seed: null },
+  replan: false,
+  max_replans: 10,
+};
+
+const clone = (x) => JSON.parse(JSON.stringify(x));
+
+// The LTA endpoint's body: accept {"lta": [[...]]}, {"lta": [...], "height", "width"} or a bare
+// 2-D list; return a Float32Array in row-major order.
+export function parseLta(body, height, width) {
+  let data = body && typeof body === "object" && !Array.isArray(body) ? body.lta ?? body.values : body;
+  if (data && typeof data === "object" && !Array.isArray(data) && "rows" in data) data = data.rows;
+  if (!Array.isArray(data)) return null;
+  const out = new Float32Array(height * width);
+  if (data.length && Array.isArray(data[0])) {
+    for (let r = 0; r < Math.min(height, data.length); r++) {
+      const row = data[r];
+      for (let c = 0; c < Math.min(width, row.length); c++) out[r * width + c] = row[c] ?? 0;
+    }
+  } else {
+    for (let k = 0; k < Math.min(out.length, data.length); k++) out[k] = data[k] ?? 0;
+  }
+  return out;
+}
+
+export class SessionModel extends EventTarget {
+  constructor() {
+    super();
+    this.id = null;
+    this.grid = null;
+    this.start = null;
+    this.goal = null;
+    this.params = clone(DEFAULT_PARAMS);
+    this.tick = 0;
+    this.activeCount = 0;
+    this.startActive = false;
+    this.reached = false;
+    this.playing = false;
+    this.fps = 15;
+    this.viewers = null;
+    this.sta = null;
+    this.lta = null;
+    this.ltaMax = 0;
+    this.ltaTick = -1;
+    this.plan = null;
+    this.stream = null;
+    this.paintQueue = [];
+    this.painting = null;
+    this.ltaTimer = null;
+    this.planInFlight = false;
+    this.onError = () => {};
+  }
+
+  emit(what) {
+    this.dispatchEvent(new CustomEvent("change", { detail: what }));
+  }
+
+  // ---- lifecycle ----
+  async open(id) {
+    const summary = await api.getSession(id);
+    this.attach(summary);
+    return summary;
+  }
+
+  async create(body) {
+    const summary = await api.createSession(body);
+    this.attach(summary);
+    return summary;
+  }
+
+  attach(summary) {
+    this.stream?.close();
+    this.id = summary.id;
+    this.applySummary(summary, { full: true });
+    this.stream = new Stream(this.id, {
+      onFrame: (f) => this.onFrame(f),
+      onEvent: (e) => this.onEvent(e),
+      onState: (s) => this.emit(`stream-${s}`),
+    });
+  }
+
+  applySummary(s, { full = false } = {}) {
+    if (s.grid && s.grid.rows) {
+      this.grid = Grid.fromRows(s.grid.rows);
+      this.emit("grid");
+    }
+    if ("start" in s) this.start = s.start;
+    if ("goal" in s) this.goal = s.goal;
+    if (s.params) this.params = { ...clone(DEFAULT_PARAMS), ...s.params,
+      noise: { ...DEFAULT_PARAMS.noise, ...(s.params.noise || {}) } };
+    if (typeof s.tick === "number") this.tick = s.tick;
+    if (typeof s.active_count === "number") this.activeCount = s.active_count;
+    if ("start_active" in s) this.startActive = !!s.start_active;
+    if ("playing" in s) this.playing = !!s.playing;
+    if (typeof s.fps === "number") this.fps = s.fps;
+    if ("viewers" in s) this.viewers = s.viewers;
+    if (full) this.emit("params");
+    this.emit("markers");
+    this.emit("status");
+  }
+
+  async refresh() {
+    this.applySummary(await api.getSession(this.id), { full: true });
+  }
+
+  clearDerived() {
+    this.sta = null;
+    this.lta = null;
+    this.ltaMax = 0;
+    this.ltaTick = -1;
+    this.plan = null;
+    this.reached = false;
+    this.emit("sta");
+    this.emit("lta");
+    this.emit("plan");
+  }
+
+  // ---- websocket ----
+  onFrame(frame) {
+    if (!this.grid || frame.height !== this.grid.height || frame.width !== this.grid.width) return;
+    this.sta = frame;
+    this.tick = frame.tick;
+    this.activeCount = countActive(frame.bits, frame.height * frame.width);
+    if (this.start) {
+      const k = this.start[0] * frame.width + this.start[1];
+      if ((frame.bits[k >> 3] >> (k & 7)) & 1) this.startActive = true;
+    }
+    this.emit("sta");
+    this.emit("status");
+    if (this.tick === 0) return;
+    this.scheduleLta(this.playing ? 500 : 60);
+  }
+
+  onEvent(e) {
+    switch (e.type) {
+      case "status":
+        if (typeof e.tick === "number") this.tick = e.tick;
+        if (typeof e.active_count === "number") this.activeCount = e.active_count;
+        if ("playing" in e) {
+          const stopped = this.playing && !e.playing;
+          this.playing = !!e.playing;
+          if (stopped) this.scheduleLta(0);
+        }
+        if (typeof e.fps === "number") this.fps = e.fps;
+        if ("viewers" in e) this.viewers = e.viewers;
+        if ("start_active" in e) this.startActive = !!e.start_active;
+        this.emit("status");
+        break;
+      case "reset":
+        this.onReset(e);
+        break;
+      case "reached":
+        this.reached = true;
+        this.startActive = true;
+        this.emit("status");
+        this.scheduleLta(0);
+        break;
+      case "path":
+        if (!this.planInFlight) this.setPlan(e);
+        break;
+      case "error":
+        this.onError(e.detail || "the server reported an error");
+        break;
+      default:
+        break;
+    }
+  }
+
+  onReset(e) {
+    this.clearDerived();
+    this.tick = 0;
+    this.activeCount = 0;
+    this.startActive = false;
+    if (e.reason === "paint" && Array.isArray(e.cells) && this.grid) {
+      for (const [r, c] of e.cells) this.grid.set(r, c, !e.obstacle);
+      this.emit("grid");
+    }
+    if (e.session) this.applySummary({ ...e.session, grid: undefined });
+    const needsGrid = e.reason === "grid" || (e.reason === "paint" && !Array.isArray(e.cells));
+    if (needsGrid) this.refresh().catch((err) => this.onError(err.message));
+    this.emit("status");
+  }
+
+  // ---- LTA ----
+  scheduleLta(delay) {
+    if (this.ltaTimer) return;
+    this.ltaTimer = setTimeout(() => {
+      this.ltaTimer = null;
+      this.fetchLta().catch(() => {});
+    }, delay);
+  }
+
+  async fetchLta() {
+    if (!this.id || !this.grid) return;
+    const id = this.id;
+    const { height, width } = this.grid;
+    const body = await api.lta(id);
+    if (id !== this.id || !this.grid || this.grid.height !== height || this.grid.width !== width) return;
+    const lta = parseLta(body, height, width);
+    if (!lta) return;
+    let max = 0;
+    for (let k = 0; k < lta.length; k++) if (lta[k] > max && this.grid.free[k]) max = lta[k];
+    this.lta = lta;
+    this.ltaMax = max;
+    this.ltaTick = typeof body?.tick === "number" ? body.tick : this.tick;
+    this.emit("lta");
+  }
+
+  setLtaFromPlan(result) {
+    if (!result.lta || !this.grid) return;
+    const lta = parseLta({ lta: result.lta }, this.grid.height, this.grid.width);
+    if (!lta) return;
+    let max = 0;
+    for (let k = 0; k < lta.length; k++) if (lta[k] > max && this.grid.free[k]) max = lta[k];
+    this.lta = lta;
+    this.ltaMax = max;
+    this.emit("lta");
+  }
+
+  // ---- editing ----
+  paint(cells, obstacle) {
+    if (!this.grid) return;
+    const keep = cells.filter(
+      ([r, c]) => !(obstacle && (sameCell([r, c], this.start) || sameCell([r, c], this.goal))),
+    );
+    const changed = keep.filter(([r, c]) => this.grid.isFree(r, c) === obstacle);
+    if (!changed.length) return;
+    for (const [r, c] of changed) this.grid.set(r, c, !obstacle);
+    this.paintQueue.push({ cells: changed, obstacle });
+    this.emit("grid");
+    this.flushPaint();
+  }
+
+  async flushPaint() {
+    if (this.painting) return this.painting;
+    this.painting = (async () => {
+      while (this.paintQueue.length) {
+        const { obstacle } = this.paintQueue[0];
+        let cells = [];
+        while (this.paintQueue.length && this.paintQueue[0].obstacle === obstacle) {
+          cells = cells.concat(this.paintQueue.shift().cells);
+        }
+        try {
+          await api.paint(this.id, cells, obstacle);
+        } catch (err) {
+          this.onError(err.message);
+          await this.refresh().catch(() => {});
+        }
+      }
+    })();
+    try {
+      await this.painting;
+    } finally {
+      this.painting = null;
+    }
+  }
+
+  async patch(body) {
+    await this.flushPaint();
+    try {
+      const s = await api.patchSession(this.id, body);
+      if (s && typeof s === "object") this.applySummary(s, { full: true });
+      return s;
+    } catch (err) {
+      this.onError(err.message);
+      // The server keeps its old state; make the page show it again.
+      await this.refresh().catch(() => {});
+      return null;
+    }
+  }
+
+  setStart(cell) {
+    return this.patch({ start: cell });
+  }
+
+  setGoal(cell) {
+    return this.patch({ goal: cell });
+  }
+
+  setParams(partial) {
+    const params = clone(this.params);
+    for (const [k, v] of Object.entries(partial)) {
+      if (k === "noise") params.noise = { ...params.noise, ...v };
+      else params[k] = v;
+    }
+    return this.patch({ params });
+  }
+
+  setGrid(grid, extra = {}) {
+    this.grid = grid;
+    this.clearDerived();
+    this.emit("grid");
+    return this.patch({ grid: { rows: grid.toRows() }, ...extra });
+  }
+
+  // ---- running ----
+  play(fps) {
+    this.playing = true;
+    this.emit("status");
+    this.stream?.send({ type: "play", fps });
+  }
+
+  pause() {
+    this.playing = false;
+    this.emit("status");
+    this.stream?.send({ type: "pause" });
+  }
+
+  setFps(fps) {
+    this.fps = fps;
+    if (this.playing) this.stream?.send({ type: "play", fps });
+  }
+
+  async step(ticks = 1) {
+    await this.flushPaint();
+    const s = await api.step(this.id, ticks);
+    if (s && typeof s === "object" && "tick" in s) this.applySummary(s);
+    this.scheduleLta(30);
+  }
+
+  async reset() {
+    await this.flushPaint();
+    const s = await api.reset(this.id);
+    this.clearDerived();
+    if (s && typeof s === "object" && "tick" in s) this.applySummary(s);
+  }
+
+  async run() {
+    await this.flushPaint();
+    const s = await api.run(this.id);
+    if (s && typeof s === "object" && "tick" in s) this.applySummary({ ...s, grid: undefined });
+    this.reached = !!(s && (s.start_active ?? s.reached));
+    if (this.reached) this.startActive = true;
+    this.emit("status");
+    await this.fetchLta().catch(() => {});
+    return s;
+  }
+
+  async planPath() {
+    await this.flushPaint();
+    this.planInFlight = true;
+    try {
+      const result = await api.path(this.id);
+      this.setPlan(result);
+      return result;
+    } finally {
+      this.planInFlight = false;
+    }
+  }
+
+  setPlan(result) {
+    const { type: _type, ...plan } = result;
+    this.plan = plan;
+    if (plan.lta) this.setLtaFromPlan(plan);
+    else this.scheduleLta(0);
+    this.emit("plan");
+  }
+}
