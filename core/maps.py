@@ -1,15 +1,36 @@
-"""Map formats: one reader and one writer per format (maps helper extends this module).
+"""Map formats: one reader and one writer per format, and detection of the format.
 
 Grids are ``bool`` arrays, ``True`` = free, indexed ``(row, col)`` with (0, 0) top-left.
+World units (metres) appear only with ROS maps, through `cell_to_world` / `world_to_cell`.
+
+Formats (the names `read_map` / `write_map` / `encode_map` use):
+
+- ``txt``: text rows, ``.`` free, ``#`` or ``@`` blocked (the REST API's own grid format);
+- ``png`` / ``pgm`` / ``bmp`` (reading: ``image``): occupancy images, dark = occupied
+  (``threshold`` 0.5, ``negate``; colour is averaged to grey);
+- ``ros``: ROS map_server YAML + image (see `core._maps_ros`);
+- ``movingai``: MovingAI ``.map`` (and ``.map.scen`` scenario lists).
 """
 
 from __future__ import annotations
 
+import os
+import re
 from collections.abc import Sequence
+from dataclasses import dataclass, field
+from pathlib import Path
 
 import numpy as np
 
-from core._maps_common import DEFAULT_MAX_CELLS
+from core._maps_common import DEFAULT_MAX_CELLS, check_free
+from core._maps_image import (
+    DEFAULT_MAX_IMAGE_BYTES,
+    IMAGE_SUFFIXES,
+    decode_image,
+    encode_image_map,
+    read_image_map,
+    write_image_map,
+)
 from core._maps_movingai import (
     MOVINGAI_BLOCKED,
     MOVINGAI_FREE,
@@ -26,69 +47,321 @@ from core._maps_movingai import (
     write_movingai_map,
     write_movingai_scen,
 )
+from core._maps_ros import (
+    PGM_FREE,
+    PGM_OCCUPIED,
+    PGM_UNKNOWN,
+    ROS_MODES,
+    cell_to_world,
+    encode_ros_pgm,
+    format_ros_yaml,
+    parse_ros_yaml,
+    read_ros_map,
+    world_to_cell,
+    write_ros_map,
+)
+from core._maps_text import (
+    BLOCKED_CHARS,
+    FREE_CHARS,
+    format_rows,
+    parse_rows,
+    parse_text_map,
+    read_text_map,
+    write_text_map,
+)
 
 __all__ = [
     "BLOCKED_CHARS",
     "DEFAULT_MAX_CELLS",
+    "DEFAULT_MAX_IMAGE_BYTES",
     "FREE_CHARS",
     "MOVINGAI_BLOCKED",
     "MOVINGAI_FREE",
+    "PGM_FREE",
+    "PGM_OCCUPIED",
+    "PGM_UNKNOWN",
+    "READ_FORMATS",
+    "ROS_MODES",
+    "WRITE_FORMATS",
+    "MapData",
     "Scenario",
+    "cell_to_world",
+    "decode_image",
+    "detect_format",
+    "encode_map",
+    "encode_ros_pgm",
     "format_movingai_map",
     "format_movingai_scen",
+    "format_ros_yaml",
     "format_rows",
     "length_matches",
     "length_tolerance",
     "parse_movingai_map",
     "parse_movingai_scen",
+    "parse_ros_yaml",
     "parse_rows",
+    "parse_text_map",
     "printed_decimals",
+    "read_image_map",
+    "read_map",
     "read_movingai_map",
     "read_movingai_scen",
+    "read_ros_map",
+    "read_text_map",
+    "world_to_cell",
+    "write_image_map",
+    "write_map",
     "write_movingai_map",
     "write_movingai_scen",
+    "write_ros_map",
+    "write_text_map",
 ]
 
-FREE_CHARS = frozenset(".")
-BLOCKED_CHARS = frozenset("#@")
+READ_FORMATS = ("txt", "image", "ros", "movingai")
+WRITE_FORMATS = ("txt", "png", "pgm", "bmp", "ros", "movingai")
 
 
-def parse_rows(rows: Sequence[str]) -> np.ndarray:
-    """Grid from text rows: ``.`` free, ``#`` or ``@`` blocked; all rows equally long.
+@dataclass(frozen=True, eq=False)
+class MapData:
+    """A map read from a file: the grid plus what the file said about the world.
 
-    >>> parse_rows(["..", "#."]).tolist()
-    [[True, True], [False, True]]
+    Attributes
+    ----------
+    free : bool (H, W), True = free, (row, col) with (0, 0) top-left.
+    format : the format read: ``"txt"``, ``"image"``, ``"ros"`` or ``"movingai"``.
+    resolution : cell size [m/cell] (ROS maps), else None.
+    origin : (x [m], y [m], yaw [rad]) of the lower-left cell's corner (ROS maps), else None.
+    unknown : bool (H, W) cells that were neither free nor occupied (ROS maps), else None.
+    meta : other parameters of the file (ROS thresholds, mode, negate, image name, ...).
     """
-    if isinstance(rows, str) or len(rows) == 0:
-        raise ValueError("rows must be a non-empty list of strings")
-    width = len(rows[0])
-    if width == 0:
-        raise ValueError("rows: row 0 is empty")
-    free = np.empty((len(rows), width), dtype=bool)
-    for i, row in enumerate(rows):
-        if not isinstance(row, str):
-            raise ValueError(f"rows: row {i} is not a string")
-        if len(row) != width:
-            raise ValueError(f"rows: row {i} has {len(row)} cells, row 0 has {width}")
-        bad = set(row) - FREE_CHARS - BLOCKED_CHARS
-        if bad:
-            ch = sorted(bad)[0]
+
+    free: np.ndarray
+    format: str
+    resolution: float | None = None
+    origin: tuple[float, float, float] | None = None
+    unknown: np.ndarray | None = None
+    meta: dict = field(default_factory=dict)
+
+    @property
+    def shape(self) -> tuple[int, int]:
+        return self.free.shape
+
+    @property
+    def has_world(self) -> bool:
+        """Whether the map knows its world frame (resolution and origin)."""
+        return self.resolution is not None and self.origin is not None
+
+    def _world(self) -> dict:
+        if not self.has_world:
             raise ValueError(
-                f"rows: row {i}, column {row.index(ch)}: unknown character {ch!r} "
-                "(use '.' for free, '#' or '@' for obstacles)"
+                f"this {self.format} map has no world frame (resolution and origin "
+                "come with ROS maps)"
             )
-        free[i] = np.frombuffer(row.encode("ascii"), dtype=np.uint8) == ord(".")
-    return free
+        return {"resolution": self.resolution, "origin": self.origin, "height": self.shape[0]}
+
+    def cell_to_world(self, cells) -> np.ndarray:
+        """World (x, y) [m] of cell centres; see `core.maps.cell_to_world`."""
+        return cell_to_world(cells, **self._world())
+
+    def world_to_cell(self, xy) -> np.ndarray:
+        """(row, col) of the cells containing world points; see `core.maps.world_to_cell`."""
+        return world_to_cell(xy, **self._world())
+
+    def to_meta(self) -> dict:
+        """JSON-ready metadata (format, resolution, origin and the file's other parameters)."""
+        out = {"format": self.format, **self.meta}
+        if self.resolution is not None:
+            out["resolution"] = float(self.resolution)
+        if self.origin is not None:
+            out["origin"] = [float(v) for v in self.origin]
+        if self.unknown is not None:
+            out["unknown_cells"] = int(self.unknown.sum())
+        return out
 
 
-def format_rows(free: np.ndarray) -> list[str]:
-    """Text rows from a grid: ``.`` free, ``#`` blocked.
+_SUFFIX_FORMATS = {
+    ".txt": "txt",
+    ".map": "movingai",
+    ".yaml": "ros",
+    ".yml": "ros",
+    **dict.fromkeys(IMAGE_SUFFIXES, "image"),
+}
 
-    >>> format_rows(np.array([[True, False]]))
-    ['.#']
+
+def detect_format(path: str | os.PathLike, head: bytes | None = None) -> str:
+    """Which reader a file needs (one of `READ_FORMATS`), by extension, else by content.
+
+    ``head`` is the file's first bytes (read from ``path`` when not given).
     """
-    free = np.asarray(free, dtype=bool)
-    if free.ndim != 2:
-        raise ValueError(f"free must be a 2-D array, got shape {free.shape}")
-    chars = np.where(free, ord("."), ord("#")).astype(np.uint8)
-    return [bytes(r).decode("ascii") for r in chars]
+    path = Path(path)
+    name = path.name.lower()
+    if name.endswith(".scen"):
+        raise ValueError(f"{path.name}: is a MovingAI scenario list, not a map (use the .map)")
+    fmt = _SUFFIX_FORMATS.get(path.suffix.lower())
+    if fmt is not None:
+        return fmt
+    if head is None:
+        with open(path, "rb") as fh:
+            head = fh.read(512)
+    if head.startswith(b"\x89PNG") or head[:2] == b"BM" or re.match(rb"P[1-6]\s", head):
+        return "image"
+    text = head.decode("utf-8", "replace")
+    if re.match(r"\s*type\s+\S+", text) or re.match(r"\s*height\s+\d+", text):
+        return "movingai"
+    if re.search(r"^\s*image\s*:", text, re.MULTILINE):
+        return "ros"
+    first = text.strip().splitlines()[0] if text.strip() else ""
+    if first and set(first.rstrip()) <= FREE_CHARS | BLOCKED_CHARS:
+        return "txt"
+    raise ValueError(
+        f"{path.name}: cannot tell the map format (expected a .png/.pgm/.bmp "
+        "image, a MovingAI .map, a ROS .yaml or a .txt of '.'/'#' rows)"
+    )
+
+
+def read_map(
+    path: str | os.PathLike,
+    *,
+    format: str | None = None,
+    threshold: float = 0.5,
+    negate: bool = False,
+    unknown_free: bool = False,
+    image_root=...,
+    max_cells: int | None = DEFAULT_MAX_CELLS,
+    max_bytes: int | None = DEFAULT_MAX_IMAGE_BYTES,
+) -> MapData:
+    """Read a map file of any supported format.
+
+    Parameters
+    ----------
+    path : the file (for ROS maps, the YAML).
+    format : one of `READ_FORMATS`; detected from the file when None.
+    threshold, negate : for plain images (occupied when p > threshold; dark is occupied
+        unless ``negate``). ROS maps take theirs from the YAML.
+    unknown_free : ROS maps: treat unknown cells as free (default blocked).
+    image_root : ROS maps: the image must lie inside this directory (default: the YAML's
+        directory; None = anywhere).
+    max_cells, max_bytes : size limits, checked before decoding.
+
+    Raises
+    ------
+    ValueError naming the file and the problem.
+    """
+    path = Path(path)
+    if not path.exists():
+        raise ValueError(f"{path.name}: no such file")
+    fmt = detect_format(path) if format is None else format
+    if fmt == "txt":
+        return MapData(read_text_map(path, max_cells=max_cells), "txt")
+    if fmt == "movingai":
+        return MapData(read_movingai_map(path, max_cells=max_cells), "movingai")
+    if fmt == "image":
+        free = read_image_map(
+            path, threshold=threshold, negate=negate, max_cells=max_cells, max_bytes=max_bytes
+        )
+        return MapData(free, "image", meta={"threshold": float(threshold), "negate": bool(negate)})
+    if fmt == "ros":
+        free, unknown, params = read_ros_map(
+            path,
+            unknown_free=unknown_free,
+            image_root=image_root,
+            max_cells=max_cells,
+            max_bytes=max_bytes,
+        )
+        meta = {k: params[k] for k in ("image", "negate", "occupied_thresh", "free_thresh", "mode")}
+        meta["unknown_free"] = bool(unknown_free)
+        return MapData(
+            free,
+            "ros",
+            resolution=params["resolution"],
+            origin=tuple(params["origin"]),
+            unknown=unknown,
+            meta=meta,
+        )
+    raise ValueError(f"format must be one of {', '.join(READ_FORMATS)}, got {fmt!r}")
+
+
+def encode_map(
+    free: np.ndarray,
+    format: str,
+    *,
+    name: str = "map",
+    resolution: float | None = None,
+    origin: Sequence[float] | None = None,
+    unknown: np.ndarray | None = None,
+) -> dict[str, bytes]:
+    """The file(s) of a map in a format of `WRITE_FORMATS`, as ``{file name: bytes}``.
+
+    ``ros`` gives two files (``<name>.yaml`` naming ``<name>.pgm``); resolution defaults to
+    0.05 m/cell and origin to (0, 0, 0). The others give one file ``<name>.<ext>``.
+    """
+    free = check_free(free)
+    if format == "txt":
+        return {f"{name}.txt": ("\n".join(format_rows(free)) + "\n").encode("ascii")}
+    if format == "movingai":
+        return {f"{name}.map": format_movingai_map(free).encode("ascii")}
+    if format in ("png", "pgm", "bmp"):
+        return {f"{name}.{format}": encode_image_map(free, fmt=format)}
+    if format == "ros":
+        yaml_text = format_ros_yaml(
+            image=f"{name}.pgm",
+            resolution=0.05 if resolution is None else resolution,
+            origin=(0.0, 0.0, 0.0) if origin is None else origin,
+        )
+        return {
+            f"{name}.yaml": yaml_text.encode("utf-8"),
+            f"{name}.pgm": encode_ros_pgm(free, unknown=unknown),
+        }
+    raise ValueError(f"format must be one of {', '.join(WRITE_FORMATS)}, got {format!r}")
+
+
+def write_map(
+    path: str | os.PathLike,
+    free: np.ndarray | MapData,
+    *,
+    format: str | None = None,
+    resolution: float | None = None,
+    origin: Sequence[float] | None = None,
+    unknown: np.ndarray | None = None,
+) -> list[Path]:
+    """Write a map file (format from ``format`` or the extension); returns the files written.
+
+    A `MapData` brings its own resolution, origin and unknown mask unless given here. For
+    ``ros`` the path is the YAML and the PGM is written beside it.
+    """
+    path = Path(path)
+    if isinstance(free, MapData):
+        resolution = free.resolution if resolution is None else resolution
+        origin = free.origin if origin is None else origin
+        unknown = free.unknown if unknown is None else unknown
+        free = free.free
+    if format is None:
+        suffix = path.suffix.lower()
+        format = {
+            ".txt": "txt",
+            ".map": "movingai",
+            ".yaml": "ros",
+            ".yml": "ros",
+            ".png": "png",
+            ".pgm": "pgm",
+            ".bmp": "bmp",
+        }.get(suffix)
+        if format is None:
+            raise ValueError(
+                f"{path.name}: cannot tell the format from the extension "
+                f"(use one of {', '.join(WRITE_FORMATS)})"
+            )
+    if format == "ros":
+        image = write_ros_map(
+            path,
+            free,
+            resolution=0.05 if resolution is None else resolution,
+            origin=(0.0, 0.0, 0.0) if origin is None else origin,
+            unknown=unknown,
+            image=path.stem + ".pgm",
+        )
+        return [path, image]
+    files = encode_map(free, format)
+    ((_, data),) = files.items()
+    path.write_bytes(data)
+    return [path]
