@@ -1,0 +1,188 @@
+"""Exact engines: BFS for equal move costs and Dijkstra for any kernel (DESIGN.md §2).
+
+Both search backwards from the goal, so ``dist[k]`` is the cost of the cheapest path
+from cell ``k`` *to* the goal (moves may be anisotropic).  A diagonal move
+``k -> k + (dr, dc)`` with ``corner_cutting=False`` needs both ``k + (dr, 0)`` and
+``k + (0, dc)`` free.
+"""
+
+from __future__ import annotations
+
+import numba
+import numpy as np
+
+from ._metrics import MOVE_ARRAY, metric_kernel, move_costs, uniform_cost
+from ._validate import check_bool, check_cell, check_free
+
+
+@numba.njit(cache=True)
+def bfs_hops(free, goal_r, goal_c, allowed, corner_cutting):
+    """Hop counts to the goal over the allowed moves (int32, -1 = unreachable)."""
+    h, w = free.shape
+    dist = np.full((h, w), -1, dtype=np.int32)
+    queue = np.empty(h * w, dtype=np.int32)
+    dist[goal_r, goal_c] = 0
+    queue[0] = goal_r * w + goal_c
+    head = 0
+    tail = 1
+    while head < tail:
+        m = queue[head]
+        head += 1
+        mr = m // w
+        mc = m - mr * w
+        dm = dist[mr, mc] + 1
+        for i in range(8):
+            if not allowed[i]:
+                continue
+            dr = MOVE_ARRAY[i, 0]
+            dc = MOVE_ARRAY[i, 1]
+            kr = mr - dr
+            kc = mc - dc
+            if kr < 0 or kr >= h or kc < 0 or kc >= w:
+                continue
+            if dist[kr, kc] >= 0 or not free[kr, kc]:
+                continue
+            if dr != 0 and dc != 0 and not corner_cutting and not (free[mr, kc] and free[kr, mc]):
+                continue
+            dist[kr, kc] = dm
+            queue[tail] = kr * w + kc
+            tail += 1
+    return dist
+
+
+@numba.njit(cache=True)
+def _sift_up(heap, pos, key, i):
+    node = heap[i]
+    k = key[node]
+    while i > 0:
+        parent = (i - 1) >> 1
+        pn = heap[parent]
+        if key[pn] <= k:
+            break
+        heap[i] = pn
+        pos[pn] = i
+        i = parent
+    heap[i] = node
+    pos[node] = i
+
+
+@numba.njit(cache=True)
+def _sift_down(heap, pos, key, i, size):
+    node = heap[i]
+    k = key[node]
+    while True:
+        child = 2 * i + 1
+        if child >= size:
+            break
+        right = child + 1
+        if right < size and key[heap[right]] < key[heap[child]]:
+            child = right
+        cn = heap[child]
+        if key[cn] >= k:
+            break
+        heap[i] = cn
+        pos[cn] = i
+        i = child
+    heap[i] = node
+    pos[node] = i
+
+
+@numba.njit(cache=True)
+def dijkstra_costs(free, goal_r, goal_c, costs, corner_cutting):
+    """Cheapest cost to the goal for each cell (float64, inf = unreachable).
+
+    An indexed binary heap with decrease-key keeps memory at O(cells).
+    """
+    h, w = free.shape
+    n = h * w
+    key = np.full(n, np.inf)
+    heap = np.empty(n, dtype=np.int32)
+    pos = np.full(n, -1, dtype=np.int32)  # -1 never queued, -2 settled
+    g = goal_r * w + goal_c
+    key[g] = 0.0
+    heap[0] = g
+    pos[g] = 0
+    size = 1
+    while size > 0:
+        m = heap[0]
+        pos[m] = -2
+        size -= 1
+        if size > 0:
+            heap[0] = heap[size]
+            pos[heap[0]] = 0
+            _sift_down(heap, pos, key, 0, size)
+        mr = m // w
+        mc = m - mr * w
+        km = key[m]
+        for i in range(8):
+            c = costs[i]
+            if not np.isfinite(c):
+                continue
+            dr = MOVE_ARRAY[i, 0]
+            dc = MOVE_ARRAY[i, 1]
+            kr = mr - dr
+            kc = mc - dc
+            if kr < 0 or kr >= h or kc < 0 or kc >= w or not free[kr, kc]:
+                continue
+            k = kr * w + kc
+            if pos[k] == -2:
+                continue
+            if dr != 0 and dc != 0 and not corner_cutting and not (free[mr, kc] and free[kr, mc]):
+                continue
+            nk = km + c
+            if nk < key[k]:
+                key[k] = nk
+                if pos[k] == -1:
+                    heap[size] = k
+                    pos[k] = size
+                    size += 1
+                _sift_up(heap, pos, key, pos[k])
+    return key.reshape(h, w)
+
+
+def distance_field(
+    free: np.ndarray, goal: tuple[int, int], kernel: np.ndarray, corner_cutting: bool
+) -> np.ndarray:
+    """Cost-to-goal of every cell (float64, inf = unreachable or obstacle); inputs checked."""
+    costs = move_costs(kernel)
+    unit = uniform_cost(kernel)
+    if unit is not None:
+        hops = bfs_hops(free, goal[0], goal[1], np.isfinite(costs), corner_cutting)
+        return np.where(hops >= 0, hops * unit, np.inf)
+    return dijkstra_costs(free, goal[0], goal[1], costs, corner_cutting)
+
+
+def exact_distance(free, goal, *, metric="chebyshev", corner_cutting=True) -> np.ndarray:
+    """Exact cost from every cell to ``goal``: BFS for equal move costs, else Dijkstra.
+
+    Parameters
+    ----------
+    free : (H, W) bool ndarray
+        ``True`` = free space, indexed ``(row, col)``.
+    goal : (int, int)
+        The goal cell; must be free.
+    metric : str or (3, 3) array_like
+        See :func:`metric_kernel`.
+    corner_cutting : bool
+        When false a diagonal move needs both orthogonally adjacent cells free.
+
+    Returns
+    -------
+    dist : (H, W) float64 ndarray
+        Cost of the cheapest path to the goal; ``inf`` for obstacles and unreachable cells.
+
+    Examples
+    --------
+    >>> free = np.array([[True, True], [False, True]])
+    >>> exact_distance(free, (1, 1))
+    array([[ 1.,  1.],
+           [inf,  0.]])
+    >>> exact_distance(free, (1, 1), metric="manhattan", corner_cutting=False)
+    array([[ 2.,  1.],
+           [inf,  0.]])
+    """
+    free = check_free(free)
+    goal = check_cell(goal, free, "goal")
+    kernel = metric_kernel(metric)
+    corner_cutting = check_bool(corner_cutting, "corner_cutting")
+    return distance_field(free, goal, kernel, corner_cutting)

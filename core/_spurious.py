@@ -1,0 +1,57 @@
+"""Spurious maxima of an LTA distribution (DESIGN.md §4)."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ._coupling import coupling_masks, shifted
+from ._metrics import MOVES
+from ._validate import check_bool, check_cell, check_free
+
+
+def count_spurious_maxima(lta, free, goal, *, reached=None, corner_cutting=True) -> int:
+    """Count free, reached, non-goal cells whose ``w`` is ``>=`` every neighbour's.
+
+    Parameters
+    ----------
+    lta : (H, W) float ndarray
+        An LTA distribution (noisy or not).
+    free : (H, W) bool ndarray
+    goal : (int, int)
+    reached : (H, W) bool ndarray, optional
+        Cells the wave reached (e.g. ``NeuralField.reached``); default: finite cells with
+        ``lta != 0`` (right for noise-free field LTAs and for ``-cost`` LTAs).
+    corner_cutting : bool
+        When false, diagonal neighbours across a corner do not count.
+
+    Returns
+    -------
+    int
+
+    Examples
+    --------
+    >>> free = np.ones((1, 4), dtype=bool)
+    >>> count_spurious_maxima(np.array([[4.0, 3.0, 2.0, 1.0]]), free, (0, 0))
+    0
+    >>> count_spurious_maxima(np.array([[4.0, 3.0, 3.5, 1.0]]), free, (0, 0))
+    1
+    """
+    free = check_free(free)
+    goal = check_cell(goal, free, "goal")
+    corner_cutting = check_bool(corner_cutting, "corner_cutting")
+    lta = np.asarray(lta, dtype=np.float64)
+    if lta.shape != free.shape:
+        raise ValueError(f"lta must have the shape of free {free.shape}, got {lta.shape}")
+    if reached is None:
+        reached = np.isfinite(lta) & (lta != 0)
+    else:
+        reached = np.asarray(reached)
+        if reached.dtype != np.bool_ or reached.shape != free.shape:
+            raise ValueError(f"reached must be a bool array of shape {free.shape}")
+    masks = coupling_masks(free, corner_cutting)
+    is_max = free & reached
+    for k, (dr, dc) in enumerate(MOVES):
+        nb = shifted(lta, dr, dc, -np.inf)
+        is_max &= ~masks[k] | (lta >= nb)
+    is_max[goal] = False
+    return int(is_max.sum())

@@ -1,0 +1,24 @@
+"""The docstring examples in core/ run and stay true."""
+
+import doctest
+import importlib
+
+import pytest
+
+MODULES = [
+    "core._metrics",
+    "core._exact",
+    "core._field",
+    "core._relax",
+    "core._controller",
+    "core._plan",
+    "core._maps_gen",
+    "core._spurious",
+]
+
+
+@pytest.mark.parametrize("name", MODULES)
+def test_docstring_examples_hold(name):
+    module = importlib.import_module(name)
+    result = doctest.testmod(module, optionflags=doctest.NORMALIZE_WHITESPACE)
+    assert result.failed == 0
