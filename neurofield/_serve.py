@@ -1,13 +1,76 @@
-"""`neurofield serve` (not built yet)."""
+"""`neurofield serve`: the page, the REST/websocket API and the 3-D scene in one process."""
 
 from __future__ import annotations
 
 import argparse
+import sys
 
 
 def configure(parser: argparse.ArgumentParser) -> None:
-    pass
+    parser.add_argument(
+        "--host",
+        default=None,
+        help="interface to bind (default 127.0.0.1; 0.0.0.0 = every interface)",
+    )
+    parser.add_argument("--port", type=int, default=None, help="page and API port (default 8000)")
+    parser.add_argument(
+        "--viser-port", type=int, default=None, help="3-D scene port (default 8080)"
+    )
+    parser.add_argument(
+        "--log-level", default="info", choices=["critical", "error", "warning", "info", "debug"]
+    )
+    parser.epilog = (
+        "Settings also come from NEUROFIELD_* environment variables, e.g. "
+        "NEUROFIELD_DATA_DIR (map library), NEUROFIELD_MAX_SESSIONS."
+    )
+
+
+def _urls(app) -> list[str]:
+    settings = app.state.settings
+    host = settings.host
+    shown = "127.0.0.1" if host in ("0.0.0.0", "::", "") else host
+    if ":" in shown:
+        shown = f"[{shown}]"
+    base = f"http://{shown}:{settings.port}"
+    scene_port = getattr(app.state.scene, "port", None)
+    lines = [f"  page       {base}/", f"  API docs   {base}/docs"]
+    lines.append(
+        f"  3-D scene  http://{shown}:{scene_port}/" if scene_port else "  3-D scene  (not running)"
+    )
+    lines.append(f"  data       {settings.data_dir}")
+    return lines
 
 
 def run(args: argparse.Namespace) -> int:
-    raise SystemExit("neurofield serve: not implemented yet")
+    import uvicorn
+
+    from server.app import create_app
+    from server.settings import Settings
+
+    overrides = {
+        k: v
+        for k, v in (("host", args.host), ("port", args.port), ("viser_port", args.viser_port))
+        if v is not None
+    }
+    settings = Settings(**overrides)
+
+    def announce(app) -> None:
+        print("neurofield is running (Ctrl-C stops it):", *_urls(app), sep="\n", flush=True)
+
+    app = create_app(settings, on_ready=announce)
+    config = uvicorn.Config(
+        app,
+        host=settings.host,
+        port=settings.port,
+        log_level=args.log_level,
+        ws_max_size=settings.max_body_bytes,
+        timeout_graceful_shutdown=5,
+    )
+    server = uvicorn.Server(config)
+    server.run()
+    if not server.started:
+        print(
+            "neurofield serve: error: the server did not start (see the log above)", file=sys.stderr
+        )
+        return 1
+    return 0

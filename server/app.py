@@ -1,0 +1,125 @@
+"""The app factory: routers, error handlers, static page and the lifespan's objects.
+
+``create_app(settings)`` returns a FastAPI app whose lifespan puts on ``app.state``:
+``settings``, ``db`` (server.db.Database), ``library`` (MapLibrary), ``sessions``
+(SessionManager) and ``scene`` (the viser scene's handle; ``scene.port`` is None when no
+scene runs).
+"""
+
+from __future__ import annotations
+
+import logging
+from collections.abc import Callable
+from contextlib import asynccontextmanager
+
+from fastapi import FastAPI
+from fastapi.responses import FileResponse, JSONResponse
+from fastapi.staticfiles import StaticFiles
+
+from neurofield import __version__
+from server import errors
+from server.db import Database
+from server.library import MapLibrary
+from server.limits import BodyLimit
+from server.routers import experiments, health, map_files, maps, plan, sessions
+from server.sessions import SessionManager
+from server.settings import Settings, get_settings
+
+log = logging.getLogger("neurofield.server")
+DEMO_MAP = "paper-demo"
+
+DESCRIPTION = """
+Path planning with M. Lemmon's oscillatory neural fields (NIPS 1991).
+
+Grids travel as `{"rows": ["..#.", ...]}` (`.` free, `#` or `@` obstacle); cells as
+`[row, col]` with (0, 0) top-left. Errors are `{"detail": "<field>: <problem>"}`
+(422 invalid input, 404 unknown session or map, 413 too large, 429 limit reached).
+
+`WS /api/sessions/{id}/stream` sends binary STA frames
+(`struct.pack("<4sIHH", b"STA1", tick, height, width)` + `np.packbits(active.ravel(),
+bitorder="little")`) and JSON events (`status`, `reset`, `reached`, `path`, `error`);
+it takes JSON commands `{"type": "play", "fps": 1..120}`, `{"type": "pause"}`,
+`{"type": "step", "ticks": n}`, `{"type": "reset"}`.
+"""
+
+
+def seed_demo(library: MapLibrary, manager: SessionManager) -> None:
+    """On first start save the paper's demo map; on every start open a session on it."""
+    import core
+
+    if library.flag("demo_created") is None:
+        free, start, goal = core.paper_setup(seed=0)
+        library.save(
+            DEMO_MAP, free, start=start, goal=goal, meta={"source": "core.paper_setup(seed=0)"}
+        )
+        library.set_flag("demo_created", "1")
+    try:
+        stored = library.get(DEMO_MAP)
+    except KeyError:  # the user deleted it: respect that
+        return
+    manager.create(stored["free"], start=stored["start"], goal=stored["goal"])
+
+
+def create_app(
+    settings: Settings | None = None, *, on_ready: Callable[[FastAPI], None] | None = None
+) -> FastAPI:
+    """The neurofield web app (page, REST, websocket; the 3-D scene runs in its lifespan).
+
+    ``on_ready(app)`` runs once startup is complete (``neurofield serve`` prints the URLs).
+    """
+    settings = settings or get_settings()
+
+    @asynccontextmanager
+    async def lifespan(app: FastAPI):
+        from server.scene import SceneHandle, start_scene
+
+        db = Database(settings.db_path)
+        library = MapLibrary(db)
+        manager = SessionManager(
+            max_sessions=settings.max_sessions,
+            max_cells=settings.max_cells,
+            ttl_seconds=settings.session_ttl_seconds,
+        )
+        app.state.db, app.state.library, app.state.sessions = db, library, manager
+        if settings.demo:
+            seed_demo(library, manager)
+        manager.start_janitor(settings.eviction_interval_seconds)
+        if settings.scene and settings.viser_port is not None:
+            scene = start_scene(manager, host=settings.host, port=settings.viser_port)
+        else:
+            scene = SceneHandle(port=None)
+        app.state.scene = scene
+        if on_ready is not None:
+            on_ready(app)
+        try:
+            yield
+        finally:
+            try:
+                scene.stop()
+            finally:
+                manager.close()
+                db.close()
+
+    app = FastAPI(
+        title="neurofield",
+        version=__version__,
+        description=DESCRIPTION,
+        lifespan=lifespan,
+    )
+    app.state.settings = settings
+    errors.install(app)
+    for module in (health, plan, sessions, maps, map_files, experiments):
+        app.include_router(module.router)
+
+    static_dir = settings.static_dir
+    app.mount("/static", StaticFiles(directory=static_dir, check_dir=False), name="static")
+
+    @app.get("/", include_in_schema=False)
+    def index():
+        page = static_dir / "index.html"
+        if not page.is_file():
+            return JSONResponse({"detail": f"page: {page} is missing"}, status_code=404)
+        return FileResponse(page)
+
+    app.add_middleware(BodyLimit, max_bytes=settings.max_body_bytes)
+    return app

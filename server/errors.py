@@ -1,0 +1,122 @@
+"""Exceptions the service raises and the handlers that turn them into 4xx responses.
+
+Every error response is ``{"detail": "<field>: <problem>"}`` (a string), including request
+validation errors, so clients read one shape.
+"""
+
+from __future__ import annotations
+
+import logging
+
+from fastapi import FastAPI, Request
+from fastapi.exceptions import RequestValidationError
+from fastapi.responses import JSONResponse
+from pydantic import BaseModel
+from starlette.exceptions import HTTPException as StarletteHTTPException
+
+log = logging.getLogger("neurofield.server")
+
+
+class TooLarge(ValueError):
+    """Input over a size limit (HTTP 413)."""
+
+
+class LimitReached(RuntimeError):
+    """A resource limit such as the number of sessions is used up (HTTP 429)."""
+
+
+class NotFound(KeyError):
+    """Unknown session or map (HTTP 404); ``str()`` is the detail."""
+
+    def __str__(self) -> str:
+        return str(self.args[0]) if self.args else "not found"
+
+
+class ErrorResponse(BaseModel):
+    """Body of every 4xx response."""
+
+    detail: str
+
+
+def error_responses(*codes: int) -> dict[int, dict]:
+    """OpenAPI ``responses=`` entries for the listed error codes."""
+    text = {
+        400: "malformed request",
+        404: "unknown session or map",
+        409: "conflicts with the current state",
+        413: "body or grid over a size limit",
+        422: "invalid input; `detail` names the field and the problem",
+        429: "a limit (e.g. the number of sessions) is used up",
+    }
+    return {c: {"model": ErrorResponse, "description": text.get(c, "error")} for c in codes}
+
+
+_TYPE_TAGS = {"str", "int", "float", "bool", "list", "dict", "none", "tuple"}
+
+
+def _is_union_tag(part: str) -> bool:
+    # pydantic adds the union member to the location ("metric.literal[...]",
+    # "metric.MetricKernel"); our field names are lower_snake_case words.
+    return "[" in part or "(" in part or "-" in part or part[:1].isupper() or part in _TYPE_TAGS
+
+
+def _loc(loc) -> str:
+    parts = [str(p) for p in loc]
+    if parts and parts[0] in ("body", "query", "path", "header"):
+        parts = parts[1:] or parts
+    out = ""
+    for p in parts:
+        if p.isdigit():
+            out += f"[{p}]"
+        elif not _is_union_tag(p):
+            out += f".{p}" if out else p
+    return out or "body"
+
+
+def validation_detail(exc: RequestValidationError) -> str:
+    """One line naming each broken field: ``"grid.rows[2]: Input should be a valid string"``."""
+    by_field: dict[str, list[str]] = {}
+    for err in exc.errors():
+        if err.get("type") == "json_invalid":
+            ctx = err.get("ctx") or {}
+            by_field.setdefault("body", []).append(
+                f"malformed JSON ({ctx.get('error', err.get('msg'))})"
+            )
+            continue
+        msg = str(err.get("msg", "invalid")).removeprefix("Value error, ")
+        msgs = by_field.setdefault(_loc(err.get("loc", ())), [])
+        if msg not in msgs:
+            msgs.append(msg)
+    parts = [f"{name}: {' or '.join(msgs)}" for name, msgs in list(by_field.items())[:5]]
+    return "; ".join(parts) or "body: invalid request"
+
+
+def install(app: FastAPI) -> None:
+    """Register the handlers: validation -> 422, ValueError -> 422, TooLarge -> 413, ..."""
+
+    @app.exception_handler(RequestValidationError)
+    async def _validation(request: Request, exc: RequestValidationError):
+        return JSONResponse({"detail": validation_detail(exc)}, status_code=422)
+
+    @app.exception_handler(StarletteHTTPException)
+    async def _http(request: Request, exc: StarletteHTTPException):
+        return JSONResponse(
+            {"detail": str(exc.detail)}, status_code=exc.status_code, headers=exc.headers
+        )
+
+    @app.exception_handler(TooLarge)
+    async def _too_large(request: Request, exc: TooLarge):
+        return JSONResponse({"detail": str(exc)}, status_code=413)
+
+    @app.exception_handler(NotFound)
+    async def _not_found(request: Request, exc: NotFound):
+        return JSONResponse({"detail": str(exc)}, status_code=404)
+
+    @app.exception_handler(LimitReached)
+    async def _limit(request: Request, exc: LimitReached):
+        return JSONResponse({"detail": str(exc)}, status_code=429)
+
+    @app.exception_handler(ValueError)
+    async def _value(request: Request, exc: ValueError):
+        # core raises ValueError naming the argument: that is the client's mistake.
+        return JSONResponse({"detail": str(exc)}, status_code=422)

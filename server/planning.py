@@ -1,0 +1,145 @@
+"""The thin layer between JSON parameters and ``core``: defaults, merging, plan kwargs."""
+
+from __future__ import annotations
+
+import copy
+import math
+from typing import Any
+
+import numpy as np
+
+import core
+
+DEFAULT_NOISE: dict[str, Any] = {
+    "selection_bits": None,
+    "lta_bits": None,
+    "lta_model": "state",
+    "sta_bits": None,
+    "seed": None,
+}
+DEFAULT_PARAMS: dict[str, Any] = {
+    "metric": "chebyshev",
+    "corner_cutting": True,
+    "inhibition": 18.0,
+    "disturbance": 1.0,
+    "engine": "auto",
+    "selection": "argmax",
+    "noise": DEFAULT_NOISE,
+    "replan": False,
+    "max_replans": 10,
+}
+
+
+def merge_params(base: dict | None, patch: dict | None) -> dict:
+    """``base`` (defaults when None) with the keys of ``patch`` replaced (noise merged)."""
+    out = copy.deepcopy(base if base is not None else DEFAULT_PARAMS)
+    for key, value in (patch or {}).items():
+        if key not in DEFAULT_PARAMS:
+            raise ValueError(f"params.{key}: unknown parameter")
+        if key == "noise":
+            for nkey, nvalue in (value or {}).items():
+                if nkey not in DEFAULT_NOISE:
+                    raise ValueError(f"params.noise.{nkey}: unknown parameter")
+                out["noise"][nkey] = nvalue
+        else:
+            out[key] = copy.deepcopy(value)
+    return out
+
+
+def core_metric(metric):
+    """A metric for ``core``: a preset name, or ``{"kernel": 3x3}`` with None = forbidden."""
+    if isinstance(metric, dict):
+        if set(metric) != {"kernel"}:
+            raise ValueError('metric: expected a preset name or {"kernel": [[...] x3] x3}')
+        try:
+            kernel = np.array(
+                [[math.inf if v is None else float(v) for v in row] for row in metric["kernel"]],
+                dtype=float,
+            )
+        except (TypeError, ValueError):
+            raise ValueError(
+                "metric.kernel: must be 3 rows of 3 numbers (null = forbidden)"
+            ) from None
+        return kernel
+    return metric
+
+
+def check_params(params: dict) -> None:
+    """ValueError naming the parameter when ``core`` would reject it."""
+    try:
+        core.metric_kernel(core_metric(params["metric"]))
+    except ValueError as exc:
+        msg = str(exc)
+        raise ValueError(msg if msg.startswith("metric") else f"metric: {msg}") from None
+
+
+def plan_kwargs(params: dict) -> dict:
+    """Keyword arguments of ``core.plan`` from JSON parameters."""
+    noise = params["noise"]
+    return {
+        "metric": core_metric(params["metric"]),
+        "corner_cutting": bool(params["corner_cutting"]),
+        "engine": params["engine"],
+        "selection": params["selection"],
+        "selection_noise_bits": noise["selection_bits"],
+        "lta_noise_bits": noise["lta_bits"],
+        "lta_noise_model": noise["lta_model"],
+        "sta_noise_bits": noise["sta_bits"],
+        "seed": noise["seed"],
+        "replan": bool(params["replan"]),
+        "max_replans": int(params["max_replans"]),
+        "inhibition": float(params["inhibition"]),
+        "disturbance": float(params["disturbance"]),
+    }
+
+
+def field_kwargs(params: dict) -> dict:
+    """Keyword arguments of ``core.NeuralField`` from JSON parameters."""
+    noise = params["noise"]
+    return {
+        "inhibition": float(params["inhibition"]),
+        "disturbance": float(params["disturbance"]),
+        "sta_noise_bits": noise["sta_bits"],
+        "lta_noise_bits": noise["lta_bits"],
+        "lta_noise_model": noise["lta_model"],
+        "corner_cutting": bool(params["corner_cutting"]),
+        "seed": noise["seed"],
+    }
+
+
+def _finite(value):
+    if isinstance(value, float) and not math.isfinite(value):
+        return None
+    if isinstance(value, list):
+        return [_finite(v) for v in value]
+    if isinstance(value, tuple):
+        return [_finite(v) for v in value]
+    if isinstance(value, dict):
+        return {k: _finite(v) for k, v in value.items()}
+    if isinstance(value, np.generic):
+        return _finite(value.item())
+    return value
+
+
+def result_json(result, *, include_lta: bool = False) -> dict:
+    """The JSON body of a plan result (non-finite floats become null)."""
+    data = result.to_dict(include_lta=include_lta)
+    if not include_lta:
+        data.pop("lta", None)
+    return _finite(data)
+
+
+def check_cell(name: str, cell, free: np.ndarray) -> tuple[int, int] | None:
+    """``cell`` as ``(row, col)`` when it is a free cell of ``free``; ValueError otherwise."""
+    if cell is None:
+        return None
+    try:
+        r, c = (int(v) for v in cell)
+    except (TypeError, ValueError):
+        raise ValueError(f"{name}: expected [row, col], got {cell!r}") from None
+    h, w = free.shape
+    if not (0 <= r < h and 0 <= c < w):
+        raise ValueError(f"{name}: [{r}, {c}] is outside the {h}x{w} grid")
+    if not free[r, c]:
+        raise ValueError(f"{name}: [{r}, {c}] is an obstacle")
+    return (r, c)

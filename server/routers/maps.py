@@ -1,0 +1,75 @@
+"""The map library: named maps kept in SQLite under the data directory."""
+
+from __future__ import annotations
+
+from typing import Annotated
+
+from fastapi import APIRouter, Path, Response
+
+from core.maps import format_rows
+from server import planning
+from server.deps import LibraryDep, SettingsDep, grid_to_free
+from server.errors import NotFound, error_responses
+from server.library import NAME_PATTERN
+from server.schemas import MapInfo, MapOut, MapPut
+
+router = APIRouter(prefix="/api/maps", tags=["maps"])
+
+Name = Annotated[
+    str,
+    Path(
+        pattern=NAME_PATTERN, description="letters, digits, '_', '.', '-'", examples=["warehouse-1"]
+    ),
+]
+
+
+def _out(stored: dict) -> dict:
+    return {
+        "name": stored["name"],
+        "height": stored["height"],
+        "width": stored["width"],
+        "grid": {"rows": format_rows(stored["free"])},
+        "start": None if stored["start"] is None else list(stored["start"]),
+        "goal": None if stored["goal"] is None else list(stored["goal"]),
+        "meta": stored["meta"],
+        "created": stored["created"],
+        "updated": stored["updated"],
+    }
+
+
+def _get(library, name: str) -> dict:
+    try:
+        return library.get(name)
+    except KeyError:
+        raise NotFound(f"map: no map named {name!r}") from None
+
+
+@router.get("", response_model=list[MapInfo])
+def list_maps(library: LibraryDep) -> list[dict]:
+    """Every stored map (name, size, last save), sorted by name."""
+    return library.list()
+
+
+@router.put("/{name}", response_model=MapInfo, responses=error_responses(413, 422))
+def put_map(name: Name, body: MapPut, library: LibraryDep, settings: SettingsDep) -> dict:
+    """Store a map under ``name`` (replaces an existing one)."""
+    free = grid_to_free(body.grid, settings)
+    start = planning.check_cell("start", body.start, free)
+    goal = planning.check_cell("goal", body.goal, free)
+    return library.save(name, free, start=start, goal=goal, meta=body.meta)
+
+
+@router.get("/{name}", response_model=MapOut, responses=error_responses(404, 422))
+def get_map(name: Name, library: LibraryDep) -> dict:
+    """One stored map with its grid."""
+    return _out(_get(library, name))
+
+
+@router.delete("/{name}", status_code=204, responses=error_responses(404, 422))
+def delete_map(name: Name, library: LibraryDep) -> Response:
+    """Delete a stored map."""
+    try:
+        library.delete(name)
+    except KeyError:
+        raise NotFound(f"map: no map named {name!r}") from None
+    return Response(status_code=204)

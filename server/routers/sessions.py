@@ -1,0 +1,280 @@
+"""Field sessions: REST endpoints and the websocket STA stream."""
+
+from __future__ import annotations
+
+import asyncio
+import contextlib
+from typing import Annotated
+
+from fastapi import APIRouter, Body, Response, WebSocket
+from starlette.concurrency import run_in_threadpool
+
+import core
+from server import planning, wire
+from server.deps import LibraryDep, SessionsDep, SettingsDep, grid_to_free
+from server.errors import NotFound, error_responses
+from server.schemas import (
+    DemoRequest,
+    LtaOut,
+    PaintRequest,
+    PathRequest,
+    PlanResponse,
+    PlayRequest,
+    RandomRequest,
+    RunRequest,
+    SessionCreate,
+    SessionOut,
+    SessionPatch,
+    SessionSummary,
+    StepRequest,
+)
+from server.sessions import Session
+from server.viewers import Viewer
+
+router = APIRouter(prefix="/api/sessions", tags=["sessions"])
+
+E404 = error_responses(404)
+E404_422 = error_responses(404, 422)
+
+
+@router.post(
+    "", status_code=201, response_model=SessionOut, responses=error_responses(404, 413, 422, 429)
+)
+def create_session(
+    body: SessionCreate, sessions: SessionsDep, library: LibraryDep, settings: SettingsDep
+) -> dict:
+    """Create a session on ``grid`` (text rows) or on the library map ``map``."""
+    if (body.grid is None) == (body.map is None):
+        raise ValueError("grid: give exactly one of `grid` and `map`")
+    start, goal = body.start, body.goal
+    if body.grid is not None:
+        free = grid_to_free(body.grid, settings)
+    else:
+        try:
+            stored = library.get(body.map)
+        except KeyError:
+            raise NotFound(f"map: no map named {body.map!r}") from None
+        free = stored["free"]
+        if "start" not in body.model_fields_set:
+            start = stored["start"]
+        if "goal" not in body.model_fields_set:
+            goal = stored["goal"]
+    params = None if body.params is None else body.params.model_dump(exclude_unset=True)
+    return sessions.create(free, start=start, goal=goal, params=params).summary()
+
+
+@router.get("", response_model=list[SessionSummary])
+def list_sessions(sessions: SessionsDep) -> list[dict]:
+    """Every session (without grid rows), oldest first."""
+    return [s.summary(rows=False) for s in sessions.list()]
+
+
+@router.get("/{session_id}", response_model=SessionOut, responses=E404)
+def get_session(session_id: str, sessions: SessionsDep) -> dict:
+    """One session with its grid."""
+    return sessions.get(session_id).summary()
+
+
+@router.patch("/{session_id}", response_model=SessionOut, responses=error_responses(404, 413, 422))
+def patch_session(
+    session_id: str, body: SessionPatch, sessions: SessionsDep, settings: SettingsDep
+) -> dict:
+    """Change grid, start, goal and/or params; the wave restarts (``reset`` event).
+
+    ``null`` clears ``start`` or ``goal``; ``params`` may hold any subset of the keys.
+    """
+    session = sessions.get(session_id)
+    given = body.model_fields_set
+    kwargs: dict = {}
+    if "grid" in given:
+        if body.grid is None:
+            raise ValueError("grid: must be a grid, not null")
+        kwargs["free"] = grid_to_free(body.grid, settings)
+    if "start" in given:
+        kwargs["start"] = body.start
+    if "goal" in given:
+        kwargs["goal"] = body.goal
+    if "params" in given and body.params is not None:
+        kwargs["params"] = body.params.model_dump(exclude_unset=True)
+    session.update(**kwargs)
+    return session.summary()
+
+
+@router.delete("/{session_id}", status_code=204, responses=E404)
+def delete_session(session_id: str, sessions: SessionsDep) -> Response:
+    """Delete a session; its viewers get an ``error`` event and are disconnected."""
+    sessions.delete(session_id)
+    return Response(status_code=204)
+
+
+@router.post("/{session_id}/paint", response_model=SessionSummary, responses=E404_422)
+def paint(session_id: str, body: PaintRequest, sessions: SessionsDep) -> dict:
+    """Paint cells; the wave restarts and viewers get ``reset`` with the cells."""
+    session = sessions.get(session_id)
+    session.paint(body.cells, obstacle=body.obstacle)
+    return session.summary(rows=False)
+
+
+@router.post("/{session_id}/step", response_model=SessionSummary, responses=E404_422)
+def step(
+    session_id: str,
+    sessions: SessionsDep,
+    settings: SettingsDep,
+    body: Annotated[StepRequest | None, Body()] = None,
+) -> dict:
+    """Advance the field ``ticks`` ticks (default 1); viewers get the last frame."""
+    session = sessions.get(session_id)
+    ticks = 1 if body is None else body.ticks
+    if ticks > settings.max_step_ticks:
+        raise ValueError(f"ticks: must be at most {settings.max_step_ticks}, got {ticks}")
+    session.step(ticks)
+    return session.summary(rows=False)
+
+
+@router.post("/{session_id}/run", response_model=SessionSummary, responses=E404_422)
+def run(
+    session_id: str, sessions: SessionsDep, body: Annotated[RunRequest | None, Body()] = None
+) -> dict:
+    """Tick until the start neuron fires (``reached_tick`` says when; null: it never did)."""
+    session = sessions.get(session_id)
+    session.run(max_ticks=None if body is None else body.max_ticks)
+    return session.summary(rows=False)
+
+
+@router.post("/{session_id}/reset", response_model=SessionSummary, responses=E404)
+def reset(session_id: str, sessions: SessionsDep) -> dict:
+    """Restart the wave from tick 0."""
+    session = sessions.get(session_id)
+    session.reset()
+    return session.summary(rows=False)
+
+
+@router.post("/{session_id}/play", response_model=SessionSummary, responses=E404_422)
+def play(
+    session_id: str, sessions: SessionsDep, body: Annotated[PlayRequest | None, Body()] = None
+) -> dict:
+    """Start ticking ``fps`` times a second (1..120) for every viewer."""
+    session = sessions.get(session_id)
+    session.play(30.0 if body is None else body.fps)
+    return session.summary(rows=False)
+
+
+@router.post("/{session_id}/pause", response_model=SessionSummary, responses=E404)
+def pause(session_id: str, sessions: SessionsDep) -> dict:
+    """Stop ticking."""
+    session = sessions.get(session_id)
+    session.pause()
+    return session.summary(rows=False)
+
+
+@router.get("/{session_id}/lta", response_model=LtaOut, responses=E404)
+def lta(session_id: str, sessions: SessionsDep) -> dict:
+    """The long-term activity (LTA) of every neuron at the current tick."""
+    session = sessions.get(session_id)
+    with session.lock:
+        values = session.lta
+        tick = session.tick
+    h, w = values.shape
+    return {"tick": tick, "height": h, "width": w, "lta": values.tolist()}
+
+
+@router.post("/{session_id}/path", response_model=PlanResponse, responses=E404_422)
+def path(
+    session_id: str, sessions: SessionsDep, body: Annotated[PathRequest | None, Body()] = None
+) -> dict:
+    """Plan on the session's grid/start/goal/params (like ``/api/plan``); viewers get a
+    ``path`` event with the same body."""
+    include_lta = False if body is None else body.include_lta
+    result = sessions.get(session_id).plan()
+    return planning.result_json(result, include_lta=include_lta)
+
+
+@router.post(
+    "/{session_id}/random", response_model=SessionOut, responses=error_responses(404, 413, 422)
+)
+def random_obstacles(
+    session_id: str, body: RandomRequest, sessions: SessionsDep, settings: SettingsDep
+) -> dict:
+    """Replace the grid with seeded random obstacles (start and goal stay free)."""
+    session = sessions.get(session_id)
+    h0, w0 = session.shape
+    shape = (body.height or h0, body.width or w0)
+    if shape[0] * shape[1] > settings.max_cells:
+        raise ValueError(
+            f"height: {shape[0]}x{shape[1]} is over the limit of {settings.max_cells} cells"
+        )
+    with session.lock:
+        keep = [
+            c
+            for c in (session.start, session.goal)
+            if c is not None and c[0] < shape[0] and c[1] < shape[1]
+        ]
+        free = core.random_map(shape, body.density, seed=body.seed, keep_free=keep)
+        start = session.start if session.start in keep else None
+        goal = session.goal if session.goal in keep else None
+        session.update(free=free, start=start, goal=goal)
+        return session.summary()
+
+
+@router.post("/{session_id}/demo", response_model=SessionOut, responses=E404_422)
+def demo(
+    session_id: str, sessions: SessionsDep, body: Annotated[DemoRequest | None, Body()] = None
+) -> dict:
+    """Load the paper's demo setup (100x100, goal (70, 10), start (10, 90))."""
+    session = sessions.get(session_id)
+    free, start, goal = core.paper_setup(seed=0 if body is None else body.seed)
+    session.update(free=free, start=start, goal=goal)
+    return session.summary()
+
+
+def _apply(session: Session, cmd: dict, max_step_ticks: int) -> None:
+    kind = cmd["type"]
+    if kind == "play":
+        session.play(cmd["fps"])
+    elif kind == "pause":
+        session.pause()
+    elif kind == "step":
+        if cmd["ticks"] > max_step_ticks:
+            raise ValueError(f"ticks: must be at most {max_step_ticks}, got {cmd['ticks']}")
+        session.step(cmd["ticks"])
+    elif kind == "reset":
+        session.reset()
+
+
+@router.websocket("/{session_id}/stream")
+async def stream(websocket: WebSocket, session_id: str) -> None:
+    """Binary STA frames and JSON events out, JSON commands in (see ``server.wire``)."""
+    state = websocket.app.state
+    await websocket.accept()
+    try:
+        session = state.sessions.get(session_id)
+    except NotFound as exc:
+        await websocket.send_json(wire.error_event(str(exc)))
+        await websocket.close(code=4404, reason="unknown session")
+        return
+    viewer = Viewer(asyncio.get_running_loop(), maxlen=state.settings.viewer_queue)
+    with session.lock:  # the first frame and the listener see the same state
+        viewer.push(session.status())
+        viewer.push(session.frame())
+        remove = session.add_listener(viewer.push, viewer=True)
+    pump = asyncio.create_task(viewer.pump(websocket, session))
+    try:
+        while not session.closed:
+            message = await websocket.receive()
+            if message["type"] == "websocket.disconnect":
+                break
+            raw = message.get("text")
+            if raw is None:
+                raw = message.get("bytes") or b""
+            try:
+                cmd = wire.parse_command(raw)
+                await run_in_threadpool(_apply, session, cmd, state.settings.max_step_ticks)
+            except (ValueError, KeyError) as exc:
+                viewer.push(wire.error_event(str(exc)))
+    except Exception:  # the client vanished mid-receive
+        pass
+    finally:
+        remove()
+        pump.cancel()
+        with contextlib.suppress(asyncio.CancelledError, Exception):
+            await pump

@@ -1,0 +1,350 @@
+"""Every request and response body of the REST API (pydantic models, one module).
+
+Grids travel as ``{"rows": ["..#.", ...]}``: one string per row, ``.`` free, ``#`` or ``@``
+obstacle, all rows equally long. Cells travel as ``[row, col]`` with (0, 0) top-left.
+Every error response is ``{"detail": "<field>: <problem>"}``.
+"""
+
+from __future__ import annotations
+
+from typing import Annotated, Any, Literal
+
+from pydantic import BaseModel, ConfigDict, Field
+
+from server.library import NAME_PATTERN
+
+Cell = Annotated[
+    list[Annotated[int, Field(ge=0, le=65535)]],
+    Field(min_length=2, max_length=2, description="[row, col], (0, 0) top-left", examples=[[1, 3]]),
+]
+Bits = Annotated[float, Field(ge=-64, le=64, allow_inf_nan=False)]
+MetricPreset = Literal["chebyshev", "octile", "manhattan", "diagonal"]
+MapName = Annotated[str, Field(pattern=NAME_PATTERN, examples=["warehouse-1"])]
+
+EXAMPLE_ROWS = ["....", ".##.", "....", "...."]
+
+
+class _Body(BaseModel):
+    model_config = ConfigDict(extra="forbid")
+
+
+class Grid(_Body):
+    """A grid as text rows: ``.`` free, ``#`` or ``@`` obstacle, all rows equally long."""
+
+    rows: list[Annotated[str, Field(min_length=1)]] = Field(
+        min_length=1, description="one string per grid row, top row first"
+    )
+    model_config = ConfigDict(
+        extra="forbid", json_schema_extra={"examples": [{"rows": EXAMPLE_ROWS}]}
+    )
+
+
+class MetricKernel(_Body):
+    """A custom metric: the cost of each of the 8 moves (centre unused, null = forbidden)."""
+
+    kernel: list[
+        Annotated[
+            list[Annotated[float, Field(allow_inf_nan=False)] | None],
+            Field(min_length=3, max_length=3),
+        ]
+    ] = Field(min_length=3, max_length=3)
+    model_config = ConfigDict(
+        extra="forbid",
+        json_schema_extra={"examples": [{"kernel": [[1.5, 1, 1.5], [1, 0, 1], [1.5, 1, 1.5]]}]},
+    )
+
+
+Metric = MetricPreset | MetricKernel
+
+
+class Noise(_Body):
+    """Noise levels in bits: amplitude 2**(-bits) in LTA units; null = no noise."""
+
+    selection_bits: Bits | None = Field(None, description="controller selection noise")
+    lta_bits: Bits | None = Field(None, description="LTA noise")
+    lta_model: Literal["state", "readout"] = Field("state", description="where LTA noise enters")
+    sta_bits: Bits | None = Field(None, description="STA (circuit) noise inside Eq. 4")
+    seed: int | None = Field(None, ge=0, le=2**63 - 1, description="seed of every noise source")
+    model_config = ConfigDict(
+        extra="forbid",
+        json_schema_extra={"examples": [{"selection_bits": 2, "lta_bits": None, "seed": 7}]},
+    )
+
+
+class PlanOptions(_Body):
+    metric: Metric = Field("chebyshev", description='preset name or {"kernel": 3x3}')
+    corner_cutting: bool = Field(True, description="diagonal moves past obstacle corners")
+    engine: Literal["auto", "field", "relaxation", "exact"] = "auto"
+    selection: Literal["argmax", "maxnet"] = "argmax"
+    noise: Noise = Field(default_factory=Noise)
+    replan: bool = Field(False, description="re-run the field where the robot stopped early")
+    max_replans: int = Field(10, ge=0, le=1000)
+
+
+class PlanRequest(PlanOptions):
+    """A stateless planning request."""
+
+    grid: Grid
+    start: Cell
+    goal: Cell
+    include_lta: bool = Field(False, description="add the LTA map (rows of floats)")
+    model_config = ConfigDict(
+        extra="forbid",
+        json_schema_extra={
+            "examples": [
+                {"grid": {"rows": EXAMPLE_ROWS}, "start": [0, 0], "goal": [3, 3]},
+                {
+                    "grid": {"rows": EXAMPLE_ROWS},
+                    "start": [0, 0],
+                    "goal": [3, 3],
+                    "metric": "octile",
+                    "corner_cutting": False,
+                    "noise": {"selection_bits": 2, "seed": 1},
+                    "include_lta": True,
+                },
+            ]
+        },
+    )
+
+
+class PlanResponse(BaseModel):
+    """What the planner found."""
+
+    reached: bool = Field(description="the robot got to the goal")
+    path: list[list[int]] = Field(description="[row, col] cells from start to where it ended")
+    cost: float | None = Field(description="path cost under the metric (null: infinite)")
+    ticks: int | None = Field(description="field ticks until the start fired (null: no field)")
+    engine: str = Field(description="engine that produced the LTA")
+    replans: int
+    stop: list[int] | None = Field(description="cell where the robot stopped")
+    reason: str | None = Field(description="why it did not reach the goal (null: reached)")
+    early_stops: list[list[int]] = Field(default_factory=list)
+    lta: list[list[float | None]] | None = Field(None, description="only with include_lta")
+    model_config = ConfigDict(extra="allow")
+
+
+class SessionParams(PlanOptions):
+    """Parameters of a session's field and planner (PATCH may send any subset)."""
+
+    inhibition: float = Field(
+        18.0,
+        gt=0,
+        le=1e6,
+        allow_inf_nan=False,
+        description="A in Eq. 4 (>= 18 is the safe default)",
+    )
+    disturbance: float = Field(
+        1.0, gt=0, le=1, allow_inf_nan=False, description="y at the goal neuron, in (0, 1]"
+    )
+    model_config = ConfigDict(
+        extra="forbid",
+        json_schema_extra={"examples": [{"metric": "chebyshev", "inhibition": 18.0}]},
+    )
+
+
+class SessionCreate(_Body):
+    """A new session on ``grid`` or on the library map ``map`` (exactly one of them).
+
+    Start and goal default to the library map's when ``map`` is given.
+    """
+
+    grid: Grid | None = None
+    map: MapName | None = Field(None, description="name of a library map to copy")
+    start: Cell | None = None
+    goal: Cell | None = None
+    params: SessionParams | None = None
+    model_config = ConfigDict(
+        extra="forbid",
+        json_schema_extra={
+            "examples": [
+                {"grid": {"rows": EXAMPLE_ROWS}, "start": [0, 0], "goal": [3, 3]},
+                {"map": "paper-demo"},
+            ]
+        },
+    )
+
+
+class SessionPatch(_Body):
+    """Change a session; every present key is applied (null clears start/goal).
+
+    Any change restarts the wave at tick 0 and sends a ``reset`` event to every viewer.
+    """
+
+    grid: Grid | None = None
+    start: Cell | None = None
+    goal: Cell | None = None
+    params: SessionParams | None = None
+    model_config = ConfigDict(
+        extra="forbid",
+        json_schema_extra={
+            "examples": [{"goal": [3, 0]}, {"params": {"noise": {"sta_bits": 3, "seed": 1}}}]
+        },
+    )
+
+
+class PaintRequest(_Body):
+    """Paint cells as obstacles (``obstacle: true``) or free space; restarts the wave."""
+
+    cells: list[Cell] = Field(max_length=1_000_000)
+    obstacle: bool = True
+    model_config = ConfigDict(
+        extra="forbid",
+        json_schema_extra={"examples": [{"cells": [[1, 1], [2, 1]], "obstacle": True}]},
+    )
+
+
+class StepRequest(_Body):
+    ticks: int = Field(1, ge=1, description="ticks to advance (limit: settings.max_step_ticks)")
+    model_config = ConfigDict(extra="forbid", json_schema_extra={"examples": [{"ticks": 5}]})
+
+
+class PlayRequest(_Body):
+    """Start the session's ticker: ``fps`` ticks a second for every viewer."""
+
+    fps: float = Field(30.0, ge=1, le=120, allow_inf_nan=False)
+    model_config = ConfigDict(extra="forbid", json_schema_extra={"examples": [{"fps": 60}]})
+
+
+class RunRequest(_Body):
+    max_ticks: int | None = Field(None, ge=1, description="give up after this many ticks")
+    model_config = ConfigDict(extra="forbid", json_schema_extra={"examples": [{"max_ticks": 1000}]})
+
+
+class RunResponse(BaseModel):
+    fired: bool = Field(description="the start neuron fired")
+    tick: int
+
+
+class PathRequest(_Body):
+    include_lta: bool = False
+    model_config = ConfigDict(
+        extra="forbid", json_schema_extra={"examples": [{"include_lta": False}]}
+    )
+
+
+class RandomRequest(_Body):
+    """Replace the session's grid with seeded random obstacles (``core.random_map``).
+
+    The start and goal cells stay free; ``height``/``width`` resize the grid (default: the
+    current size). Restarts the wave (``reset`` event with reason ``grid``).
+    """
+
+    density: float = Field(ge=0, le=0.95, allow_inf_nan=False, description="obstacle fraction")
+    seed: int | None = Field(None, ge=0, le=2**63 - 1)
+    height: int | None = Field(None, ge=1, le=65535)
+    width: int | None = Field(None, ge=1, le=65535)
+    model_config = ConfigDict(
+        extra="forbid", json_schema_extra={"examples": [{"density": 0.2, "seed": 3}]}
+    )
+
+
+class DemoRequest(_Body):
+    """Load the paper's demo setup (``core.paper_setup``): 100x100, goal (70, 10)."""
+
+    seed: int = Field(0, ge=0, le=2**32 - 1)
+    model_config = ConfigDict(extra="forbid", json_schema_extra={"examples": [{"seed": 0}]})
+
+
+class NoiseOut(BaseModel):
+    selection_bits: float | None
+    lta_bits: float | None
+    lta_model: str
+    sta_bits: float | None
+    seed: int | None
+
+
+class ParamsOut(BaseModel):
+    metric: str | dict[str, Any]
+    corner_cutting: bool
+    inhibition: float
+    disturbance: float
+    engine: str
+    selection: str
+    noise: NoiseOut
+    replan: bool
+    max_replans: int
+
+
+class SessionSummary(BaseModel):
+    """A session without its grid rows (lists and ``reset`` events use this)."""
+
+    id: str
+    height: int
+    width: int
+    start: list[int] | None
+    goal: list[int] | None
+    params: ParamsOut
+    tick: int
+    active_count: int = Field(description="active neurons at this tick")
+    start_active: bool = Field(description="the start neuron is active at this tick")
+    reached_tick: int | None = Field(description="tick the start neuron first fired")
+    playing: bool
+    fps: float
+    viewers: int = Field(description="websocket viewers attached")
+
+
+class SessionOut(SessionSummary):
+    """A session with its grid."""
+
+    grid: Grid
+
+
+class LtaOut(BaseModel):
+    tick: int
+    height: int
+    width: int
+    lta: list[list[float]] = Field(description="long-term activity, row by row")
+
+
+class MapPut(_Body):
+    """A map to store in the library under the URL's name (replaces an older one)."""
+
+    grid: Grid
+    start: Cell | None = None
+    goal: Cell | None = None
+    meta: dict[str, Any] = Field(default_factory=dict, description="free-form JSON object")
+    model_config = ConfigDict(
+        extra="forbid",
+        json_schema_extra={
+            "examples": [
+                {
+                    "grid": {"rows": EXAMPLE_ROWS},
+                    "start": [0, 0],
+                    "goal": [3, 3],
+                    "meta": {"source": "hand-drawn"},
+                }
+            ]
+        },
+    )
+
+
+class MapInfo(BaseModel):
+    name: str
+    height: int
+    width: int
+    updated: float = Field(description="unix time of the last save [s]")
+
+
+class MapOut(MapInfo):
+    grid: Grid
+    start: list[int] | None
+    goal: list[int] | None
+    meta: dict[str, Any]
+    created: float
+
+
+class Health(BaseModel):
+    status: Literal["ok"]
+    version: str
+
+
+class Limits(BaseModel):
+    max_cells: int
+    max_sessions: int
+    max_body_bytes: int
+
+
+class Config(BaseModel):
+    version: str
+    viser_port: int | None = Field(description="port of the 3-D scene (null: not running)")
+    limits: Limits

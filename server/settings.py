@@ -1,0 +1,64 @@
+"""Settings of the service: one pydantic-settings class, env prefix ``NEUROFIELD_``.
+
+Every limit lives here with a safe default; tests build their own ``Settings(...)`` and pass
+it to ``create_app`` instead of touching the environment.
+"""
+
+from __future__ import annotations
+
+from functools import lru_cache
+from pathlib import Path
+
+import platformdirs
+from pydantic import Field
+from pydantic_settings import BaseSettings, SettingsConfigDict
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+def _default_data_dir() -> Path:
+    return Path(platformdirs.user_data_dir("neurofield", appauthor=False))
+
+
+class Settings(BaseSettings):
+    """Configuration of one ``neurofield serve`` process (env: ``NEUROFIELD_<NAME>``)."""
+
+    model_config = SettingsConfigDict(env_prefix="NEUROFIELD_", extra="ignore")
+
+    host: str = Field("127.0.0.1", description="interface the API and the 3-D scene bind")
+    port: int = Field(8000, ge=0, le=65535, description="port of the page and the API")
+    viser_port: int | None = Field(
+        8080, ge=0, le=65535, description="port of the 3-D viser scene (None: no scene)"
+    )
+    data_dir: Path = Field(
+        default_factory=_default_data_dir,
+        description="where the map library (SQLite) lives",
+    )
+    static_dir: Path = Field(ROOT / "static", description="the browser page's files")
+    max_sessions: int = Field(32, ge=1, description="field sessions held at once")
+    max_cells: int = Field(4096 * 4096, ge=1, description="cells of one grid (height*width)")
+    max_body_bytes: int = Field(
+        64 * 1024 * 1024, ge=1024, description="largest request body accepted [bytes]"
+    )
+    session_ttl_seconds: float = Field(
+        3600.0, gt=0, description="a session nobody used or watched for this long is evicted"
+    )
+    eviction_interval_seconds: float = Field(
+        30.0, gt=0, description="how often idle sessions are looked for"
+    )
+    viewer_queue: int = Field(
+        64, ge=2, description="websocket messages buffered per viewer (frames coalesce first)"
+    )
+    max_step_ticks: int = Field(100_000, ge=1, description="largest `ticks` of one step request")
+    demo: bool = Field(True, description="create the paper's demo map and a session on it")
+    scene: bool = Field(True, description="start the 3-D viser scene")
+
+    @property
+    def db_path(self) -> Path:
+        return self.data_dir / "neurofield.sqlite3"
+
+
+@lru_cache
+def get_settings() -> Settings:
+    """The process-wide settings, read once from the environment."""
+    return Settings()

@@ -1,0 +1,82 @@
+"""A websocket viewer: a bounded outbox where the newest STA frame wins.
+
+The ticker thread (or any thread that changes a session) pushes events; the viewer's own
+asyncio task sends them. Consecutive frames coalesce to the newest one, so a viewer that
+reads slowly (or never) only ever holds a few messages and never slows anyone else.
+"""
+
+from __future__ import annotations
+
+import asyncio
+import contextlib
+import json
+import threading
+from collections import deque
+
+from fastapi import WebSocket
+
+
+class Viewer:
+    """Outbox of one websocket connection (``push`` from any thread, ``pump`` on the loop)."""
+
+    def __init__(self, loop: asyncio.AbstractEventLoop, *, maxlen: int = 64) -> None:
+        self.loop = loop
+        self.maxlen = maxlen
+        self.dropped_frames = 0
+        self._items: deque[bytes | dict] = deque()
+        self._lock = threading.Lock()
+        self._ready = asyncio.Event()
+        self._signalled = False
+
+    def push(self, event: bytes | dict) -> None:
+        with self._lock:
+            items = self._items
+            if isinstance(event, bytes) and items and isinstance(items[-1], bytes):
+                items[-1] = event  # newest frame wins
+                self.dropped_frames += 1
+            else:
+                items.append(event)
+                if len(items) > self.maxlen:
+                    self._drop_one()
+            if self._signalled:
+                return
+            self._signalled = True
+        with contextlib.suppress(RuntimeError):  # the loop is gone: the viewer is closing
+            self.loop.call_soon_threadsafe(self._ready.set)
+
+    def _drop_one(self) -> None:
+        # Frames are the cheapest to lose (the next one replaces them); then old statuses.
+        for kind in (bytes, "status"):
+            for i, item in enumerate(self._items):
+                if (kind is bytes and isinstance(item, bytes)) or (
+                    isinstance(item, dict) and item.get("type") == kind
+                ):
+                    del self._items[i]
+                    if kind is bytes:
+                        self.dropped_frames += 1
+                    return
+        self._items.popleft()
+
+    def _drain(self) -> list[bytes | dict]:
+        with self._lock:
+            items = list(self._items)
+            self._items.clear()
+            self._signalled = False
+        return items
+
+    async def pump(self, websocket: WebSocket, session) -> None:
+        """Send queued events until the connection or the session ends."""
+        try:
+            while True:
+                await self._ready.wait()
+                self._ready.clear()
+                for item in self._drain():
+                    if isinstance(item, bytes):
+                        await websocket.send_bytes(item)
+                    else:
+                        await websocket.send_text(json.dumps(item))
+                        if item.get("type") == "error" and session.closed:
+                            await websocket.close(code=1001, reason="session closed")
+                            return
+        except Exception:  # the client went away mid-send: nothing left to do
+            return

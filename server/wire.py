@@ -1,0 +1,112 @@
+"""Everything that travels on the websocket, in one place (DESIGN.md §7).
+
+Server -> client
+    binary STA frame: ``struct.pack("<4sIHH", b"STA1", tick, height, width)`` followed by
+    ``np.packbits(active.ravel(), bitorder="little")`` (row-major, cell (r, c) is bit
+    ``r * width + c``);
+    JSON text events (dicts built by the functions below): ``status``, ``reset``,
+    ``reached``, ``path``, ``error``.
+Client -> server
+    JSON commands: ``{"type": "play", "fps": 1..120}``, ``{"type": "pause"}``,
+    ``{"type": "step", "ticks": n}`` (ticks optional, default 1), ``{"type": "reset"}``.
+"""
+
+from __future__ import annotations
+
+import json
+import struct
+from typing import Any
+
+import numpy as np
+
+FRAME_MAGIC = b"STA1"
+FRAME_HEADER = struct.Struct("<4sIHH")
+MIN_FPS = 1.0
+MAX_FPS = 120.0
+COMMANDS = ("play", "pause", "step", "reset")
+
+
+def encode_frame(tick: int, active: np.ndarray) -> bytes:
+    """The binary frame of the active map ``active`` (bool (H, W)) at ``tick``."""
+    active = np.asarray(active, dtype=bool)
+    height, width = active.shape
+    header = FRAME_HEADER.pack(FRAME_MAGIC, tick & 0xFFFFFFFF, height, width)
+    return header + np.packbits(active.ravel(), bitorder="little").tobytes()
+
+
+def decode_frame(data: bytes) -> tuple[int, np.ndarray]:
+    """``(tick, active)`` from a binary frame (the inverse of :func:`encode_frame`)."""
+    if len(data) < FRAME_HEADER.size:
+        raise ValueError(f"frame: {len(data)} bytes is shorter than the 12-byte header")
+    magic, tick, height, width = FRAME_HEADER.unpack_from(data)
+    if magic != FRAME_MAGIC:
+        raise ValueError(f"frame: magic {magic!r} is not {FRAME_MAGIC!r}")
+    bits = np.frombuffer(data, dtype=np.uint8, offset=FRAME_HEADER.size)
+    if bits.size != (height * width + 7) // 8:
+        raise ValueError(f"frame: {bits.size} payload bytes do not hold {height}x{width} bits")
+    active = np.unpackbits(bits, count=height * width, bitorder="little").astype(bool)
+    return tick, active.reshape(height, width)
+
+
+def status_event(*, tick: int, active_count: int, playing: bool, fps: float) -> dict:
+    return {
+        "type": "status",
+        "tick": int(tick),
+        "active_count": int(active_count),
+        "playing": bool(playing),
+        "fps": float(fps),
+    }
+
+
+def reset_event(reason: str, session: dict, *, cells=None, obstacle=None) -> dict:
+    event: dict[str, Any] = {"type": "reset", "reason": reason, "session": session}
+    if cells is not None:
+        event["cells"] = [[int(r), int(c)] for r, c in cells]
+        event["obstacle"] = bool(obstacle)
+    return event
+
+
+def reached_event(tick: int) -> dict:
+    return {"type": "reached", "tick": int(tick)}
+
+
+def path_event(result: dict) -> dict:
+    return {"type": "path", **result}
+
+
+def error_event(detail: str) -> dict:
+    return {"type": "error", "detail": str(detail)}
+
+
+def parse_command(text: str | bytes) -> dict:
+    """A validated client command from a websocket message; ``ValueError`` names the problem.
+
+    Returns ``{"type": "play", "fps": float}``, ``{"type": "pause"}``,
+    ``{"type": "step", "ticks": int}`` or ``{"type": "reset"}``.
+    """
+    if isinstance(text, bytes):
+        raise ValueError("command: binary messages are not commands; send JSON text")
+    try:
+        msg = json.loads(text)
+    except (json.JSONDecodeError, RecursionError) as exc:
+        raise ValueError(f"command: not valid JSON ({exc})") from None
+    if not isinstance(msg, dict):
+        raise ValueError(f"command: expected a JSON object, got {type(msg).__name__}")
+    kind = msg.get("type", msg.get("cmd"))
+    if kind not in COMMANDS:
+        raise ValueError(f"type: unknown command {kind!r} (expected one of {', '.join(COMMANDS)})")
+    if kind == "play":
+        fps = msg.get("fps", 30)
+        if (
+            isinstance(fps, bool)
+            or not isinstance(fps, int | float)
+            or not (MIN_FPS <= fps <= MAX_FPS)
+        ):
+            raise ValueError(f"fps: must be a number from 1 to 120, got {fps!r}")
+        return {"type": "play", "fps": float(fps)}
+    if kind == "step":
+        ticks = msg.get("ticks", 1)
+        if isinstance(ticks, bool) or not isinstance(ticks, int) or ticks < 1:
+            raise ValueError(f"ticks: must be a positive integer, got {ticks!r}")
+        return {"type": "step", "ticks": ticks}
+    return {"type": kind}
