@@ -1,13 +1,98 @@
-"""`neurofield reproduce` (not built yet)."""
+"""`neurofield reproduce`: regenerate the paper's figures, their data and the report."""
 
 from __future__ import annotations
 
 import argparse
+import sys
+import time
+
+FIGURE_NAMES = ("fig1", "fig2", "fig3", "fig4", "fig5", "fig6", "inhibition", "sta_noise")
+
+
+def _seed(text: str) -> int:
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"seed must be an integer, got {text!r}") from None
+    if not 0 <= value < 2**32:
+        raise argparse.ArgumentTypeError(f"seed must be in [0, 2**32), got {value}")
+    return value
+
+
+def _workers(text: str) -> int:
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"workers must be an integer, got {text!r}") from None
+    if value < 0:
+        raise argparse.ArgumentTypeError(f"workers must be >= 0, got {value}")
+    return value
+
+
+def _figures(text: str) -> list[str]:
+    names = [t.strip() for t in text.split(",") if t.strip()]
+    unknown = [n for n in names if n not in FIGURE_NAMES]
+    if unknown or not names:
+        raise argparse.ArgumentTypeError(
+            f"unknown figure(s) {unknown or [text]}; choose from {','.join(FIGURE_NAMES)}")
+    return names
 
 
 def configure(parser: argparse.ArgumentParser) -> None:
-    pass
+    parser.add_argument("--out", required=True, metavar="DIR",
+                        help="directory for fig1.png..fig6.png, their data and report.md/html")
+    parser.add_argument("--quick", action="store_true",
+                        help="small sweeps (about a minute; what CI runs)")
+    parser.add_argument("--seed", type=_seed, default=0,
+                        help="seed of the whole run: same seed, same files (default 0)")
+    where = parser.add_mutually_exclusive_group()
+    where.add_argument("--workers", type=_workers, default=2, metavar="N",
+                       help="local Dask cluster of N single-thread worker processes "
+                            "(default 2; 0 = no Dask, run in this process)")
+    where.add_argument("--scheduler", metavar="ADDRESS",
+                       help="use an existing Dask cluster, e.g. tcp://host:8786 (its workers "
+                            "need neurofield installed)")
+    parser.add_argument("--only", type=_figures, metavar="NAMES",
+                        help=f"comma-separated subset of {','.join(FIGURE_NAMES)}")
+    parser.add_argument("--no-progress", action="store_true", help="no progress bar")
 
 
 def run(args: argparse.Namespace) -> int:
-    raise SystemExit("neurofield reproduce: not implemented yet")
+    from contextlib import nullcontext
+    from pathlib import Path
+
+    from tqdm import tqdm
+
+    from experiments import reproduce
+    from experiments._sweep import LocalDask, RemoteDask
+
+    if args.scheduler:
+        cluster = RemoteDask(args.scheduler)
+    elif args.workers > 0:
+        cluster = LocalDask(args.workers)
+    else:
+        cluster = nullcontext(None)
+
+    bar = None
+
+    def progress(done: int, total: int) -> None:
+        nonlocal bar
+        if args.no_progress:
+            return
+        if bar is None:
+            bar = tqdm(total=total, desc="sweeps", unit="task", file=sys.stderr)
+        bar.n = done
+        bar.refresh()
+
+    t0 = time.monotonic()
+    with cluster as client:
+        summary = reproduce(Path(args.out), quick=args.quick, seed=args.seed,
+                            figures=args.only, client=client, progress=progress)
+    if bar is not None:
+        bar.close()
+    out = Path(args.out)
+    print(f"wrote {len(summary['files'])} files to {out} in {time.monotonic() - t0:.1f} s")
+    for claim in summary["claims"]:
+        print(f"  {claim['figure']}: {claim['verdict']}")
+    print(f"report: {out / 'report.md'}")
+    return 0
