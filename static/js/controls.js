@@ -69,6 +69,9 @@ export class Controls {
       m.setFps(Number(fps.value));
     });
 
+    $("stop-at-start").addEventListener("change", () => {
+      m.stopAtStart = $("stop-at-start").checked;
+    });
     $("metric").addEventListener("change", () => {
       const name = $("metric").value;
       if (name === "custom") this.sendKernel();
@@ -186,7 +189,7 @@ export class Controls {
       return;
     }
     const s = await m.run();
-    if (s && s.start_active === false) {
+    if (s && s.reached_tick == null) {
       this.notify("the wave never reached the start: it is walled off from the goal", "info");
     }
   }
@@ -231,7 +234,8 @@ export class Controls {
     const m = this.model;
     $("stat-tick").textContent = String(m.tick);
     $("stat-active").textContent = String(m.activeCount);
-    $("stat-start-active").textContent = m.startActive ? "yes" : "no";
+    $("stat-start-active").textContent =
+      m.reachedTick == null ? "not yet" : `yes, tick ${m.reachedTick}`;
     $("stat-size").textContent = m.grid ? `${m.grid.height} × ${m.grid.width}` : "–";
     $("stat-viewers").textContent = m.viewers == null ? "–" : String(m.viewers);
     const play = $("btn-play");

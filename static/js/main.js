@@ -46,6 +46,12 @@ $("view-mode").addEventListener("change", () => {
 });
 
 async function planAndWalk() {
+  const missing = [!model.start && "a start", !model.goal && "a goal"].filter(Boolean);
+  if (missing.length) {
+    notify(`place ${missing.join(" and ")} first: pick the Start (3) or Goal (4) tool and ` +
+      "click a free cell");
+    return;
+  }
   try {
     const result = await model.planPath();
     const steps = result.path.length;
@@ -152,8 +158,10 @@ window.neurofield = {
       tick: model.tick,
       activeCount: model.activeCount,
       startActive: model.startActive,
+      reachedTick: model.reachedTick,
       playing: model.playing,
       plan: model.plan,
+      planCount: model.planCount,
       ltaTick: model.ltaTick,
       pendingPaint: model.paintQueue.length + (model.painting ? 1 : 0),
       view: { ...renderer.view },

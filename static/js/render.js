@@ -11,7 +11,6 @@ const COLORS = {
   free: rgba(21, 27, 38),
   wall: rgba(91, 101, 120),
   wave: rgba(124, 242, 255),
-  waveOnHeat: rgba(150, 245, 255),
   unreached: rgba(12, 14, 20),
 };
 
@@ -32,8 +31,14 @@ for (let i = 0; i < 256; i++) {
     Math.round(a[2] + f * (b[2] - a[2])),
   );
 }
+// Active cells over the heat map: the heat colour lifted towards white, so the wavefronts
+// read as a shimmer on the landscape instead of hiding it.
+const HEAT_ACTIVE = HEAT.map((c) => {
+  const lift = (v) => Math.round(v + 0.55 * (255 - v));
+  return rgba(lift(c & 255), lift((c >> 8) & 255), lift((c >> 16) & 255));
+});
 // Heat starts a little above black so reached-but-far cells stay distinguishable from walls.
-const heat = (t) => HEAT[Math.max(0, Math.min(255, Math.round(24 + t * 231)))];
+const heatIndex = (t) => Math.max(0, Math.min(255, Math.round(24 + t * 231)));
 
 export class Renderer {
   constructor(canvas) {
@@ -157,10 +162,15 @@ export class Renderer {
         px[k] = COLORS.wall;
         continue;
       }
-      let color = COLORS.free;
-      if (lta) color = lta[k] > 0 ? heat(lta[k] * inv) : m.mode === "lta" ? COLORS.unreached : COLORS.free;
-      if (bits && isActive(bits, k)) color = lta ? COLORS.waveOnHeat : COLORS.wave;
-      px[k] = color;
+      const active = bits !== null && isActive(bits, k) === 1;
+      if (lta && lta[k] > 0) {
+        const i = heatIndex(lta[k] * inv);
+        px[k] = active ? HEAT_ACTIVE[i] : HEAT[i];
+      } else if (active) {
+        px[k] = COLORS.wave;
+      } else {
+        px[k] = lta && m.mode === "lta" ? COLORS.unreached : COLORS.free;
+      }
     }
     this.offCtx.putImageData(this.image, 0, 0);
     this.dirty = false;
@@ -224,7 +234,7 @@ export class Renderer {
     if (!cell) return;
     const ctx = this.ctx;
     const [x, y] = this.center(cell);
-    const s = Math.max(9, this.view.scale * 0.9);
+    const s = Math.max(12, this.view.scale * 0.9);
     ctx.fillStyle = color;
     ctx.strokeStyle = "#0b0d12";
     ctx.lineWidth = 2;

@@ -50,7 +50,7 @@ export class SessionModel extends EventTarget {
     this.tick = 0;
     this.activeCount = 0;
     this.startActive = false;
-    this.reached = false;
+    this.reachedTick = null; // tick the start neuron first fired (null: not yet)
     this.playing = false;
     this.fps = 15;
     this.viewers = null;
@@ -59,11 +59,14 @@ export class SessionModel extends EventTarget {
     this.ltaMax = 0;
     this.ltaTick = -1;
     this.plan = null;
+    this.planCount = 0; // plans received so far (tests and the walk animation key on it)
     this.stream = null;
     this.paintQueue = [];
     this.painting = null;
     this.ltaTimer = null;
     this.planInFlight = false;
+    this.gridPatches = 0; // our own grid PATCHes in flight (their reset needs no re-fetch)
+    this.stopAtStart = true; // the paper's stop rule while playing
     this.onError = () => {};
   }
 
@@ -107,6 +110,7 @@ export class SessionModel extends EventTarget {
     if (typeof s.tick === "number") this.tick = s.tick;
     if (typeof s.active_count === "number") this.activeCount = s.active_count;
     if ("start_active" in s) this.startActive = !!s.start_active;
+    if ("reached_tick" in s) this.reachedTick = s.reached_tick;
     if ("playing" in s) this.playing = !!s.playing;
     if (typeof s.fps === "number") this.fps = s.fps;
     if ("viewers" in s) this.viewers = s.viewers;
@@ -125,7 +129,7 @@ export class SessionModel extends EventTarget {
     this.ltaMax = 0;
     this.ltaTick = -1;
     this.plan = null;
-    this.reached = false;
+    this.reachedTick = null;
     this.emit("sta");
     this.emit("lta");
     this.emit("plan");
@@ -139,7 +143,8 @@ export class SessionModel extends EventTarget {
     this.activeCount = countActive(frame.bits, frame.height * frame.width);
     if (this.start) {
       const k = this.start[0] * frame.width + this.start[1];
-      if ((frame.bits[k >> 3] >> (k & 7)) & 1) this.startActive = true;
+      this.startActive = ((frame.bits[k >> 3] >> (k & 7)) & 1) === 1;
+      if (this.startActive && this.reachedTick == null) this.reachedTick = frame.tick;
     }
     this.emit("sta");
     this.emit("status");
@@ -166,8 +171,8 @@ export class SessionModel extends EventTarget {
         this.onReset(e);
         break;
       case "reached":
-        this.reached = true;
-        this.startActive = true;
+        if (this.reachedTick == null) this.reachedTick = e.tick;
+        if (this.playing && this.stopAtStart) this.pause();
         this.emit("status");
         this.scheduleLta(0);
         break;
@@ -192,7 +197,8 @@ export class SessionModel extends EventTarget {
       this.emit("grid");
     }
     if (e.session) this.applySummary({ ...e.session, grid: undefined });
-    const needsGrid = e.reason === "grid" || (e.reason === "paint" && !Array.isArray(e.cells));
+    const needsGrid = (e.reason === "grid" && this.gridPatches === 0) ||
+      (e.reason === "paint" && !Array.isArray(e.cells));
     if (needsGrid) this.refresh().catch((err) => this.onError(err.message));
     this.emit("status");
   }
@@ -302,11 +308,16 @@ export class SessionModel extends EventTarget {
     return this.patch({ params });
   }
 
-  setGrid(grid, extra = {}) {
+  async setGrid(grid, extra = {}) {
     this.grid = grid;
     this.clearDerived();
     this.emit("grid");
-    return this.patch({ grid: { rows: grid.toRows() }, ...extra });
+    this.gridPatches++;
+    try {
+      return await this.patch({ grid: { rows: grid.toRows() }, ...extra });
+    } finally {
+      this.gridPatches--;
+    }
   }
 
   // ---- running ----
@@ -345,9 +356,6 @@ export class SessionModel extends EventTarget {
     await this.flushPaint();
     const s = await api.run(this.id);
     if (s && typeof s === "object" && "tick" in s) this.applySummary({ ...s, grid: undefined });
-    this.reached = !!(s && (s.start_active ?? s.reached));
-    if (this.reached) this.startActive = true;
-    this.emit("status");
     await this.fetchLta().catch(() => {});
     return s;
   }
@@ -367,6 +375,7 @@ export class SessionModel extends EventTarget {
   setPlan(result) {
     const { type: _type, ...plan } = result;
     this.plan = plan;
+    this.planCount++;
     if (plan.lta) this.setLtaFromPlan(plan);
     else this.scheduleLta(0);
     this.emit("plan");

@@ -1,0 +1,348 @@
+"""The browser page at `/`: real clicks in Chromium against a real `neurofield serve`."""
+
+from __future__ import annotations
+
+import json
+
+import httpx
+import pytest
+
+pytestmark = pytest.mark.browser
+
+BIG = {"width": 1400, "height": 900}
+LAPTOP = {"width": 1280, "height": 720}
+
+
+# ---- helpers ----------------------------------------------------------------------------
+def blank_rows(height: int, width: int) -> list[str]:
+    return ["." * width for _ in range(height)]
+
+
+def make_session(server, rows, start=None, goal=None, params=None) -> str:
+    body = {"grid": {"rows": rows}, "start": start, "goal": goal}
+    if params:
+        body["params"] = params
+    r = httpx.post(f"{server.url}/api/sessions", json=body, timeout=30)
+    assert r.status_code == 201, r.text
+    return r.json()["id"]
+
+
+def get_session(server, session_id: str) -> dict:
+    r = httpx.get(f"{server.url}/api/sessions/{session_id}", timeout=30)
+    assert r.status_code == 200, r.text
+    return r.json()
+
+
+def open_page(browser, server, *, session_id=None, viewport=BIG):
+    """A fresh page (own context) on `/` or `/?session=ID`, ready to use; page errors kept."""
+    context = browser.new_context(viewport=viewport)
+    page = context.new_page()
+    page.errors = []
+    page.on("pageerror", lambda exc: page.errors.append(str(exc)))
+    url = server.url + "/" + (f"?session={session_id}" if session_id else "")
+    page.goto(url)
+    page.wait_for_function("document.body.dataset.ready === 'true'", timeout=20_000)
+    return page
+
+
+def state(page) -> dict:
+    return page.evaluate("window.neurofield.state()")
+
+
+def cell_xy(page, r: int, c: int) -> tuple[float, float]:
+    """Page coordinates of the centre of cell (r, c) on the map canvas."""
+    box = page.locator("#map").bounding_box()
+    x, y = page.evaluate("([r, c]) => window.neurofield.cellCenter(r, c)", [r, c])
+    return box["x"] + x, box["y"] + y
+
+
+def drag(page, a, b, steps=25) -> None:
+    page.mouse.move(*cell_xy(page, *a))
+    page.mouse.down()
+    page.mouse.move(*cell_xy(page, *b), steps=steps)
+    page.mouse.up()
+
+
+def click_cell(page, r: int, c: int) -> None:
+    page.mouse.click(*cell_xy(page, r, c))
+
+
+def settle(page) -> None:
+    """Wait until the page has sent every painted cell to the server."""
+    page.wait_for_function("window.neurofield.state().pendingPaint === 0")
+
+
+def obstacles(rows: list[str]) -> set[tuple[int, int]]:
+    return {(r, c) for r, row in enumerate(rows) for c, ch in enumerate(row) if ch != "."}
+
+
+def messages(page) -> str:
+    return page.locator("#messages").inner_text()
+
+
+# ---- tests ------------------------------------------------------------------------------
+def test_painted_wall_is_avoided_and_shown_cost_equals_api_plan(
+    browser, live_server, artifacts_dir
+):
+    session_id = make_session(live_server, blank_rows(20, 30))
+    page = open_page(browser, live_server, session_id=session_id)
+    assert state(page)["id"] == session_id
+    assert page.url.endswith(f"?session={session_id}")
+
+    # Paint a wall down column 15 by dragging the mouse, brush size 1.
+    page.get_by_role("button", name="Wall brush").click()
+    drag(page, (2, 15), (17, 15))
+    settle(page)
+    wall = {(r, 15) for r in range(2, 18)}
+    session = get_session(live_server, session_id)
+    assert obstacles(session["grid"]["rows"]) == wall
+    assert obstacles(state(page)["rows"]) == wall
+
+    # Place start and goal with their tools.
+    page.get_by_role("button", name="Place start").click()
+    click_cell(page, 10, 25)
+    page.get_by_role("button", name="Place goal").click()
+    click_cell(page, 10, 5)
+    page.wait_for_function(
+        "(() => { const s = window.neurofield.state();"
+        " return JSON.stringify([s.start, s.goal]) === '[[10,25],[10,5]]'; })()"
+    )
+    session = get_session(live_server, session_id)
+    assert (session["start"], session["goal"]) == ([10, 25], [10, 5])
+
+    # Play until the wave reaches the start (the page pauses by the paper's stop rule).
+    page.get_by_label("Speed").fill("60")
+    page.get_by_role("button", name="Play").click()
+    page.wait_for_function("window.neurofield.state().reachedTick !== null", timeout=20_000)
+    page.wait_for_function("!window.neurofield.state().playing")
+    reached_tick = state(page)["reachedTick"]
+    # Around the wall: the hop distance from (10, 5) to (10, 25) via row 1 or row 18.
+    assert reached_tick == 1 + max(abs(10 - 1), abs(15 - 5)) + max(abs(10 - 1), abs(25 - 15))
+    assert page.locator("#stat-start-active").inner_text() == f"yes, tick {reached_tick}"
+
+    page.get_by_role("button", name="Plan & walk").click()
+    page.wait_for_function("window.neurofield.state().plan !== null")
+    plan = state(page)["plan"]
+    assert plan["reached"] is True
+    path = [tuple(cell) for cell in plan["path"]]
+    assert path[0] == (10, 25) and path[-1] == (10, 5)
+    assert not set(path) & wall
+    assert any(r < 2 or r > 17 for r, c in path if c == 15)
+
+    expected = httpx.post(
+        f"{live_server.url}/api/plan",
+        json={"grid": {"rows": session["grid"]["rows"]}, "start": [10, 25], "goal": [10, 5]},
+        timeout=30,
+    ).json()
+    assert float(page.locator("#stat-cost").get_attribute("data-cost")) == expected["cost"]
+    assert float(page.locator("#stat-cost").inner_text()) == pytest.approx(expected["cost"])
+    assert page.locator("#stat-steps").inner_text() == str(len(path) - 1)
+    assert page.locator("#stat-outcome").inner_text() == "reached the goal"
+    page.wait_for_timeout(1500)  # let the robot walk
+    page.screenshot(path=artifacts_dir / "wall-plan-1400x900.png")
+    assert page.errors == []
+    page.context.close()
+
+
+def test_noise_controls_change_what_the_page_sends_and_seeded_walks_repeat(
+    browser, live_server
+):
+    rows = blank_rows(16, 24)
+    for r in range(3, 13):
+        rows[r] = rows[r][:11] + "#" + rows[r][12:]
+    session_id = make_session(live_server, rows, start=[8, 20], goal=[8, 2])
+    page = open_page(browser, live_server, session_id=session_id)
+
+    def patch_body(action):
+        with page.expect_request(
+            lambda req: req.method == "PATCH" and f"/api/sessions/{session_id}" in req.url
+        ) as info:
+            action()
+        return json.loads(info.value.post_data)
+
+    body = patch_body(lambda: page.get_by_label("Selection noise").check())
+    assert body["params"]["noise"]["selection_bits"] == 0  # the slider's starting value
+    body = patch_body(lambda: page.get_by_label("Selection bits").fill("-1"))
+    assert body["params"]["noise"]["selection_bits"] == -1
+    body = patch_body(lambda: page.get_by_label("Seed", exact=True).fill("7"))
+    assert body["params"]["noise"]["seed"] == 7
+    assert body["params"]["noise"]["selection_bits"] == -1
+    page.wait_for_function("window.neurofield.state().params.noise.seed === 7")
+    assert page.locator("#sel-bits-out").inner_text() == "-1 bit"
+    params = get_session(live_server, session_id)["params"]
+    assert params["noise"]["selection_bits"] == -1 and params["noise"]["seed"] == 7
+
+    def walk() -> list:
+        count = state(page)["planCount"]
+        page.get_by_role("button", name="Plan & walk").click()
+        page.wait_for_function(f"window.neurofield.state().planCount > {count}")
+        return state(page)["plan"]["path"]
+
+    first = walk()
+    second = walk()
+    assert first == second
+    # A noisy walk (v_max = 2 LTA units) wanders: it is longer than the optimum here.
+    expected = httpx.post(
+        f"{live_server.url}/api/plan",
+        json={"grid": {"rows": rows}, "start": [8, 20], "goal": [8, 2],
+              "noise": {"selection_bits": -1, "seed": 7}},
+        timeout=30,
+    ).json()
+    assert first == expected["path"]
+
+    # The same seed after a reload gives the same walk; another seed gives another one.
+    page.reload()
+    page.wait_for_function("document.body.dataset.ready === 'true'")
+    assert page.get_by_label("Selection noise").is_checked()
+    assert page.get_by_label("Seed", exact=True).input_value() == "7"
+    assert walk() == first
+    patch_body(lambda: page.get_by_label("Seed", exact=True).fill("8"))
+    page.wait_for_function("window.neurofield.state().plan === null")
+    assert walk() != first
+    assert page.errors == []
+    page.context.close()
+
+
+def test_saved_map_loads_back_identical_after_reload(browser, live_server):
+    session_id = make_session(live_server, blank_rows(24, 32), start=[2, 2], goal=[20, 28])
+    page = open_page(browser, live_server, session_id=session_id)
+    page.get_by_label("Brush").fill("3")
+    drag(page, (5, 5), (18, 12))
+    drag(page, (3, 25), (12, 25))
+    page.get_by_role("button", name="Erase brush").click()
+    page.get_by_label("Brush").fill("1")
+    drag(page, (11, 8), (11, 9))
+    settle(page)
+    saved = state(page)["rows"]
+    assert len(obstacles(saved)) > 40
+    assert saved == get_session(live_server, session_id)["grid"]["rows"]
+
+    page.get_by_label("Name").fill("walls-1")
+    page.get_by_role("button", name="Save").click()
+    page.wait_for_function(
+        "[...document.querySelectorAll('#map-list option')].some(o => o.value === 'walls-1')"
+    )
+    stored = httpx.get(f"{live_server.url}/api/maps/walls-1", timeout=30).json()
+    assert stored["grid"]["rows"] == saved
+    assert (stored["start"], stored["goal"]) == ([2, 2], [20, 28])
+
+    # Reload, wipe the map, then load the saved one back.
+    page.reload()
+    page.wait_for_function("document.body.dataset.ready === 'true'")
+    assert state(page)["id"] == session_id
+    page.get_by_role("button", name="Clear").click()
+    page.wait_for_function("window.neurofield.state().rows.every(r => !r.includes('#'))")
+    page.get_by_label("Saved").select_option("walls-1")
+    page.get_by_role("button", name="Load").click()
+    page.wait_for_function(
+        "rows => JSON.stringify(window.neurofield.state().rows) === JSON.stringify(rows)",
+        arg=saved,
+    )
+    session = get_session(live_server, session_id)
+    assert session["grid"]["rows"] == saved
+    assert (session["start"], session["goal"]) == ([2, 2], [20, 28])
+    assert page.errors == []
+    page.context.close()
+
+
+def test_bad_actions_show_a_message_and_break_nothing(browser, live_server):
+    rows = blank_rows(12, 16)
+    rows[5] = rows[5][:5] + "#" + rows[5][6:]
+    session_id = make_session(live_server, rows)
+    page = open_page(browser, live_server, session_id=session_id)
+
+    # Plan with no start and no goal: a plain message, no request needed to fail loudly.
+    page.get_by_role("button", name="Plan & walk").click()
+    page.wait_for_function("document.querySelector('#messages').innerText.includes('goal')")
+    assert "goal" in messages(page).lower()
+
+    # Start on an obstacle: the server refuses, the page says so and keeps no start.
+    page.get_by_role("button", name="Place start").click()
+    with page.expect_response(lambda r: r.request.method == "PATCH") as info:
+        click_cell(page, 5, 5)
+    assert info.value.status == 422
+    page.wait_for_function(
+        "document.querySelector('#messages').innerText.includes('is an obstacle')"
+    )
+    assert "Start: [5, 5] is an obstacle" in messages(page)
+    assert state(page)["start"] is None
+    assert get_session(live_server, session_id)["start"] is None
+
+    # Plan with a start but no goal: the message names the goal.
+    click_cell(page, 2, 2)
+    page.wait_for_function("JSON.stringify(window.neurofield.state().start) === '[2,2]'")
+    page.locator("#messages").evaluate("el => el.replaceChildren()")
+    page.keyboard.press("p")
+    page.wait_for_function("document.querySelector('#messages').innerText.length > 0")
+    assert "goal" in messages(page).lower()
+    assert state(page)["plan"] is None
+
+    # Everything still works afterwards: place the goal, step with the keyboard, plan.
+    page.get_by_role("button", name="Place goal").click()
+    click_cell(page, 9, 13)
+    page.wait_for_function("JSON.stringify(window.neurofield.state().goal) === '[9,13]'")
+    page.locator("#map").focus()
+    page.keyboard.press("s")
+    page.wait_for_function("window.neurofield.state().tick === 1")
+    page.keyboard.press("p")
+    page.wait_for_function("window.neurofield.state().plan !== null")
+    plan = state(page)["plan"]
+    assert plan["reached"] and plan["path"][0] == [2, 2] and plan["path"][-1] == [9, 13]
+    assert plan["cost"] == 11  # chebyshev: max(|9 - 2|, |13 - 2|)
+
+    # An unknown session id in the URL opens a fresh session instead of a broken page.
+    page.goto(f"{live_server.url}/?session=no-such-session")
+    page.wait_for_function("document.body.dataset.ready === 'true'")
+    fresh = state(page)["id"]
+    assert fresh != "no-such-session" and page.url.endswith(f"?session={fresh}")
+    assert page.errors == []
+    page.context.close()
+
+
+def test_layout_at_two_sizes_keeps_state_on_resize(browser, live_server, artifacts_dir):
+    page = open_page(browser, live_server, viewport=BIG)
+    assert state(page)["rows"] is not None
+    page.get_by_role("button", name="Paper demo").click()
+    page.wait_for_function("window.neurofield.state().goal?.join() === '70,10'")
+    page.get_by_role("button", name="Run to start").click()
+    page.wait_for_function("window.neurofield.state().reachedTick !== null")
+    page.wait_for_function("window.neurofield.state().ltaTick > 0")
+    page.get_by_role("button", name="Plan & walk").click()
+    page.wait_for_function("window.neurofield.state().plan !== null")
+    page.wait_for_timeout(6000)  # the robot has arrived
+    page.screenshot(path=artifacts_dir / "demo-1400x900.png")
+    before = state(page)
+
+    page.set_viewport_size(LAPTOP)
+    page.wait_for_timeout(300)
+    after = state(page)
+    assert after["id"] == before["id"] and after["rows"] == before["rows"]
+    assert after["plan"] == before["plan"] and after["tick"] == before["tick"]
+    assert after["view"]["scale"] == pytest.approx(before["view"]["scale"])
+    page.screenshot(path=artifacts_dir / "demo-1280x720.png")
+
+    # Every toolbar control is on screen and the canvas keeps most of the window.
+    for name in ["Wall brush", "Erase brush", "Play", "Step", "Reset", "Run to start",
+                 "Plan & walk", "Fit", "Help and shortcuts"]:
+        box = page.get_by_role("button", name=name, exact=True).bounding_box()
+        assert box and box["x"] >= 0 and box["x"] + box["width"] <= LAPTOP["width"], name
+        assert box["y"] + box["height"] <= LAPTOP["height"], name
+    canvas = page.locator("#map").bounding_box()
+    assert canvas["width"] >= 900 and canvas["height"] >= 550
+
+    # Wheel zoom and fit.
+    page.mouse.move(canvas["x"] + canvas["width"] / 2, canvas["y"] + canvas["height"] / 2)
+    page.mouse.wheel(0, -500)
+    page.wait_for_function(f"window.neurofield.state().view.scale > {after['view']['scale']}")
+    page.keyboard.press("f")
+    fit = min((canvas["width"] - 32) / 100, (canvas["height"] - 32) / 100)
+    page.wait_for_function(f"Math.abs(window.neurofield.state().view.scale - {fit}) < 1e-6")
+
+    # Help overlay by keyboard.
+    page.keyboard.press("?")
+    assert page.get_by_role("dialog").is_visible()
+    page.screenshot(path=artifacts_dir / "help-1280x720.png")
+    page.keyboard.press("Escape")
+    assert not page.get_by_role("dialog").is_visible()
+    assert page.errors == []
+    page.context.close()
