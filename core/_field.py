@@ -124,21 +124,28 @@ class NeuralField:
         if implementation == "auto":
             implementation = "binary" if binary_ok and _binary_available() else "reference"
         self.implementation = implementation
-        self._masks = coupling_masks(self.free, self.corner_cutting)
+        self._masks_cache = None
         self._lam = self.free.astype(np.float64)
-        self._y = np.zeros(self.shape)
-        self._y[self.goal] = self.disturbance
         self.tick = 0
         self._reached = np.zeros(self.shape, dtype=bool)
         if implementation == "binary":
             from ._field_binary import BinaryState
 
-            self._bin = BinaryState(self.free, self.goal, self.disturbance, self._masks)
+            self._bin = BinaryState(
+                self.free, self.goal, self.disturbance, self._masks, self.corner_cutting
+            )
         else:
             self._bin = None
+            self._y = np.zeros(self.shape)
+            self._y[self.goal] = self.disturbance
             self._sta = np.zeros(self.shape)
             self._lta = np.zeros(self.shape)
         self._lta_noise_sum = None
+
+    def _masks(self) -> np.ndarray:
+        if self._masks_cache is None:
+            self._masks_cache = coupling_masks(self.free, self.corner_cutting)
+        return self._masks_cache
 
     # -- state ---------------------------------------------------------------------------
     @property
@@ -188,7 +195,7 @@ class NeuralField:
                 self._lam,
                 self._y,
                 self.inhibition,
-                self._masks,
+                self._masks(),
                 sta_noise,
                 lta_noise,
             )

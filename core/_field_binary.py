@@ -1,0 +1,278 @@
+"""Bit-parallel fast path of Eq. 4-5, exact when ``A >= 18`` and there is no STA noise.
+
+Why it is exact: with ``A >= 18`` a neuron that turns on (``x <= 8 + y``) always turns off
+on the next tick, so an inactive neuron has ``x = 0`` and becomes active iff it is the goal
+or hears an active neighbour, with ``x = y [goal] + (active neighbours last tick)``.  The
+active outputs are packed 64 per ``uint64`` word and a whole row of words is updated with
+shifts and ORs.  The LTA (Eq. 5 toggle count) is kept as "ticks since the first toggle
+minus ticks without a toggle", both counted exactly; tests check every tick against
+``reference_step``.
+"""
+
+from __future__ import annotations
+
+import numba
+import numpy as np
+
+_U0 = np.uint64(0)
+_U1 = np.uint64(1)
+_U63 = np.uint64(63)
+_DIAGONALS = (0, 2, 5, 7)  # MOVES indices of NW, NE, SW, SE
+
+
+@numba.njit(cache=True)
+def pack_bits(a):
+    """Pack a (H, W) bool array into (H, ceil(W / 64)) uint64 words, column c -> bit c % 64."""
+    h, w = a.shape
+    nw = (w + 63) // 64
+    out = np.zeros((h, nw), dtype=np.uint64)
+    for r in range(h):
+        for c in range(w):
+            if a[r, c]:
+                out[r, c >> 6] |= np.uint64(1) << np.uint64(c & 63)
+    return out
+
+
+@numba.njit(cache=True)
+def unpack_bits(words, w):
+    """Inverse of :func:`pack_bits` for width ``w``."""
+    h = words.shape[0]
+    out = np.zeros((h, w), dtype=np.bool_)
+    for r in range(h):
+        for c in range(w):
+            out[r, c] = (words[r, c >> 6] >> np.uint64(c & 63)) & np.uint64(1) != 0
+    return out
+
+
+@numba.njit(cache=True)
+def _scatter_set(word, r, k, w, target, value):
+    for b in range(64):
+        if (word >> np.uint64(b)) & np.uint64(1):
+            c = k * 64 + b
+            if c < w:
+                target[r, c] = value
+
+
+@numba.njit(cache=True)
+def _scatter_add(word, r, k, w, target):
+    for b in range(64):
+        if (word >> np.uint64(b)) & np.uint64(1):
+            c = k * 64 + b
+            if c < w:
+                target[r, c] += 1
+
+
+@numba.njit(cache=True)
+def _tick(
+    act,
+    new,
+    free_b,
+    goal_r,
+    goal_k,
+    goal_bit,
+    diag,
+    corner_cutting,
+    ever,
+    t0,
+    missed,
+    tick_after,
+    w,
+):
+    h, nw = act.shape
+    one = np.uint64(1)
+    top = np.uint64(63)
+    zero = np.uint64(0)
+    for r in range(h):
+        for k in range(nw):
+            # (row word, its west-shifted and east-shifted versions) for rows r-1, r, r+1
+            c = act[r, k]
+            lo = act[r, k - 1] >> top if k > 0 else zero
+            hi = act[r, k + 1] << top if k + 1 < nw else zero
+            hear = ((c << one) | lo) | ((c >> one) | hi)
+            if r > 0:
+                u = act[r - 1, k]
+                ulo = act[r - 1, k - 1] >> top if k > 0 else zero
+                uhi = act[r - 1, k + 1] << top if k + 1 < nw else zero
+                uw = (u << one) | ulo
+                ue = (u >> one) | uhi
+                if corner_cutting:
+                    hear |= u | uw | ue
+                else:
+                    hear |= u | (uw & diag[0, r, k]) | (ue & diag[1, r, k])
+            if r + 1 < h:
+                d = act[r + 1, k]
+                dlo = act[r + 1, k - 1] >> top if k > 0 else zero
+                dhi = act[r + 1, k + 1] << top if k + 1 < nw else zero
+                dw = (d << one) | dlo
+                de = (d >> one) | dhi
+                if corner_cutting:
+                    hear |= d | dw | de
+                else:
+                    hear |= d | (dw & diag[2, r, k]) | (de & diag[3, r, k])
+            if r == goal_r and k == goal_k:
+                hear |= goal_bit
+            nv = ~c & free_b[r, k] & hear
+            new[r, k] = nv
+            e = ever[r, k]
+            anomaly = e & ~(nv ^ c)  # reached earlier, did not toggle now
+            if anomaly != zero:
+                _scatter_add(anomaly, r, k, w, missed)
+            fresh = nv & ~e
+            if fresh != zero:
+                _scatter_set(fresh, r, k, w, t0, tick_after)
+                ever[r, k] = e | fresh
+
+
+@numba.njit(cache=True)
+def _run(
+    bufs,
+    cur,
+    free_b,
+    goal_r,
+    goal_k,
+    goal_bit,
+    diag,
+    corner_cutting,
+    ever,
+    t0,
+    missed,
+    tick,
+    w,
+    max_ticks,
+    stop_r,
+    stop_c,
+):
+    """Tick up to ``max_ticks`` times, stopping once (stop_r, stop_c) is active (stop_r < 0:
+    never).  Returns ``(ticks done, index of the current buffer)``."""
+    sk = stop_c >> 6
+    sb = np.uint64(stop_c & 63)
+    for t in range(max_ticks):
+        _tick(
+            bufs[cur],
+            bufs[1 - cur],
+            free_b,
+            goal_r,
+            goal_k,
+            goal_bit,
+            diag,
+            corner_cutting,
+            ever,
+            t0,
+            missed,
+            tick + t + 1,
+            w,
+        )
+        cur = 1 - cur
+        if stop_r >= 0 and (bufs[cur][stop_r, sk] >> sb) & np.uint64(1):
+            return t + 1, cur
+    return max_ticks, cur
+
+
+@numba.njit(cache=True)
+def _lta(t0, missed, tick):
+    h, w = t0.shape
+    out = np.zeros((h, w))
+    for r in range(h):
+        for c in range(w):
+            if t0[r, c] > 0:
+                out[r, c] = tick - t0[r, c] + 1 - missed[r, c]
+    return out
+
+
+@numba.njit(cache=True)
+def _sta(act, prev, w, goal_r, goal_c, y, masks):
+    # x = y [goal] + (coupled neighbours active last tick) on active cells, 0 elsewhere
+    h = act.shape[0]
+    a = unpack_bits(act, w)
+    p = unpack_bits(prev, w)
+    out = np.zeros((h, w))
+    for r in range(h):
+        for c in range(w):
+            if not a[r, c]:
+                continue
+            s = 0.0
+            k = 0
+            for dr in range(-1, 2):
+                for dc in range(-1, 2):
+                    if dr == 0 and dc == 0:
+                        continue
+                    if masks[k, r, c] and p[r + dr, c + dc]:
+                        s += 1.0
+                    k += 1
+            out[r, c] = (y if (r == goal_r and c == goal_c) else 0.0) + s
+    return out
+
+
+class BinaryState:
+    """Packed field state for :class:`NeuralField` (see the module docstring)."""
+
+    def __init__(self, free, goal, disturbance, masks, corner_cutting):
+        h, w = free.shape
+        self.w = w
+        self.goal = goal
+        self.y = float(disturbance)
+        self.masks = masks  # callable: the (8, H, W) coupling masks, computed on demand
+        self.free_b = pack_bits(free)
+        nw = self.free_b.shape[1]
+        self.bufs = np.zeros((2, h, nw), dtype=np.uint64)
+        self.cur = 0
+        self.ever = np.zeros((h, nw), dtype=np.uint64)
+        self.t0 = np.zeros((h, w), dtype=np.int32)
+        self.missed = np.zeros((h, w), dtype=np.int32)
+        if corner_cutting:
+            self.diag = np.zeros((4, 1, 1), dtype=np.uint64)  # unused
+        else:
+            m = masks()
+            self.diag = np.stack([pack_bits(m[i]) for i in _DIAGONALS])
+        self.corner_cutting = bool(corner_cutting)
+        self.goal_k = goal[1] >> 6
+        self.goal_bit = np.uint64(1) << np.uint64(goal[1] & 63)
+        self.tick = 0
+
+    def run_until(self, r, c, max_ticks):
+        done, self.cur = _run(
+            self.bufs,
+            self.cur,
+            self.free_b,
+            self.goal[0],
+            self.goal_k,
+            self.goal_bit,
+            self.diag,
+            self.corner_cutting,
+            self.ever,
+            self.t0,
+            self.missed,
+            self.tick,
+            self.w,
+            max_ticks,
+            r,
+            c,
+        )
+        self.tick += done
+        return done
+
+    def step(self):
+        self.run_until(-1, 0, 1)
+
+    def is_active(self, r, c):
+        return bool((self.bufs[self.cur][r, c >> 6] >> np.uint64(c & 63)) & np.uint64(1))
+
+    def active(self):
+        return unpack_bits(self.bufs[self.cur], self.w)
+
+    def reached(self):
+        return unpack_bits(self.ever, self.w)
+
+    def lta(self, tick):
+        return _lta(self.t0, self.missed, tick)
+
+    def sta(self):
+        return _sta(
+            self.bufs[self.cur],
+            self.bufs[1 - self.cur],
+            self.w,
+            self.goal[0],
+            self.goal[1],
+            self.y,
+            self.masks(),
+        )
