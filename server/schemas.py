@@ -9,7 +9,7 @@ from __future__ import annotations
 
 from typing import Annotated, Any, Literal
 
-from pydantic import BaseModel, ConfigDict, Field
+from pydantic import BaseModel, ConfigDict, Discriminator, Field, Tag
 
 from server.library import NAME_PATTERN
 
@@ -54,7 +54,16 @@ class MetricKernel(_Body):
     )
 
 
-Metric = MetricPreset | MetricKernel
+def _metric_kind(value: Any) -> str:
+    return "Kernel" if isinstance(value, dict | MetricKernel) else "Preset"
+
+
+# A callable discriminator so a bad preset reports only the preset error (and a bad kernel
+# only the kernel's), not both branches of the union.
+Metric = Annotated[
+    Annotated[MetricPreset, Tag("Preset")] | Annotated[MetricKernel, Tag("Kernel")],
+    Discriminator(_metric_kind),
+]
 
 
 class Noise(_Body):

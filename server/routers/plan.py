@@ -13,7 +13,12 @@ from server.schemas import PlanRequest, PlanResponse
 router = APIRouter(prefix="/api", tags=["plan"])
 
 
-@router.post("/plan", response_model=PlanResponse, responses=error_responses(413, 422))
+@router.post(
+    "/plan",
+    response_model=PlanResponse,
+    response_model_exclude_unset=True,
+    responses=error_responses(413, 422),
+)
 def plan(body: PlanRequest, settings: SettingsDep) -> dict:
     """Plan a path on ``grid`` from ``start`` to ``goal`` with the oscillatory field.
 

@@ -178,7 +178,12 @@ def lta(session_id: str, sessions: SessionsDep) -> dict:
     return {"tick": tick, "height": h, "width": w, "lta": values.tolist()}
 
 
-@router.post("/{session_id}/path", response_model=PlanResponse, responses=E404_422)
+@router.post(
+    "/{session_id}/path",
+    response_model=PlanResponse,
+    response_model_exclude_unset=True,
+    responses=E404_422,
+)
 def path(
     session_id: str, sessions: SessionsDep, body: Annotated[PathRequest | None, Body()] = None
 ) -> dict:

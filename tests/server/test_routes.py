@@ -1,0 +1,408 @@
+"""REST routes through Starlette's TestClient: status codes, bodies and `detail`s."""
+
+from __future__ import annotations
+
+from collections import deque
+
+import numpy as np
+import pytest
+from fastapi.testclient import TestClient
+
+from core.maps import format_rows, parse_rows
+from server.app import create_app
+from server.settings import Settings
+
+ROWS = ["....", ".##.", "....", "...."]
+
+
+def hop_distance(free: np.ndarray, goal) -> np.ndarray:
+    """8-connected BFS hops from goal (-1 = unreached), written out for the tests."""
+    h, w = free.shape
+    rho = np.full((h, w), -1)
+    rho[goal] = 0
+    queue = deque([goal])
+    while queue:
+        r, c = queue.popleft()
+        for dr in (-1, 0, 1):
+            for dc in (-1, 0, 1):
+                rr, cc = r + dr, c + dc
+                if 0 <= rr < h and 0 <= cc < w and free[rr, cc] and rho[rr, cc] < 0:
+                    rho[rr, cc] = rho[r, c] + 1
+                    queue.append((rr, cc))
+    return rho
+
+
+@pytest.fixture
+def settings(tmp_path) -> Settings:
+    return Settings(
+        data_dir=tmp_path / "data",
+        scene=False,
+        demo=False,
+        max_sessions=4,
+        max_cells=64 * 64,
+        max_body_bytes=64 * 1024,
+        max_step_ticks=500,
+    )
+
+
+@pytest.fixture
+def client(settings):
+    with TestClient(create_app(settings)) as c:
+        yield c
+
+
+def new_session(client, rows=ROWS, start=(0, 0), goal=(3, 3), **extra) -> dict:
+    body = {"grid": {"rows": rows}, "start": list(start), "goal": list(goal), **extra}
+    r = client.post("/api/sessions", json=body)
+    assert r.status_code == 201, r.text
+    return r.json()
+
+
+# -- health, config, page ------------------------------------------------------------
+def test_health_and_config_report_version_and_limits(client, settings):
+    assert client.get("/api/health").json() == {"status": "ok", "version": "0.1.0"}
+    config = client.get("/api/config").json()
+    assert config == {
+        "version": "0.1.0",
+        "viser_port": None,
+        "limits": {"max_cells": 4096, "max_sessions": 4, "max_body_bytes": 65536},
+    }
+
+
+def test_index_serves_the_page_and_static_files(tmp_path):
+    static = tmp_path / "static"
+    (static / "js").mkdir(parents=True)
+    (static / "index.html").write_text("<!doctype html><title>nf</title>")
+    (static / "js" / "main.js").write_text("export const x = 1;")
+    s = Settings(data_dir=tmp_path / "d", static_dir=static, scene=False, demo=False)
+    with TestClient(create_app(s)) as c:
+        page = c.get("/")
+        assert page.status_code == 200 and "<title>nf</title>" in page.text
+        js = c.get("/static/js/main.js")
+        assert js.status_code == 200 and js.text == "export const x = 1;"
+        assert c.get("/static/nope.js").status_code == 404
+
+
+# -- /api/plan -----------------------------------------------------------------------
+def test_plan_returns_a_shortest_path_around_the_obstacle(client):
+    r = client.post("/api/plan", json={"grid": {"rows": ROWS}, "start": [0, 0], "goal": [3, 3]})
+    assert r.status_code == 200
+    body = r.json()
+    assert body["reached"] is True
+    assert body["path"][0] == [0, 0] and body["path"][-1] == [3, 3]
+    assert body["cost"] == 4.0 == len(body["path"]) - 1
+    free = parse_rows(ROWS)
+    assert all(free[r_, c_] for r_, c_ in body["path"])
+    assert body["stop"] == [3, 3] and body["reason"] is None and body["replans"] == 0
+    assert "lta" not in body
+
+
+def test_plan_with_include_lta_returns_the_hop_distance_field(client):
+    body = {
+        "grid": {"rows": ROWS},
+        "start": [0, 0],
+        "goal": [3, 3],
+        "include_lta": True,
+        "engine": "field",
+    }
+    r = client.post("/api/plan", json=body)
+    assert r.status_code == 200
+    out = r.json()
+    assert out["engine"] == "field"
+    lta = np.array([[np.nan if v is None else v for v in row] for row in out["lta"]])
+    rho = hop_distance(parse_rows(ROWS), (3, 3))
+    n = out["ticks"]
+    free = parse_rows(ROWS)
+    np.testing.assert_array_equal(lta[free], np.maximum(0, n - rho)[free])
+
+
+def test_plan_on_unreachable_goal_is_a_result_not_an_error(client):
+    rows = ["..#..", "..#..", "..#.."]
+    r = client.post("/api/plan", json={"grid": {"rows": rows}, "start": [0, 0], "goal": [0, 4]})
+    assert r.status_code == 200
+    assert r.json()["reached"] is False
+    assert r.json()["reason"] == "goal is not reachable from start"
+
+
+@pytest.mark.parametrize(
+    ("patch", "status", "detail"),
+    [
+        (
+            {"grid": {"rows": ["....", ".##", "....", "...."]}},
+            422,
+            "grid.rows: row 1 has 3 cells, row 0 has 4",
+        ),
+        (
+            {"grid": {"rows": ["....", ".x..", "....", "...."]}},
+            422,
+            "grid.rows: row 1, column 1: unknown character 'x'",
+        ),
+        ({"grid": {"rows": []}}, 422, "grid.rows: List should have at least 1 item"),
+        ({"start": [1, 1]}, 422, "start: [1, 1] is an obstacle"),
+        ({"goal": [9, 0]}, 422, "goal: [9, 0] is outside the 4x4 grid"),
+        ({"start": [0]}, 422, "start: List should have at least 2 items"),
+        ({"start": [-1, 0]}, 422, "start[0]: Input should be greater than or equal to 0"),
+        ({"metric": "euclid"}, 422, "metric: Input should be 'chebyshev'"),
+        (
+            {"metric": {"kernel": [[1, 1], [1, 0, 1], [1, 1, 1]]}},
+            422,
+            "metric.kernel[0]: List should have at least 3 items",
+        ),
+        ({"engine": "magic"}, 422, "engine: Input should be 'auto', 'field'"),
+        (
+            {"noise": {"selection_bits": 100}},
+            422,
+            "noise.selection_bits: Input should be less than or equal to 64",
+        ),
+        ({"noise": {"lta_model": "both"}}, 422, "noise.lta_model: Input should be 'state'"),
+        ({"noise": {"seed": -3}}, 422, "noise.seed: Input should be greater than or equal to 0"),
+        ({"max_replans": -1}, 422, "max_replans: Input should be greater than or equal to 0"),
+        ({"colour": "red"}, 422, "colour: Extra inputs are not permitted"),
+        (
+            {"grid": {"rows": ["." * 65] * 64}},
+            413,
+            "grid: 64x65 = 4160 cells is over the limit of 4096 cells",
+        ),
+    ],
+)
+def test_plan_rejects_bad_input_naming_the_field(client, patch, status, detail):
+    body = {"grid": {"rows": ROWS}, "start": [0, 0], "goal": [3, 3], **patch}
+    r = client.post("/api/plan", json=body)
+    assert r.status_code == status, r.text
+    assert r.json()["detail"].startswith(detail), r.json()["detail"]
+
+
+def test_plan_rejects_malformed_json_and_missing_fields(client):
+    r = client.post("/api/plan", content=b'{"grid": ', headers={"content-type": "application/json"})
+    assert r.status_code == 422
+    assert r.json()["detail"].startswith("body: malformed JSON")
+    r = client.post("/api/plan", json={"grid": {"rows": ROWS}})
+    assert r.status_code == 422
+    assert r.json()["detail"] == "start: Field required; goal: Field required"
+
+
+def test_oversize_body_is_refused_with_413_before_parsing(client):
+    big = {"grid": {"rows": ["." * 60] * 60}, "start": [0, 0], "goal": [1, 1], "pad": "x" * 70_000}
+    r = client.post("/api/plan", json=big)
+    assert r.status_code == 413
+    assert r.json()["detail"].endswith("is over the limit of 65536 bytes")
+
+
+def test_custom_kernel_with_forbidden_diagonals_behaves_like_manhattan(client):
+    kernel = [[None, 1, None], [1, 0, 1], [None, 1, None]]
+    r = client.post(
+        "/api/plan",
+        json={
+            "grid": {"rows": ["...", "...", "..."]},
+            "start": [0, 0],
+            "goal": [2, 2],
+            "metric": {"kernel": kernel},
+        },
+    )
+    assert r.status_code == 200, r.text
+    assert r.json()["cost"] == 4.0
+
+
+# -- sessions --------------------------------------------------------------------------
+def test_session_create_get_list_delete(client):
+    s = new_session(client)
+    assert s["height"] == 4 and s["width"] == 4 and s["grid"] == {"rows": ROWS}
+    assert s["start"] == [0, 0] and s["goal"] == [3, 3] and s["tick"] == 0
+    assert s["params"]["metric"] == "chebyshev" and s["params"]["inhibition"] == 18.0
+    assert s["params"]["noise"]["lta_model"] == "state"
+    assert len(s["id"]) >= 20
+    assert client.get(f"/api/sessions/{s['id']}").json() == s
+    listed = client.get("/api/sessions").json()
+    assert [x["id"] for x in listed] == [s["id"]] and "grid" not in listed[0]
+    assert client.delete(f"/api/sessions/{s['id']}").status_code == 204
+    r = client.get(f"/api/sessions/{s['id']}")
+    assert r.status_code == 404
+    assert r.json()["detail"] == f"session: no session with id {s['id']!r}"
+    assert client.delete(f"/api/sessions/{s['id']}").status_code == 404
+
+
+def test_session_step_follows_the_closed_form_tick_by_tick(client):
+    s = new_session(client)
+    free = parse_rows(ROWS)
+    rho = hop_distance(free, (3, 3))
+    for n in range(1, 9):
+        r = client.post(f"/api/sessions/{s['id']}/step", json={"ticks": 1})
+        assert r.status_code == 200
+        assert r.json()["tick"] == n
+        expected = free & (rho >= 0) & (rho < n) & ((n - 1 - rho) % 2 == 0)
+        assert r.json()["active_count"] == int(expected.sum())
+        lta = np.array(client.get(f"/api/sessions/{s['id']}/lta").json()["lta"])
+        np.testing.assert_array_equal(lta[free], np.maximum(0, n - rho)[free])
+
+
+def test_session_run_stops_when_the_start_neuron_fires(client):
+    s = new_session(client)
+    r = client.post(f"/api/sessions/{s['id']}/run")
+    assert r.status_code == 200
+    rho = hop_distance(parse_rows(ROWS), (3, 3))
+    assert r.json()["tick"] == rho[0, 0] + 1 == r.json()["reached_tick"]
+    assert r.json()["start_active"] is True
+
+
+def test_paint_restarts_the_wave_and_rejects_painting_start_or_goal(client):
+    s = new_session(client)
+    sid = s["id"]
+    client.post(f"/api/sessions/{sid}/step", json={"ticks": 3})
+    r = client.post(f"/api/sessions/{sid}/paint", json={"cells": [[0, 3], [2, 2]]})
+    assert r.status_code == 200 and r.json()["tick"] == 0
+    assert client.get(f"/api/sessions/{sid}").json()["grid"]["rows"] == [
+        "...#",
+        ".##.",
+        "..#.",
+        "....",
+    ]
+    r = client.post(f"/api/sessions/{sid}/paint", json={"cells": [[3, 3]]})
+    assert r.status_code == 422
+    assert r.json()["detail"] == (
+        "cells: [3, 3] is the goal; move the goal before painting an obstacle there"
+    )
+    r = client.post(f"/api/sessions/{sid}/paint", json={"cells": [[1, 1], [4, 0]]})
+    assert r.status_code == 422 and r.json()["detail"] == "cells: [4, 0] is outside the 4x4 grid"
+    # a rejected paint changed nothing, not even the cells before the bad one
+    assert client.get(f"/api/sessions/{sid}").json()["grid"]["rows"][1] == ".##."
+    r = client.post(f"/api/sessions/{sid}/paint", json={"cells": [[1, 1]], "obstacle": False})
+    assert r.status_code == 200
+    assert client.get(f"/api/sessions/{sid}").json()["grid"]["rows"][1] == "..#."
+
+
+def test_patch_changes_goal_and_params_and_rejects_bad_values_atomically(client):
+    sid = new_session(client)["id"]
+    client.post(f"/api/sessions/{sid}/step", json={"ticks": 2})
+    r = client.patch(
+        f"/api/sessions/{sid}", json={"goal": [3, 0], "params": {"noise": {"seed": 5}}}
+    )
+    assert r.status_code == 200
+    out = r.json()
+    assert out["goal"] == [3, 0] and out["tick"] == 0
+    assert out["params"]["noise"]["seed"] == 5 and out["params"]["metric"] == "chebyshev"
+    r = client.patch(f"/api/sessions/{sid}", json={"goal": [1, 2], "params": {"engine": "x"}})
+    assert r.status_code == 422 and r.json()["detail"].startswith("params.engine:")
+    r = client.patch(f"/api/sessions/{sid}", json={"goal": [1, 2]})
+    assert r.status_code == 422 and r.json()["detail"] == "goal: [1, 2] is an obstacle"
+    assert client.get(f"/api/sessions/{sid}").json()["goal"] == [3, 0]
+    r = client.patch(f"/api/sessions/{sid}", json={"start": None})
+    assert r.status_code == 200 and r.json()["start"] is None
+    r = client.post(f"/api/sessions/{sid}/run")
+    assert r.status_code == 422
+    assert r.json()["detail"] == "start: the session has no start; set one first (PATCH start)"
+
+
+def test_session_path_matches_the_stateless_plan(client):
+    sid = new_session(client)["id"]
+    a = client.post(f"/api/sessions/{sid}/path").json()
+    b = client.post(
+        "/api/plan", json={"grid": {"rows": ROWS}, "start": [0, 0], "goal": [3, 3]}
+    ).json()
+    assert a == b
+
+
+def test_random_obstacles_are_seeded_and_keep_start_and_goal_free(client):
+    sid = new_session(client, rows=["." * 20] * 20, start=(0, 0), goal=(19, 19))["id"]
+    a = client.post(f"/api/sessions/{sid}/random", json={"density": 0.3, "seed": 4}).json()
+    b = client.post(f"/api/sessions/{sid}/random", json={"density": 0.3, "seed": 4}).json()
+    assert a["grid"] == b["grid"] and a["tick"] == 0
+    free = parse_rows(a["grid"]["rows"])
+    assert free[0, 0] and free[19, 19] and 0.15 < 1 - free.mean() < 0.45
+    c = client.post(
+        f"/api/sessions/{sid}/random", json={"density": 0.0, "height": 5, "width": 7}
+    ).json()
+    assert (c["height"], c["width"]) == (5, 7) and c["grid"]["rows"] == ["......."] * 5
+    r = client.post(f"/api/sessions/{sid}/random", json={"density": 1.5})
+    assert r.status_code == 422
+    assert r.json()["detail"] == "density: Input should be less than or equal to 0.95"
+
+
+def test_step_limits_and_unknown_sessions(client):
+    sid = new_session(client)["id"]
+    r = client.post(f"/api/sessions/{sid}/step", json={"ticks": 501})
+    assert r.status_code == 422 and r.json()["detail"] == "ticks: must be at most 500, got 501"
+    r = client.post(f"/api/sessions/{sid}/step", json={"ticks": 0})
+    assert r.status_code == 422
+    assert r.json()["detail"] == "ticks: Input should be greater than or equal to 1"
+    for method, path in [
+        ("post", "step"),
+        ("post", "run"),
+        ("post", "reset"),
+        ("get", "lta"),
+        ("post", "path"),
+    ]:
+        r = getattr(client, method)(f"/api/sessions/nope/{path}")
+        assert r.status_code == 404 and r.json()["detail"] == "session: no session with id 'nope'"
+
+
+def test_session_limit_gives_429_and_cell_limit_413(client):
+    for _ in range(4):
+        new_session(client)
+    r = client.post("/api/sessions", json={"grid": {"rows": ROWS}})
+    assert r.status_code == 429
+    assert r.json()["detail"] == ("sessions: the limit of 4 sessions is reached; delete one first")
+    for s in client.get("/api/sessions").json():
+        client.delete(f"/api/sessions/{s['id']}")
+    r = client.post("/api/sessions", json={"grid": {"rows": ["." * 100] * 50}})
+    assert r.status_code == 413
+    assert r.json()["detail"] == "grid: 50x100 = 5000 cells is over the limit of 4096 cells"
+    r = client.post("/api/sessions", json={"grid": {"rows": ROWS}, "map": "x"})
+    assert r.status_code == 422
+    assert r.json()["detail"] == "grid: give exactly one of `grid` and `map`"
+
+
+def test_idle_sessions_are_evicted_after_the_ttl(client):
+    sid = new_session(client)["id"]
+    manager = client.app.state.sessions
+    session = manager.get(sid)
+    assert manager.evict_idle(now=session.last_active + 10) == []
+    assert manager.evict_idle(now=session.last_active + 3601) == [sid]
+    assert client.get(f"/api/sessions/{sid}").status_code == 404
+
+
+# -- map library -------------------------------------------------------------------------
+def test_map_library_put_get_list_delete(client):
+    body = {"grid": {"rows": ROWS}, "start": [0, 0], "goal": [3, 3], "meta": {"by": "test"}}
+    r = client.put("/api/maps/room-1", json=body)
+    assert r.status_code == 200
+    assert r.json()["name"] == "room-1" and (r.json()["height"], r.json()["width"]) == (4, 4)
+    got = client.get("/api/maps/room-1").json()
+    assert got["grid"] == {"rows": ROWS} and got["start"] == [0, 0] and got["goal"] == [3, 3]
+    assert got["meta"] == {"by": "test"}
+    assert [m["name"] for m in client.get("/api/maps").json()] == ["room-1"]
+    rows2 = format_rows(np.ones((2, 3), dtype=bool))
+    client.put("/api/maps/room-1", json={"grid": {"rows": rows2}})
+    assert client.get("/api/maps/room-1").json()["grid"]["rows"] == ["...", "..."]
+    assert client.delete("/api/maps/room-1").status_code == 204
+    r = client.get("/api/maps/room-1")
+    assert r.status_code == 404 and r.json()["detail"] == "map: no map named 'room-1'"
+
+
+def test_map_names_and_cells_are_validated(client):
+    r = client.put("/api/maps/-bad", json={"grid": {"rows": ROWS}})
+    assert r.status_code == 422 and r.json()["detail"].startswith("name: String should match")
+    r = client.put("/api/maps/ok", json={"grid": {"rows": ROWS}, "goal": [1, 2]})
+    assert r.status_code == 422 and r.json()["detail"] == "goal: [1, 2] is an obstacle"
+    assert client.get("/api/maps").json() == []
+    assert client.delete("/api/maps/ghost").status_code == 404
+
+
+def test_session_from_a_library_map_takes_its_start_and_goal(client):
+    client.put("/api/maps/m", json={"grid": {"rows": ROWS}, "start": [0, 0], "goal": [3, 3]})
+    r = client.post("/api/sessions", json={"map": "m"})
+    assert r.status_code == 201 and r.json()["goal"] == [3, 3] and r.json()["start"] == [0, 0]
+    r = client.post("/api/sessions", json={"map": "missing"})
+    assert r.status_code == 404 and r.json()["detail"] == "map: no map named 'missing'"
+
+
+def test_first_start_saves_the_paper_demo_and_opens_a_session_on_it(tmp_path):
+    s = Settings(data_dir=tmp_path / "d", scene=False)
+    with TestClient(create_app(s)) as c:
+        maps = c.get("/api/maps").json()
+        assert [m["name"] for m in maps] == ["paper-demo"]
+        assert (maps[0]["height"], maps[0]["width"]) == (100, 100)
+        sessions = c.get("/api/sessions").json()
+        assert len(sessions) == 1 and sessions[0]["goal"] == [70, 10]
+        c.delete("/api/maps/paper-demo")
+    with TestClient(create_app(s)) as c:  # a deleted demo stays deleted
+        assert c.get("/api/maps").json() == [] and c.get("/api/sessions").json() == []
