@@ -1,0 +1,210 @@
+"""`neurofield plan MAP ...` on every map format, cells and metres, errors as exit code 2."""
+
+from __future__ import annotations
+
+import json
+import math
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+from PIL import Image
+
+from core.maps import parse_rows, write_map, write_ros_map
+from neurofield.cli import main
+
+ROWS = [
+    "......",
+    ".####.",
+    ".#....",
+    ".#.##.",
+    "......",
+]
+FREE = parse_rows(ROWS)
+
+
+def _run(capsys, *argv):
+    code = main(["plan", *map(str, argv)])
+    out, err = capsys.readouterr()
+    return code, out, err
+
+
+def test_plan_prints_reached_cost_steps_and_path(tmp_path, capsys):
+    (tmp_path / "m.txt").write_text("\n".join(ROWS) + "\n")
+    code, out, err = _run(capsys, tmp_path / "m.txt", "--start", "2,2", "--goal", "0,0")
+    assert code == 0, err
+    lines = out.splitlines()
+    assert lines[0] == f"map: {tmp_path / 'm.txt'} (txt, 5 x 6)"
+    assert "reached: yes" in lines
+    # chebyshev: out of the pocket downwards, round the wall's foot and up the left column:
+    # (2,2) (3,2) (4,1) (3,0) (2,0) (1,0) (0,0), 6 moves.
+    assert "cost: 6" in lines and "steps: 6" in lines
+    path = next(line for line in lines if line.startswith("path: "))
+    cells = [tuple(map(int, p.split(","))) for p in path.removeprefix("path: ").split()]
+    assert cells[0] == (2, 2) and cells[-1] == (0, 0) and len(cells) == 7
+    assert all(FREE[c] for c in cells)
+
+
+def test_plan_json_with_octile_and_no_corner_cutting(tmp_path, capsys):
+    (tmp_path / "m.txt").write_text("\n".join(ROWS) + "\n")
+    code, out, _ = _run(
+        capsys,
+        tmp_path / "m.txt",
+        "--start",
+        "2,2",
+        "--goal",
+        "0,0",
+        "--metric",
+        "octile",
+        "--no-corner-cutting",
+        "--json",
+    )
+    assert code == 0
+    result = json.loads(out)
+    assert result["reached"] is True and result["format"] == "txt"
+    assert result["start"] == [2, 2] and result["goal"] == [0, 0]
+    # no corner cutting: (3,2) -> (4,1) would cut the wall's corner at (3,1), so the path is
+    # down 2, left 2, up 4 = 8 straight moves.
+    assert result["cost"] == 8.0 and result["steps"] == 8
+    assert result["path"][0] == [2, 2] and result["path"][-1] == [0, 0]
+
+
+@pytest.mark.parametrize("ext", ["txt", "png", "pgm", "bmp", "map", "yaml"])
+def test_plan_reads_every_format_the_same(tmp_path, capsys, ext):
+    write_map(tmp_path / f"m.{ext}", FREE)
+    code, out, err = _run(
+        capsys,
+        tmp_path / f"m.{ext}",
+        "--start",
+        "2,2",
+        "--goal",
+        "4,5",
+        "--metric",
+        "octile",
+        "--json",
+    )
+    assert code == 0, err
+    result = json.loads(out)
+    assert (result["height"], result["width"]) == (5, 6)
+    assert result["cost"] == pytest.approx(3 + math.sqrt(2))
+    assert ("path_xy" in result) == (ext == "yaml")
+
+
+def test_ros_map_start_and_goal_in_metres_and_path_reported_in_metres(tmp_path, capsys):
+    write_ros_map(tmp_path / "m.yaml", FREE, resolution=0.5, origin=(10.0, -3.0, 0.0))
+    # Cell (row, col) has its centre at x = 10 + (col + 0.5) * 0.5, y = -3 + (4 - row + 0.5) * 0.5
+    code, out, err = _run(
+        capsys, tmp_path / "m.yaml", "--start-xy", "11.2,-1.8", "--goal-xy", "12.9,-2.9", "--json"
+    )
+    assert code == 0, err
+    result = json.loads(out)
+    assert result["start"] == [2, 2] and result["goal"] == [4, 5]
+    assert result["start_xy"] == [11.25, -1.75] and result["goal_xy"] == [12.75, -2.75]
+    assert result["path_xy"][0] == [11.25, -1.75] and result["path_xy"][-1] == [12.75, -2.75]
+    assert len(result["path_xy"]) == len(result["path"])
+    for (r, c), (x, y) in zip(result["path"], result["path_xy"], strict=True):
+        assert (x, y) == (10 + (c + 0.5) * 0.5, -3 + (4 - r + 0.5) * 0.5)
+    assert result["cost_m"] == result["cost"] * 0.5
+    code, out, _ = _run(capsys, tmp_path / "m.yaml", "--start-xy", "11.2,-1.8", "--goal", "4,5")
+    assert code == 0 and "path [m]: 11.250,-1.750 " in out
+
+
+def test_png_shows_map_path_start_and_goal(tmp_path, capsys):
+    write_map(tmp_path / "m.txt", FREE)
+    code, _, _ = _run(
+        capsys, tmp_path / "m.txt", "--start", "2,2", "--goal", "4,5", "--png", tmp_path / "out.png"
+    )
+    assert code == 0
+    img = np.asarray(Image.open(tmp_path / "out.png").convert("RGB"))
+    scale = 16  # small maps are drawn at 16 px per cell
+    assert img.shape == (5 * scale, 6 * scale, 3)
+    cell = img[::scale, ::scale]
+    assert tuple(cell[2, 2]) == (30, 160, 30)  # start
+    assert tuple(cell[4, 5]) == (30, 60, 220)  # goal
+    assert tuple(cell[1, 1]) == (0, 0, 0)  # wall
+    assert tuple(cell[0, 0]) == (255, 255, 255)  # free, off the path
+
+
+def test_unreachable_goal_exits_1(tmp_path, capsys):
+    (tmp_path / "m.txt").write_text("..#..\n..#..\n")
+    code, out, _ = _run(capsys, tmp_path / "m.txt", "--start", "0,0", "--goal", "1,4")
+    assert code == 1
+    assert "reached: no (goal is not reachable from start" in out
+
+
+@pytest.mark.parametrize(
+    ("files", "argv", "message"),
+    [
+        (
+            {"m.txt": "..x\n"},
+            ["--start", "0,0", "--goal", "0,1"],
+            "m.txt: row 0, column 2: unknown character 'x'",
+        ),
+        (
+            {"m.map": "type octile\nheight 3\nwidth 2\nmap\n..\n"},
+            ["--start", "0,0", "--goal", "0,1"],
+            "m.map: header says height 3, found 1 map rows",
+        ),
+        (
+            {"m.png": "not a png"},
+            ["--start", "0,0", "--goal", "0,1"],
+            "m.png: not an image Pillow can read",
+        ),
+        (
+            {"m.yaml": "image: m.pgm\nresolution: 0.05\norigin: [0, 0, 0]\noccupied_thresh: 1.7\n"},
+            ["--start", "0,0", "--goal", "0,1"],
+            "m.yaml: occupied_thresh must be in (0, 1], got 1.7",
+        ),
+        (
+            {"m.txt": "...\n"},
+            ["--start", "0;0", "--goal", "0,1"],
+            "--start must be R,C (two integers), got '0;0'",
+        ),
+        ({"m.txt": "..#\n"}, ["--start", "0,0", "--goal", "0,2"], "goal (0, 2) is on an obstacle"),
+        ({"m.txt": "...\n"}, ["--start", "0,0", "--goal", "5,1"], "goal (5, 1) is outside"),
+        (
+            {"m.txt": "...\n"},
+            ["--start-xy", "0,0", "--goal", "0,1"],
+            "--start-xy needs a map with a world frame",
+        ),
+        ({}, ["--start", "0,0", "--goal", "0,1"], "m.txt: no such file"),
+    ],
+)
+def test_bad_input_exits_2_with_a_message(tmp_path, capsys, files, argv, message):
+    for name, text in files.items():
+        (tmp_path / name).write_text(text)
+    target = tmp_path / (next(iter(files)) if files else "m.txt")
+    code, out, err = _run(capsys, target, *argv)
+    assert code == 2
+    assert out == ""
+    assert err.startswith("neurofield plan: error: ") and message in err
+
+
+def test_ros_world_point_outside_the_map_exits_2(tmp_path, capsys):
+    write_ros_map(tmp_path / "m.yaml", FREE, resolution=1.0, origin=(0.0, 0.0, 0.0))
+    code, _, err = _run(capsys, tmp_path / "m.yaml", "--start-xy", "6.5,1", "--goal", "0,0")
+    assert code == 2 and "--start-xy (6.5, 1) m is outside the map" in err
+
+
+def test_command_line_entry_point_reports_errors_without_a_traceback(tmp_path):
+    (tmp_path / "bad.map").write_text("type octile\nheight 1\nwidth 2\nmap\n.Q\n")
+    proc = subprocess.run(
+        [
+            sys.executable,
+            "-m",
+            "neurofield.cli",
+            "plan",
+            str(tmp_path / "bad.map"),
+            "--start",
+            "0,0",
+            "--goal",
+            "0,1",
+        ],
+        capture_output=True,
+        text=True,
+        timeout=120,
+    )
+    assert proc.returncode == 2
+    assert "Traceback" not in proc.stderr
+    assert "bad.map: map row 0, column 1: unknown terrain 'Q'" in proc.stderr
