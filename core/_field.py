@@ -34,8 +34,9 @@ def reference_step(sta, lta, lam, y, inhibition, masks, sta_noise=None, lta_nois
     """One synchronous tick of Eq. 4 and Eq. 5 (numpy, float STA); returns ``(sta, lta)``.
 
     ``lam`` is the rate constant (1 free, 0 obstacle), ``y`` the disturbance array,
-    ``masks`` the coupling from :func:`coupling_masks`; the optional noise arrays are
-    added inside Eq. 4 (times lambda) and to Eq. 5's increment.
+    ``masks`` the coupling from :func:`coupling_masks`.  ``sta_noise`` is added inside
+    Eq. 4 on free neurons that are active, hear an active neighbour or get the disturbance;
+    ``lta_noise`` is added to Eq. 5 on free neurons.
     """
     f = (sta > 0).astype(np.float64)
     lateral = np.zeros_like(sta)
@@ -44,7 +45,10 @@ def reference_step(sta, lta, lam, y, inhibition, masks, sta_noise=None, lta_nois
     drive = lateral - inhibition * f  # sum over N_ij of D_kl f(x_kl)
     z = sta + lam * y + lam * drive
     if sta_noise is not None:
-        z = z + lam * sta_noise
+        # circuit noise rides on the neuron's input currents: a silent neighbourhood carries
+        # none (else any noise > 0 would fire every idle neuron, f being a step at 0)
+        driven = (y > 0) | (f > 0) | (lateral > 0)
+        z = z + lam * np.where(driven, sta_noise, 0.0)
     new_sta = np.maximum(z, 0.0)  # G
     new_lta = lta + np.abs((new_sta > 0).astype(np.float64) - f)
     if lta_noise is not None:
@@ -66,8 +70,10 @@ class NeuralField:
     disturbance : float
         ``y`` in (0, 1].
     sta_noise_bits, lta_noise_bits : float or None
-        Dynamic range of zero-mean uniform noise of amplitude ``2**-bits`` added inside
-        Eq. 4 / to the LTA (``None`` = none).
+        Dynamic range of zero-mean uniform noise ``U[-2**-bits, 2**-bits]`` (``None`` =
+        none). STA noise is added inside Eq. 4 wherever a current flows (the neuron or a
+        coupled neighbour is active, or it is the goal); LTA noise to every free neuron's
+        w at every tick (``"state"`` model).
     lta_noise_model : {"state", "readout"}
         ``"state"`` adds LTA noise at every tick here; ``"readout"`` leaves the field's LTA
         clean (the controller adds the noise once when it reads it).
@@ -140,7 +146,7 @@ class NeuralField:
             self._y[self.goal] = self.disturbance
             self._sta = np.zeros(self.shape)
             self._lta = np.zeros(self.shape)
-        self._lta_noise_sum = None
+        self._lta_noisy = None  # binary path with state LTA noise: float LTA kept per tick
 
     def _masks(self) -> np.ndarray:
         if self._masks_cache is None:
@@ -161,10 +167,11 @@ class NeuralField:
     @property
     def lta(self) -> np.ndarray:
         """Long-term activity w (float64 (H, W)): output toggles, plus state noise if any."""
-        w = self._bin.lta(self.tick) if self._bin is not None else self._lta.copy()
-        if self._bin is not None and self._lta_noise_sum is not None:
-            w += self._lta_noise_sum
-        return w
+        if self._bin is None:
+            return self._lta.copy()
+        if self._lta_noisy is not None:
+            return self._lta_noisy.copy()
+        return self._bin.lta(self.tick)
 
     @property
     def reached(self) -> np.ndarray:
@@ -183,11 +190,16 @@ class NeuralField:
         sta_noise = self._noise(self.sta_noise_bits)
         lta_noise = self._noise(self.lta_noise_bits) if self.lta_noise_model == "state" else None
         if self._bin is not None:
-            self._bin.step()
-            if lta_noise is not None:
-                if self._lta_noise_sum is None:
-                    self._lta_noise_sum = np.zeros(self.shape)
-                self._lta_noise_sum += self._lam * lta_noise
+            if lta_noise is None:
+                self._bin.step()
+            else:  # same float operations, in the same order, as reference_step
+                before = self._bin.active()
+                self._bin.step()
+                if self._lta_noisy is None:
+                    self._lta_noisy = np.zeros(self.shape)
+                toggled = np.abs(self._bin.active().astype(np.float64) - before)
+                self._lta_noisy = self._lta_noisy + toggled
+                self._lta_noisy = self._lta_noisy + self._lam * lta_noise
         else:
             self._sta, self._lta = reference_step(
                 self._sta,

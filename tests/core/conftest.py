@@ -1,0 +1,6 @@
+"""tests/core: make the independent reference helpers in ``coresupport.py`` importable."""
+
+import sys
+from pathlib import Path
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))

@@ -1,0 +1,218 @@
+"""The oscillatory field: Eq. 4-5 facts of DESIGN.md §1, fast path, corner rule, limits of A."""
+
+import itertools
+import math
+
+import numpy as np
+import pytest
+from coresupport import grids, hop_distance
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from core import NeuralField
+
+SETTINGS = settings(max_examples=30, deadline=None)
+
+
+def expected_lta(rho, n):
+    return np.where(np.isfinite(rho), np.maximum(0.0, n - rho), 0.0)
+
+
+def expected_active(rho, n):
+    with np.errstate(invalid="ignore"):
+        return np.isfinite(rho) & (rho < n) & (np.mod(n - 1 - rho, 2) == 0)
+
+
+@SETTINGS
+@given(
+    grid=grids(),
+    inhibition=st.sampled_from([18.0, 40.0]),
+    disturbance=st.sampled_from([1.0, 0.3]),
+    corner_cutting=st.booleans(),
+)
+def test_lta_and_sta_follow_the_hop_distance_closed_form(
+    grid, inhibition, disturbance, corner_cutting
+):
+    free, goal = grid
+    rho = hop_distance(free, goal, corner_cutting)
+    field = NeuralField(
+        free,
+        goal,
+        inhibition=inhibition,
+        disturbance=disturbance,
+        corner_cutting=corner_cutting,
+        implementation="reference",
+    )
+    last = int(np.max(rho[np.isfinite(rho)])) + 3
+    for n in range(1, min(last, 90) + 1):
+        field.step()
+        assert field.tick == n
+        np.testing.assert_array_equal(field.lta, expected_lta(rho, n))
+        np.testing.assert_array_equal(field.active, expected_active(rho, n))
+        np.testing.assert_array_equal(field.sta > 0, field.active)
+        assert np.all(field.sta <= 8 + disturbance)  # the bound behind A >= 18
+
+
+@SETTINGS
+@given(
+    grid=grids(),
+    inhibition=st.sampled_from([18.0, 25.0]),
+    disturbance=st.sampled_from([1.0, 0.3, 0.05]),
+    corner_cutting=st.booleans(),
+)
+def test_binary_fast_path_equals_reference_kernel_at_every_tick(
+    grid, inhibition, disturbance, corner_cutting
+):
+    free, goal = grid
+    kw = dict(inhibition=inhibition, disturbance=disturbance, corner_cutting=corner_cutting)
+    ref = NeuralField(free, goal, implementation="reference", **kw)
+    fast = NeuralField(free, goal, **kw)
+    assert fast.implementation == "binary"
+    for _ in range(sum(free.shape) + 4):
+        ref.step()
+        fast.step()
+        assert fast.tick == ref.tick
+        np.testing.assert_array_equal(fast.sta, ref.sta)
+        np.testing.assert_array_equal(fast.active, ref.active)
+        np.testing.assert_array_equal(fast.lta, ref.lta)
+        np.testing.assert_array_equal(fast.reached, ref.reached)
+
+
+@SETTINGS
+@given(grid=grids(cells=2), corner_cutting=st.booleans())
+def test_run_until_active_stops_when_the_wave_arrives(grid, corner_cutting):
+    free, goal, start = grid
+    rho = hop_distance(free, goal, corner_cutting)
+    for impl in ("reference", "binary"):
+        field = NeuralField(free, goal, corner_cutting=corner_cutting, implementation=impl)
+        ok = field.run_until_active(start)
+        if math.isfinite(rho[start]):
+            assert ok and field.tick == rho[start] + 1
+            np.testing.assert_array_equal(field.lta, expected_lta(rho, field.tick))
+        else:
+            assert not ok and field.tick == 0
+
+
+def test_fast_path_with_lta_state_noise_matches_reference_for_the_same_seed():
+    free = np.random.default_rng(3).random((30, 25)) >= 0.3
+    free[5, 5] = True
+    kw = dict(lta_noise_bits=2, seed=11)
+    ref = NeuralField(free, (5, 5), implementation="reference", **kw)
+    fast = NeuralField(free, (5, 5), **kw)
+    for _ in range(40):
+        ref.step()
+        fast.step()
+    np.testing.assert_array_equal(fast.lta, ref.lta)
+    np.testing.assert_array_equal(fast.sta, ref.sta)
+
+
+def test_corner_cutting_false_blocks_the_diagonal_coupling():
+    # two free cells touching only at a corner; the other diagonal is blocked
+    free = np.array([[True, False], [False, True]])
+    cut = NeuralField(free, (0, 0), corner_cutting=True)
+    no_cut = NeuralField(free, (0, 0), corner_cutting=False)
+    assert cut.run_until_active((1, 1)) and cut.tick == 2
+    assert not no_cut.run_until_active((1, 1))
+    no_cut.run(6)
+    assert no_cut.lta.tolist() == [[6.0, 0.0], [0.0, 0.0]]
+
+
+def test_first_ticks_on_a_corridor_exactly():
+    field = NeuralField(
+        np.ones((1, 4), dtype=bool), (0, 0), disturbance=0.5, implementation="reference"
+    )
+    seen = []
+    for _ in range(4):
+        field.step()
+        seen.append(field.sta.tolist()[0])
+    assert seen == [[0.5, 0, 0, 0], [0, 1, 0, 0], [1.5, 0, 1, 0], [0, 2, 0, 1]]
+    assert field.lta.tolist() == [[4, 3, 2, 1]]
+
+
+def test_inhibition_9_gives_a_wrong_lta_at_an_open_goal():
+    # open 3 x 3, goal in the centre: after 3 ticks the goal holds x = y + 8 = 9 and
+    # 9 + y - 9 > 0 keeps it on at tick 4, so its LTA stops counting
+    free = np.ones((3, 3), dtype=bool)
+    field = NeuralField(free, (1, 1), inhibition=9.0)
+    field.run(4)
+    assert field.lta[1, 1] == 3.0
+    assert field.lta[1, 1] != expected_lta(hop_distance(free, (1, 1)), 4)[1, 1]
+    ok = NeuralField(free, (1, 1), inhibition=18.0)
+    ok.run(4)
+    np.testing.assert_array_equal(ok.lta, expected_lta(hop_distance(free, (1, 1)), 4))
+
+
+@pytest.mark.parametrize("inhibition", [1.0, 4.0, 8.0])
+@pytest.mark.parametrize("disturbance", [1.0, 0.3])
+def test_inhibition_at_most_8_breaks_the_goal_period_two_oscillation(inhibition, disturbance):
+    field = NeuralField(
+        np.ones((5, 5), dtype=bool), (2, 2), inhibition=inhibition, disturbance=disturbance
+    )
+    assert field.implementation == "reference"
+    goal_on = []
+    for _ in range(8):
+        field.step()
+        goal_on.append(bool(field.active[2, 2]))
+    assert any(a and b for a, b in itertools.pairwise(goal_on))
+
+
+@SETTINGS
+@given(grid=grids(max_side=25), disturbance=st.sampled_from([1.0, 0.3]))
+def test_inhibition_18_keeps_every_reached_neuron_at_period_two(grid, disturbance):
+    free, goal = grid
+    field = NeuralField(free, goal, disturbance=disturbance, implementation="reference")
+    previous = field.active
+    for _ in range(2 * sum(free.shape)):
+        field.step()
+        now = field.active
+        assert not np.any(now & previous)  # on at tick n means off at n + 1
+        previous = now
+
+
+def test_sta_noise_is_seeded_and_40_bits_changes_nothing_visible():
+    free = np.random.default_rng(5).random((20, 20)) >= 0.25
+    free[0, 0] = True
+    clean = NeuralField(free, (0, 0))
+    a = NeuralField(free, (0, 0), sta_noise_bits=40, seed=1)
+    assert a.implementation == "reference"
+    for _ in range(30):
+        clean.step()
+        a.step()
+        np.testing.assert_array_equal(a.active, clean.active)
+        np.testing.assert_allclose(a.sta, clean.sta, atol=1e-9)
+    np.testing.assert_array_equal(a.lta, clean.lta)
+    b = NeuralField(free, (0, 0), sta_noise_bits=-2, seed=1)
+    c = NeuralField(free, (0, 0), sta_noise_bits=-2, seed=1)
+    b.run(30)
+    c.run(30)
+    np.testing.assert_array_equal(b.sta, c.sta)
+    np.testing.assert_array_equal(b.lta, c.lta)
+    # amplitude 4 beats the coupling: waves stall or neurons stay on, the LTA goes wrong
+    assert not np.array_equal(b.lta, clean.lta)
+
+
+def test_lta_state_noise_is_additive_zero_mean_and_readout_model_leaves_the_field_clean():
+    free = np.ones((40, 40), dtype=bool)
+    clean = NeuralField(free, (0, 0))
+    noisy = NeuralField(free, (0, 0), lta_noise_bits=3, seed=2)
+    readout = NeuralField(free, (0, 0), lta_noise_bits=3, lta_noise_model="readout", seed=2)
+    for f in (clean, noisy, readout):
+        f.run(50)
+    diff = noisy.lta - clean.lta
+    # the sum of 50 draws of U[-1/8, 1/8]: std = sqrt(50 / 3) / 8 ~ 0.51
+    assert abs(diff.mean()) < 0.05
+    assert 0.4 < diff.std() < 0.62
+    assert np.abs(diff).max() <= 50 / 8
+    np.testing.assert_array_equal(noisy.active, clean.active)
+    np.testing.assert_array_equal(readout.lta, clean.lta)
+    huge = NeuralField(free, (0, 0), lta_noise_bits=40, seed=2)
+    huge.run(50)
+    np.testing.assert_allclose(huge.lta, clean.lta, atol=1e-9)
+
+
+def test_obstacle_neurons_never_change():
+    free = np.random.default_rng(8).random((15, 15)) >= 0.4
+    free[7, 7] = True
+    field = NeuralField(free, (7, 7), sta_noise_bits=0, lta_noise_bits=0, seed=3)
+    field.run(20)
+    assert np.all(field.sta[~free] == 0) and np.all(field.lta[~free] == 0)
