@@ -13,12 +13,16 @@ DEFAULT_MAX_CELLS = 4096 * 4096
 DEFAULT_MAX_TEXT_BYTES = 64 * 1024 * 1024
 
 
+class MapTooLarge(ValueError):
+    """A map file over a size limit (cells or bytes); a ``ValueError`` naming the file."""
+
+
 def check_cells(height: int, width: int, *, name: str, max_cells: int | None) -> None:
     """Refuse a grid of ``height x width`` cells before allocating it."""
     if height < 1 or width < 1:
         raise ValueError(f"{name}: map must be at least 1 x 1, got {height} x {width}")
     if max_cells is not None and height * width > max_cells:
-        raise ValueError(
+        raise MapTooLarge(
             f"{name}: map is {height} x {width} = {height * width} cells, "
             f"more than the limit of {max_cells}"
         )
@@ -43,7 +47,7 @@ def read_bytes(path: str | os.PathLike, *, max_bytes: int | None = DEFAULT_MAX_T
         raise ValueError(f"{path.name}: is a directory, not a map file")
     size = path.stat().st_size
     if max_bytes is not None and size > max_bytes:
-        raise ValueError(f"{path.name}: file is {size} bytes, more than the limit of {max_bytes}")
+        raise MapTooLarge(f"{path.name}: file is {size} bytes, more than the limit of {max_bytes}")
     return path.read_bytes()
 
 

@@ -14,7 +14,13 @@ from pathlib import Path
 
 import numpy as np
 
-from core._maps_common import DEFAULT_MAX_CELLS, check_cells, check_free, read_bytes
+from core._maps_common import (
+    DEFAULT_MAX_CELLS,
+    MapTooLarge,
+    check_cells,
+    check_free,
+    read_bytes,
+)
 
 #: Largest image file the readers accept by default [bytes].
 DEFAULT_MAX_IMAGE_BYTES = 64 * 1024 * 1024
@@ -46,7 +52,7 @@ def decode_image(
             warnings.simplefilter("error", Image.DecompressionBombWarning)
             img = Image.open(io.BytesIO(data))
     except (Image.DecompressionBombError, Image.DecompressionBombWarning):
-        raise ValueError(f"{name}: image is too large to decode safely") from None
+        raise MapTooLarge(f"{name}: image is too large to decode safely") from None
     except UnidentifiedImageError:
         raise ValueError(f"{name}: not an image Pillow can read (PNG, PGM, BMP, ...)") from None
     except (OSError, SyntaxError, ValueError) as exc:

@@ -11,7 +11,13 @@ from pathlib import Path
 
 import numpy as np
 
-from core._maps_common import DEFAULT_MAX_CELLS, check_free, decode_text, read_bytes
+from core._maps_common import (
+    DEFAULT_MAX_CELLS,
+    check_cells,
+    check_free,
+    decode_text,
+    read_bytes,
+)
 
 FREE_CHARS = frozenset(".")
 BLOCKED_CHARS = frozenset("#@")
@@ -58,7 +64,9 @@ def format_rows(free: np.ndarray) -> list[str]:
     return [bytes(r).decode("ascii") for r in chars]
 
 
-def parse_text_map(text: str, *, name: str = "map.txt") -> np.ndarray:
+def parse_text_map(
+    text: str, *, name: str = "map.txt", max_cells: int | None = DEFAULT_MAX_CELLS
+) -> np.ndarray:
     """Grid from the text of a rows file (``.`` free, ``#``/``@`` blocked, one row a line).
 
     >>> parse_text_map("..#\\n@..\\n").tolist()
@@ -69,6 +77,7 @@ def parse_text_map(text: str, *, name: str = "map.txt") -> np.ndarray:
         rows.pop()
     if not rows:
         raise ValueError(f"{name}: no map rows (file is empty)")
+    check_cells(len(rows), max(len(r) for r in rows), name=name, max_cells=max_cells)
     try:
         return parse_rows(rows)
     except ValueError as exc:
@@ -82,7 +91,9 @@ def read_text_map(
     path = Path(path)
     max_bytes = None if max_cells is None else 2 * max_cells + 64 * 1024
     return parse_text_map(
-        decode_text(read_bytes(path, max_bytes=max_bytes), name=path.name), name=path.name
+        decode_text(read_bytes(path, max_bytes=max_bytes), name=path.name),
+        name=path.name,
+        max_cells=max_cells,
     )
 
 

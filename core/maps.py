@@ -22,7 +22,7 @@ from pathlib import Path
 
 import numpy as np
 
-from core._maps_common import DEFAULT_MAX_CELLS, check_free
+from core._maps_common import DEFAULT_MAX_CELLS, MapTooLarge, check_free
 from core._maps_image import (
     DEFAULT_MAX_IMAGE_BYTES,
     IMAGE_SUFFIXES,
@@ -84,6 +84,7 @@ __all__ = [
     "ROS_MODES",
     "WRITE_FORMATS",
     "MapData",
+    "MapTooLarge",
     "Scenario",
     "cell_to_world",
     "decode_image",
