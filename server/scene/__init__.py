@@ -1,24 +1,111 @@
-"""The viser 3-D scene (scene helper fills this in; issue 6).
+"""The 3-D scene: a viser server on its own port showing the sessions of the app.
 
-Contract with the app's lifespan:
+Contract with the app's lifespan::
+
     handle = start_scene(sessions, host=settings.host, port=settings.viser_port)
     ...            # handle.port is the bound port (None when no scene runs)
     handle.stop()  # after the lifespan's yield; frees the port
+
+A browser opens ``http://<host>:<port>/?session=<id>`` to see session ``<id>`` (without
+the parameter: the newest session); the panel's dropdown switches to any other session.
+Each browser tab is its own client with its own view (``_view.ClientView``).
 """
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+import logging
+import threading
+from dataclasses import dataclass, field
+
+import viser
+
+from server.scene import _viser_private
+
+__all__ = ["SceneHandle", "start_scene"]
+
+log = logging.getLogger("neurofield.scene")
 
 
 @dataclass
 class SceneHandle:
+    """A running scene (or none: ``port is None``)."""
+
     port: int | None = None
+    server: viser.ViserServer | None = None
+    views: dict = field(default_factory=dict)
+    _remove_listener: object = None
+    _lock: threading.Lock = field(default_factory=threading.Lock)
+
+    def view(self, client_id: int):
+        """The :class:`~server.scene._view.ClientView` of a connected client (KeyError)."""
+        with self._lock:
+            return self.views[client_id]
 
     def stop(self) -> None:
-        pass
+        """Stop the viser server and every view; frees the port. Safe to call twice."""
+        server, self.server = self.server, None
+        if self._remove_listener is not None:
+            self._remove_listener()
+            self._remove_listener = None
+        with self._lock:
+            views = list(self.views.values())
+            self.views.clear()
+        for view in views:
+            view.close()
+        if server is not None:
+            server.stop()
 
 
-def start_scene(sessions, *, host: str = "127.0.0.1", port: int = 8080) -> SceneHandle:
-    """Start the viser scene on ``host:port`` for the sessions of ``sessions``."""
-    return SceneHandle(port=None)
+def start_scene(
+    sessions, *, host: str = "127.0.0.1", port: int | None = 8080, label: str = "neurofield"
+) -> SceneHandle:
+    """Start the viser scene on ``host:port`` for the sessions of ``sessions``.
+
+    ``sessions`` is the app's ``server.sessions.SessionManager``. ``port=None`` starts
+    nothing. viser moves to the next free port when ``port`` is taken: ``handle.port`` is
+    the port actually bound. ``port=0`` picks a free one.
+    """
+    if port is None:
+        return SceneHandle(port=None)
+    from server.scene._view import ClientView
+
+    if viser.__version__ != _viser_private.VISER_VERSION:
+        log.warning("viser %s is not the tested %s: the session-from-URL lookup may fail",
+                    viser.__version__, _viser_private.VISER_VERSION)
+    server = viser.ViserServer(host=host, port=port, label=label, verbose=False)
+    server.gui.configure_theme(show_share_button=False, dark_mode=False, control_width="medium")
+    server.scene.set_up_direction("+z")
+    server.scene.world_axes.visible = False
+    # Less environment light than viser's default, so the height colours stay saturated.
+    server.scene.configure_environment_map("warehouse", environment_intensity=0.35)
+    server.scene.configure_default_lights(True, cast_shadow=False)
+    handle = SceneHandle(port=server.get_port(), server=server)
+
+    def on_connect(client: viser.ClientHandle) -> None:
+        session_id = _viser_private.query_session(client)
+        view = ClientView(client, sessions, session_id)
+        with handle._lock:
+            if handle.server is None:  # stopping
+                stale = view
+            else:
+                handle.views[client.client_id] = view
+                stale = None
+        if stale is not None:
+            stale.close()
+
+    def on_disconnect(client: viser.ClientHandle) -> None:
+        with handle._lock:
+            view = handle.views.pop(client.client_id, None)
+        if view is not None:
+            view.close()
+
+    def on_sessions(event: dict) -> None:
+        with handle._lock:
+            views = list(handle.views.values())
+        for view in views:
+            view.sessions_changed(event)
+
+    server.on_client_connect(on_connect)
+    server.on_client_disconnect(on_disconnect)
+    handle._remove_listener = sessions.add_listener(on_sessions)
+    return handle

@@ -1,0 +1,95 @@
+"""The robot's walk along a planned path, as a clock-driven state machine (no viser here).
+
+A path is the ``(k, 2)`` int array of cells ``(row, col)`` from a plan result, start first.
+The robot moves one path cell per ``1 / speed`` seconds; where the plan stopped early
+(``PlanResult.early_stops``, before each replan) it holds still for ``pause`` seconds so
+the replanning is seen to restart from there.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+STOP_PAUSE_SECONDS = 1.0
+
+
+def stop_indices(path: np.ndarray, early_stops) -> list[int]:
+    """Path indices of the early stops, in order (each the first match after the previous).
+
+    >>> stop_indices(np.array([[0, 0], [1, 1], [1, 1], [2, 2]]), [(1, 1)])
+    [1]
+    >>> stop_indices(np.array([[0, 0], [1, 1]]), [(5, 5)])
+    []
+    """
+    path = np.asarray(path, dtype=np.int64).reshape(-1, 2)
+    out: list[int] = []
+    begin = 0
+    for stop in early_stops or ():
+        r, c = int(stop[0]), int(stop[1])
+        hits = np.flatnonzero((path[begin:, 0] == r) & (path[begin:, 1] == c))
+        if hits.size:
+            begin += int(hits[0])
+            out.append(begin)
+    return out
+
+
+class Walk:
+    """Progress of one robot along ``path``; call :meth:`advance` with elapsed time."""
+
+    def __init__(self, path, early_stops=(), *, pause: float = STOP_PAUSE_SECONDS):
+        self.path = np.asarray(path, dtype=np.int64).reshape(-1, 2)
+        if len(self.path) == 0:
+            raise ValueError("path: a walk needs at least one cell")
+        self.stops = stop_indices(self.path, early_stops)
+        self.pause = float(pause)
+        self.index = 0
+        self._frac = 0.0
+        self._hold = self.pause if 0 in self.stops else 0.0
+
+    @property
+    def done(self) -> bool:
+        return self.index >= len(self.path) - 1 and self._hold <= 0.0
+
+    @property
+    def holding(self) -> bool:
+        """True while the robot waits at an early stop."""
+        return self._hold > 0.0
+
+    @property
+    def cell(self) -> tuple[int, int]:
+        r, c = self.path[self.index]
+        return int(r), int(c)
+
+    def position(self) -> tuple[float, float]:
+        """Fractional ``(row, col)`` between the current cell and the next."""
+        a = self.path[self.index].astype(np.float64)
+        if self.index + 1 >= len(self.path):
+            return float(a[0]), float(a[1])
+        b = self.path[self.index + 1].astype(np.float64)
+        p = a + (b - a) * self._frac
+        return float(p[0]), float(p[1])
+
+    def advance(self, seconds: float, speed: float) -> list[int]:
+        """Move on by ``seconds`` at ``speed`` [cells/s]; returns the indices newly entered."""
+        if speed <= 0:
+            raise ValueError(f"speed must be > 0 cells/s, got {speed}")
+        entered: list[int] = []
+        left = max(0.0, float(seconds))
+        while left > 0.0 and not self.done:
+            if self._hold > 0.0:
+                used = min(left, self._hold)
+                self._hold -= used
+                left -= used
+                continue
+            need = (1.0 - self._frac) / speed
+            if left < need:
+                self._frac += left * speed
+                left = 0.0
+            else:
+                left -= need
+                self._frac = 0.0
+                self.index += 1
+                entered.append(self.index)
+                if self.index in self.stops:
+                    self._hold = self.pause
+        return entered

@@ -1,0 +1,62 @@
+"""The only place that touches viser internals (pinned: viser==1.1.1, see pyproject.toml).
+
+viser's browser client opens its websocket without the page's query string and viser has
+no public API for a client's URL. To learn which session ``/?session=<id>`` asks for, the
+scene sends the client one line of JavaScript (viser's internal ``RunJavascriptMessage``,
+the same message viser uses to load plotly) that copies the query parameter into the
+viser-prefixed localStorage key, then reads it back through the public
+``client.local_storage`` API. Messages to one client are delivered in order, so the value
+is written before it is read. ``tests/server/test_scene_private.py`` checks the pieces this
+relies on and ``tests/browser/test_scene_browser.py`` the whole round trip in Chromium.
+"""
+
+from __future__ import annotations
+
+import json
+
+import viser
+from viser import _messages
+
+VISER_VERSION = "1.1.1"
+SESSION_KEY = "neurofield.session"
+# viser's client prefixes keys written through ClientHandle.local_storage with this.
+LOCAL_STORAGE_PREFIX = "viser-user:"
+
+
+def _copy_query_js(key: str) -> str:
+    storage_key = json.dumps(LOCAL_STORAGE_PREFIX + key)
+    return (
+        "try { localStorage.setItem("
+        f"{storage_key}, new URLSearchParams(window.location.search).get('session') || ''"
+        "); } catch (e) {}"
+    )
+
+
+def _replace_query_js(session_id: str) -> str:
+    value = json.dumps(session_id)
+    return (
+        "try { const p = new URLSearchParams(window.location.search);"
+        f" p.set('session', {value});"
+        " window.history.replaceState(null, '', '?' + p.toString()); } catch (e) {}"
+    )
+
+
+def run_javascript(client: viser.ClientHandle, source: str) -> None:
+    """Run ``source`` in this client's browser (no-op for clients that are not browsers)."""
+    client._websock_connection.queue_message(_messages.RunJavascriptMessage(source=source))
+    client.flush()
+
+
+def query_session(client: viser.ClientHandle, *, timeout: float = 3.0) -> str | None:
+    """The ``session`` query parameter of the client's page, or None (absent / no answer)."""
+    run_javascript(client, _copy_query_js(SESSION_KEY))
+    try:
+        value = client.local_storage.get_item(SESSION_KEY, timeout=timeout)
+    except (RuntimeError, TimeoutError):
+        return None
+    return value or None
+
+
+def show_session_in_url(client: viser.ClientHandle, session_id: str) -> None:
+    """Rewrite the browser's address to ``?session=<id>`` so a reload stays on it."""
+    run_javascript(client, _replace_query_js(session_id))
