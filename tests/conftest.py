@@ -98,10 +98,12 @@ def start_server(
     env = dict(os.environ, NEUROFIELD_DATA_DIR=str(data_dir), PYTHONUNBUFFERED="1")
     env.update(extra_env or {})
     log_path = data_dir / f"serve-{port}.log"
-    log = open(log_path, "wb")  # noqa: SIM115 - lives as long as the process
+    # The child keeps its own copy of the descriptor, so the parent's file can close now
+    # (an unclosed file is a ResourceWarning, and warnings are errors).
     cmd = [sys.executable, "-m", "neurofield.cli", "serve", "--host", "127.0.0.1",
            "--port", str(port), "--viser-port", str(viser_port)]
-    process = subprocess.Popen(cmd, cwd=ROOT, env=env, stdout=log, stderr=subprocess.STDOUT)
+    with open(log_path, "wb") as log:
+        process = subprocess.Popen(cmd, cwd=ROOT, env=env, stdout=log, stderr=subprocess.STDOUT)
     server = LiveServer(process, port, viser_port, data_dir, log_path, env)
     deadline = time.monotonic() + timeout
     while time.monotonic() < deadline:

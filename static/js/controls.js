@@ -18,6 +18,21 @@ export function formatNumber(x, digits = 3) {
   return String(+Number(x).toFixed(digits));
 }
 
+// Number fields act when the user stops typing (or leaves the field / presses Enter).
+function onNumber(input, fn, delay = 450) {
+  let timer = null;
+  const fire = () => {
+    clearTimeout(timer);
+    timer = null;
+    fn();
+  };
+  input.addEventListener("input", () => {
+    clearTimeout(timer);
+    timer = setTimeout(fire, delay);
+  });
+  input.addEventListener("change", fire);
+}
+
 const NOISE = [
   // checkbox, slider, readout, params.noise key
   ["sel-noise-on", "sel-bits", "sel-bits-out", "selection_bits"],
@@ -102,13 +117,16 @@ export class Controls {
     }
     $("lta-model").addEventListener("change", () =>
       m.setParams({ noise: { lta_model: $("lta-model").value } }));
-    $("noise-seed").addEventListener("change", () => {
+    onNumber($("noise-seed"), () => {
       const v = $("noise-seed").value.trim();
-      m.setParams({ noise: { seed: v === "" ? null : Math.trunc(Number(v)) } });
+      const seed = v === "" ? null : Math.max(0, Math.trunc(Number(v)));
+      if (seed !== (m.params.noise.seed ?? null)) m.setParams({ noise: { seed } });
     });
     $("replan").addEventListener("change", () => m.setParams({ replan: $("replan").checked }));
-    $("max-replans").addEventListener("change", () =>
-      m.setParams({ max_replans: Math.max(0, Math.trunc(Number($("max-replans").value) || 0)) }));
+    onNumber($("max-replans"), () => {
+      const n = Math.max(0, Math.trunc(Number($("max-replans").value) || 0));
+      if (n !== m.params.max_replans) m.setParams({ max_replans: n });
+    });
   }
 
   buildKernel() {
@@ -131,9 +149,10 @@ export class Controls {
           input.placeholder = "0";
           input.setAttribute("aria-label", "Cost of staying (always 0)");
         } else {
-          input.addEventListener("change", () => {
+          onNumber(input, () => {
             $("metric").value = "custom";
-            this.sendKernel();
+            const kernel = JSON.stringify(this.readKernel());
+            if (kernel !== this.sentKernel) this.sendKernel();
           });
         }
         host.appendChild(input);
@@ -162,7 +181,9 @@ export class Controls {
   }
 
   sendKernel() {
-    this.model.setParams({ metric: { kernel: this.readKernel() } });
+    const kernel = this.readKernel();
+    this.sentKernel = JSON.stringify(kernel);
+    this.model.setParams({ metric: { kernel } });
   }
 
   showBits(outId, bits) {

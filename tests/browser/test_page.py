@@ -206,11 +206,11 @@ def test_noise_controls_change_what_the_page_sends_and_seeded_walks_repeat(
 def test_saved_map_loads_back_identical_after_reload(browser, live_server):
     session_id = make_session(live_server, blank_rows(24, 32), start=[2, 2], goal=[20, 28])
     page = open_page(browser, live_server, session_id=session_id)
-    page.get_by_label("Brush").fill("3")
+    page.get_by_label("Brush size").fill("3")
     drag(page, (5, 5), (18, 12))
     drag(page, (3, 25), (12, 25))
     page.get_by_role("button", name="Erase brush").click()
-    page.get_by_label("Brush").fill("1")
+    page.get_by_label("Brush size").fill("1")
     drag(page, (11, 8), (11, 9))
     settle(page)
     saved = state(page)["rows"]
@@ -218,7 +218,7 @@ def test_saved_map_loads_back_identical_after_reload(browser, live_server):
     assert saved == get_session(live_server, session_id)["grid"]["rows"]
 
     page.get_by_label("Name").fill("walls-1")
-    page.get_by_role("button", name="Save").click()
+    page.get_by_role("button", name="Save map").click()
     page.wait_for_function(
         "[...document.querySelectorAll('#map-list option')].some(o => o.value === 'walls-1')"
     )
@@ -232,8 +232,8 @@ def test_saved_map_loads_back_identical_after_reload(browser, live_server):
     assert state(page)["id"] == session_id
     page.get_by_role("button", name="Clear").click()
     page.wait_for_function("window.neurofield.state().rows.every(r => !r.includes('#'))")
-    page.get_by_label("Saved").select_option("walls-1")
-    page.get_by_role("button", name="Load").click()
+    page.get_by_label("Saved maps").select_option("walls-1")
+    page.get_by_role("button", name="Load map").click()
     page.wait_for_function(
         "rows => JSON.stringify(window.neurofield.state().rows) === JSON.stringify(rows)",
         arg=saved,
