@@ -55,14 +55,18 @@ def decode_image(
         raise MapTooLarge(f"{name}: image is too large to decode safely") from None
     except UnidentifiedImageError:
         raise ValueError(f"{name}: not an image Pillow can read (PNG, PGM, BMP, ...)") from None
-    except (OSError, SyntaxError, ValueError) as exc:
+    except MemoryError:
+        raise MapTooLarge(f"{name}: image is too large to decode") from None
+    except Exception as exc:  # Pillow's parsers raise many types on malformed headers
         raise ValueError(f"{name}: cannot read image header ({exc})") from None
     with img:
         width, height = img.size  # from the header only: nothing is decoded yet
         check_cells(height, width, name=name, max_cells=max_cells)
         try:
             img.load()
-        except (OSError, SyntaxError, ValueError) as exc:
+        except MemoryError:
+            raise MapTooLarge(f"{name}: image is too large to decode") from None
+        except Exception as exc:  # decoders raise OSError, SyntaxError, struct.error, ...
             raise ValueError(f"{name}: image data is damaged or truncated ({exc})") from None
         return _grey_and_alpha(img, name=name)
 

@@ -110,6 +110,8 @@ def parse_ros_yaml(text: str, *, name: str) -> dict:
         mark = getattr(exc, "problem_mark", None)
         where = f" at line {mark.line + 1}" if mark is not None else ""
         raise ValueError(f"{name}: not valid YAML{where}") from None
+    except RecursionError:
+        raise ValueError(f"{name}: not valid YAML (nested too deeply)") from None
     if not isinstance(doc, dict):
         raise ValueError(
             f"{name}: expected a YAML mapping with 'image', 'resolution', 'origin', ..."
