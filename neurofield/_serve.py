@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+import contextlib
 import sys
 
 
@@ -67,10 +68,12 @@ def run(args: argparse.Namespace) -> int:
         timeout_graceful_shutdown=5,
     )
     server = uvicorn.Server(config)
-    server.run()
+    with contextlib.suppress(KeyboardInterrupt):  # uvicorn re-raises Ctrl-C after shutdown
+        server.run()
     if not server.started:
         print(
             "neurofield serve: error: the server did not start (see the log above)", file=sys.stderr
         )
         return 1
+    print("neurofield stopped", flush=True)
     return 0

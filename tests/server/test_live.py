@@ -1,0 +1,276 @@
+"""A real `neurofield serve` subprocess driven over the network (REST + websockets)."""
+
+from __future__ import annotations
+
+import json
+import signal
+import sqlite3
+import threading
+import time
+import urllib.error
+import urllib.request
+from collections import deque
+
+import numpy as np
+import pytest
+from websockets.sync.client import connect
+
+from core.maps import format_rows, parse_rows
+from server import wire
+
+pytestmark = pytest.mark.slow
+
+
+def http(method: str, url: str, body=None, timeout: float = 30.0):
+    data = None if body is None else json.dumps(body).encode()
+    req = urllib.request.Request(
+        url, data=data, method=method, headers={"content-type": "application/json"}
+    )
+    try:
+        with urllib.request.urlopen(req, timeout=timeout) as r:
+            raw = r.read()
+            return r.status, (json.loads(raw) if raw else None)
+    except urllib.error.HTTPError as exc:
+        return exc.code, json.loads(exc.read() or b"null")
+
+
+def hop_distance(free: np.ndarray, goal) -> np.ndarray:
+    """8-connected BFS hops from goal (-1 = unreached), written out for the tests."""
+    h, w = free.shape
+    rho = np.full((h, w), -1)
+    rho[goal] = 0
+    queue = deque([goal])
+    while queue:
+        r, c = queue.popleft()
+        for dr in (-1, 0, 1):
+            for dc in (-1, 0, 1):
+                rr, cc = r + dr, c + dc
+                if 0 <= rr < h and 0 <= cc < w and free[rr, cc] and rho[rr, cc] < 0:
+                    rho[rr, cc] = rho[r, c] + 1
+                    queue.append((rr, cc))
+    return rho
+
+
+def closed_form(n: int, rho: np.ndarray) -> np.ndarray:
+    """DESIGN §1: after n ticks a cell is active iff rho < n and n - 1 - rho is even."""
+    return (rho >= 0) & (rho < n) & ((n - 1 - rho) % 2 == 0)
+
+
+def maze(h: int = 24, w: int = 40) -> np.ndarray:
+    free = np.ones((h, w), dtype=bool)
+    free[4:20, 12] = False
+    free[0:16, 26] = False
+    free[12, 12:26] = False
+    return free
+
+
+def create_session(server, free, start, goal) -> str:
+    status, body = http(
+        "POST",
+        f"{server.url}/api/sessions",
+        {"grid": {"rows": format_rows(free)}, "start": list(start), "goal": list(goal)},
+    )
+    assert status == 201, body
+    return body["id"]
+
+
+def recv_until_frame(ws, timeout=10.0):
+    """Skip JSON events; the next binary frame decoded."""
+    while True:
+        msg = ws.recv(timeout=timeout)
+        if isinstance(msg, bytes):
+            return wire.decode_frame(msg)
+
+
+def test_serve_prints_the_urls(live_server):
+    log = live_server.log()
+    assert f"page       http://127.0.0.1:{live_server.port}/" in log
+    assert f"API docs   http://127.0.0.1:{live_server.port}/docs" in log
+    assert "3-D scene" in log
+
+
+def test_first_start_has_the_demo_map_and_a_session(live_server):
+    status, maps = http("GET", f"{live_server.url}/api/maps")
+    assert status == 200 and "paper-demo" in [m["name"] for m in maps]
+    status, sessions = http("GET", f"{live_server.url}/api/sessions")
+    assert any(s["goal"] == [70, 10] and s["height"] == 100 for s in sessions)
+
+
+def test_streamed_frames_match_the_closed_form_tick_by_tick(live_server):
+    free = maze()
+    goal = (22, 2)
+    rho = hop_distance(free, goal)
+    sid = create_session(live_server, free, (1, 38), goal)
+    with connect(f"{live_server.ws_url}/api/sessions/{sid}/stream") as ws:
+        tick, active = recv_until_frame(ws)
+        assert tick == 0 and not active.any()
+        for n in range(1, 41):  # step commands: every tick is seen
+            ws.send(json.dumps({"type": "step"}))
+            tick, active = recv_until_frame(ws)
+            assert tick == n
+            np.testing.assert_array_equal(active, closed_form(n, rho), err_msg=f"tick {n}")
+        ws.send(json.dumps({"type": "play", "fps": 60}))  # and while playing
+        seen = []
+        deadline = time.monotonic() + 1.5
+        while time.monotonic() < deadline:
+            tick, active = recv_until_frame(ws)
+            np.testing.assert_array_equal(active, closed_form(tick, rho), err_msg=f"tick {tick}")
+            seen.append(tick)
+        ws.send(json.dumps({"type": "pause"}))
+    assert seen == sorted(seen) and len(seen) >= 40
+
+
+def test_two_viewers_get_identical_frames(live_server):
+    free = maze()
+    sid = create_session(live_server, free, (1, 38), (22, 2))
+    url = f"{live_server.ws_url}/api/sessions/{sid}/stream"
+    got: dict[str, dict[int, bytes]] = {"a": {}, "b": {}}
+
+    def watch(name, ws, stop_at):
+        while True:
+            msg = ws.recv(timeout=10)
+            if isinstance(msg, bytes):
+                tick = wire.decode_frame(msg)[0]
+                got[name][tick] = msg
+                if tick >= stop_at:
+                    return
+
+    with connect(url) as a, connect(url) as b:
+        threads = [
+            threading.Thread(target=watch, args=("a", a, 60)),
+            threading.Thread(target=watch, args=("b", b, 60)),
+        ]
+        for t in threads:
+            t.start()
+        a.send(json.dumps({"type": "play", "fps": 30}))
+        for t in threads:
+            t.join(timeout=20)
+        a.send(json.dumps({"type": "pause"}))
+    # A viewer may drop a frame when the machine is busy (newest wins), so compare the
+    # ticks both saw: byte for byte the same, and nearly all ticks seen by both.
+    common = set(got["a"]) & set(got["b"])
+    assert len(common) >= 0.8 * 61, (sorted(got["a"]), sorted(got["b"]))
+    assert all(got["a"][t] == got["b"][t] for t in common)
+    assert 0 in common and max(common) >= 60
+
+
+def test_a_viewer_that_never_reads_does_not_slow_another(live_server):
+    # 1024x1024: 128 KiB frames, so 3 s at 60 fps (23 MiB) overflow every socket buffer
+    free = np.ones((1024, 1024), dtype=bool)
+    sid = create_session(live_server, free, (0, 0), (1023, 1023))
+    url = f"{live_server.ws_url}/api/sessions/{sid}/stream"
+    fps, seconds = 60, 3.0
+    # max_queue=1: the client's reader thread stops reading after one message, so the
+    # server's socket to it fills up and stays full
+    with (
+        connect(url, max_queue=1, close_timeout=0.2) as _stalled,
+        connect(url, max_queue=1, close_timeout=0.2) as _stalled2,
+        connect(url) as good,
+    ):
+        recv_until_frame(good)
+        good.send(json.dumps({"type": "play", "fps": fps}))
+        ticks = []
+        t0 = time.monotonic()
+        while time.monotonic() - t0 < seconds:
+            ticks.append(recv_until_frame(good)[0])
+        elapsed = time.monotonic() - t0
+        started = time.monotonic()
+        status, _ = http("GET", f"{live_server.url}/api/health")
+        health_latency = time.monotonic() - started
+        good.send(json.dumps({"type": "pause"}))
+        status, summary = http("GET", f"{live_server.url}/api/sessions/{sid}")
+        assert summary["viewers"] == 3
+    delivered = len(ticks) / elapsed
+    assert delivered >= 0.85 * fps, f"good viewer got {delivered:.1f} fps of {fps}"
+    assert ticks == sorted(set(ticks))
+    assert status == 200 and health_latency < 1.0
+
+
+def test_restart_keeps_saved_maps_and_ctrl_c_stops_cleanly(server_factory, tmp_path):
+    data = tmp_path / "keep"
+    server = server_factory(data)
+    rng = np.random.default_rng(1)
+    saved = {}
+    for i in range(3):
+        free = rng.random((7 + i, 9)) > 0.3
+        free[0, 0] = True
+        saved[f"m{i}"] = format_rows(free)
+        status, _ = http(
+            "PUT",
+            f"{server.url}/api/maps/m{i}",
+            {"grid": {"rows": saved[f"m{i}"]}, "start": [0, 0], "meta": {"i": i}},
+        )
+        assert status == 200
+    assert server.stop(signal.SIGINT) == 0
+    assert "Application shutdown complete" in server.log()
+    again = server_factory(data)
+    status, listed = http("GET", f"{again.url}/api/maps")
+    assert {"m0", "m1", "m2", "paper-demo"} == {m["name"] for m in listed}
+    for name, rows in saved.items():
+        status, body = http("GET", f"{again.url}/api/maps/{name}")
+        assert body["grid"]["rows"] == rows and body["start"] == [0, 0]
+        assert body["meta"] == {"i": int(name[1])}
+
+
+def test_kill_9_during_saves_leaves_the_library_readable_and_earlier_maps_intact(
+    server_factory, tmp_path
+):
+    data = tmp_path / "crash"
+    server = server_factory(data)
+    earlier = {}
+    for i in range(5):
+        free = np.random.default_rng(i).random((30, 40)) > 0.25
+        earlier[f"early-{i}"] = format_rows(free)
+        assert (
+            http(
+                "PUT", f"{server.url}/api/maps/early-{i}", {"grid": {"rows": earlier[f"early-{i}"]}}
+            )[0]
+            == 200
+        )
+
+    def bulk_rows(k: int) -> list[str]:
+        return format_rows(np.random.default_rng(100 + k).random((700, 700)) > 0.5)
+
+    stop = threading.Event()
+
+    def writer(k: int) -> None:
+        n = 0
+        while not stop.is_set():
+            try:
+                http(
+                    "PUT",
+                    f"{server.url}/api/maps/bulk-{k}-{n}",
+                    {"grid": {"rows": bulk_rows(k)}},
+                    timeout=5,
+                )
+            except OSError:
+                return
+            n += 1
+
+    writers = [threading.Thread(target=writer, args=(k,)) for k in range(3)]
+    for t in writers:
+        t.start()
+    time.sleep(2.0)  # saves are in flight
+    server.process.send_signal(signal.SIGKILL)
+    server.process.wait(timeout=10)
+    stop.set()
+    for t in writers:
+        t.join(timeout=10)
+
+    db = data / "neurofield.sqlite3"
+    conn = sqlite3.connect(db)
+    assert conn.execute("PRAGMA integrity_check").fetchone()[0] == "ok"
+    conn.close()
+    again = server_factory(data)
+    status, listed = http("GET", f"{again.url}/api/maps")
+    assert status == 200
+    names = {m["name"] for m in listed}
+    assert set(earlier) <= names
+    for name, rows in earlier.items():
+        assert http("GET", f"{again.url}/api/maps/{name}")[1]["grid"]["rows"] == rows
+    bulk = sorted(n for n in names if n.startswith("bulk-"))
+    assert bulk, "no save finished before the kill: the test did not test anything"
+    for name in bulk:  # every save that made it is complete
+        k = int(name.split("-")[1])
+        assert http("GET", f"{again.url}/api/maps/{name}")[1]["grid"]["rows"] == bulk_rows(k)
+    assert parse_rows(earlier["early-0"]).shape == (30, 40)

@@ -1,0 +1,183 @@
+"""The in-process Session API: listeners, events in order, locking, ticker thread."""
+
+from __future__ import annotations
+
+import threading
+import time
+
+import numpy as np
+import pytest
+
+from server import wire
+from server.errors import LimitReached, NotFound, TooLarge
+from server.sessions import SessionManager
+
+
+def grid(h=6, w=6) -> np.ndarray:
+    return np.ones((h, w), dtype=bool)
+
+
+def closed_form_active(n: int, rho: np.ndarray) -> np.ndarray:
+    return (rho >= 0) & (rho < n) & ((n - 1 - rho) % 2 == 0)
+
+
+def chebyshev_rho(h, w, goal) -> np.ndarray:
+    rr, cc = np.mgrid[0:h, 0:w]
+    return np.maximum(abs(rr - goal[0]), abs(cc - goal[1]))
+
+
+def test_listener_receives_frames_reached_and_status_in_order():
+    manager = SessionManager()
+    s = manager.create(grid(), start=(0, 0), goal=(5, 5))
+    events = []
+    remove = s.add_listener(events.append)
+    s.step(6)
+    assert [type(e).__name__ if isinstance(e, bytes) else e["type"] for e in events] == [
+        "reached",
+        "bytes",
+        "status",
+    ]
+    assert events[0] == {"type": "reached", "tick": 6}
+    tick, active = wire.decode_frame(events[1])
+    assert tick == 6
+    np.testing.assert_array_equal(active, closed_form_active(6, chebyshev_rho(6, 6, (5, 5))))
+    remove()
+    s.step()
+    assert len(events) == 3
+
+
+def test_paint_sends_reset_with_cells_to_in_process_listeners():
+    manager = SessionManager()
+    s = manager.create(grid(), start=(0, 0), goal=(5, 5))
+    s.step(3)
+    events = []
+    s.add_listener(events.append)
+    s.paint([[2, 2], [2, 3]], obstacle=True)
+    reset, frame = events
+    assert reset["type"] == "reset" and reset["reason"] == "paint"
+    assert reset["cells"] == [[2, 2], [2, 3]] and reset["obstacle"] is True
+    assert reset["session"]["tick"] == 0 and "grid" not in reset["session"]
+    assert wire.decode_frame(frame)[0] == 0
+    assert not s.free[2, 2] and s.tick == 0
+
+
+@pytest.mark.parametrize(
+    ("kwargs", "reason"),
+    [
+        ({"params": {"inhibition": 20.0}}, "params"),
+        ({"goal": (0, 5)}, "goal"),
+        ({"start": (1, 1)}, "start"),
+        ({"free": np.ones((4, 4), dtype=bool)}, "grid"),
+    ],
+)
+def test_update_restarts_at_tick_zero_and_names_the_reason(kwargs, reason):
+    manager = SessionManager()
+    s = manager.create(grid(), start=(0, 0), goal=(3, 3))
+    s.step(2)
+    events = []
+    s.add_listener(events.append)
+    s.update(**kwargs)
+    assert events[0]["type"] == "reset" and events[0]["reason"] == reason
+    assert s.tick == 0
+
+
+def test_rejected_update_changes_nothing_and_sends_nothing():
+    manager = SessionManager()
+    s = manager.create(grid(), start=(0, 0), goal=(3, 3))
+    s.step(2)
+    events = []
+    s.add_listener(events.append)
+    with pytest.raises(ValueError, match=r"^goal: \[9, 9\] is outside the 6x6 grid$"):
+        s.update(goal=(9, 9), params={"inhibition": 30.0})
+    with pytest.raises(ValueError, match="inhibition"):
+        s.update(params={"inhibition": -1.0})
+    assert events == [] and s.tick == 2 and s.goal == (3, 3)
+    assert s.params["inhibition"] == 18.0
+
+
+def test_manager_limits_and_unknown_ids():
+    manager = SessionManager(max_sessions=2, max_cells=100)
+    created = []
+    manager.add_listener(created.append)
+    a = manager.create(grid())
+    manager.create(grid())
+    with pytest.raises(LimitReached, match="limit of 2 sessions"):
+        manager.create(grid())
+    with pytest.raises(TooLarge, match="over the limit of 100 cells"):
+        manager.create(grid(11, 10))
+    with pytest.raises(NotFound):
+        manager.get("nope")
+    manager.delete(a.id)
+    assert created[0] == {"type": "created", "id": a.id}
+    assert created[-1] == {"type": "deleted", "id": a.id}
+    assert a.id not in {s.id for s in manager.list()}
+
+
+def test_deleting_a_session_tells_its_listeners_and_stops_its_ticker():
+    manager = SessionManager()
+    s = manager.create(grid(), goal=(2, 2))
+    events = []
+    s.add_listener(events.append)
+    s.play(120)
+    time.sleep(0.1)
+    manager.delete(s.id)
+    assert events[-1]["type"] == "error" and "was deleted" in events[-1]["detail"]
+    tick = s.tick
+    time.sleep(0.05)
+    assert s.tick == tick and not s.playing
+    with pytest.raises(NotFound):
+        s.step()
+
+
+def test_ticker_plays_at_the_requested_rate_and_pauses():
+    manager = SessionManager()
+    s = manager.create(grid(40, 40), goal=(20, 20))
+    s.play(50)
+    time.sleep(1.0)
+    s.pause()
+    ticks = s.tick
+    assert 35 <= ticks <= 60, ticks
+    time.sleep(0.1)
+    assert s.tick == ticks
+    with pytest.raises(ValueError, match=r"^fps: must be a number from 1 to 120, got 500\.0$"):
+        s.play(500)
+
+
+def test_concurrent_paint_step_and_play_never_corrupt_the_state():
+    manager = SessionManager()
+    s = manager.create(grid(30, 30), start=(0, 0), goal=(29, 29))
+    frames = []
+
+    def check(event):
+        if isinstance(event, bytes):
+            tick, active = wire.decode_frame(event)
+            free = s.free  # under the lock: the state that produced this frame
+            frames.append((tick, bool((active & ~free).any())))
+
+    s.add_listener(check)
+    s.play(120)
+    errors = []
+
+    def painter(seed):
+        rng = np.random.default_rng(seed)
+        try:
+            for _ in range(30):
+                r, c = rng.integers(1, 29, size=2)
+                s.paint([[r, c]], obstacle=bool(rng.integers(2)))
+                s.step(int(rng.integers(1, 4)))
+        except Exception as exc:  # pragma: no cover - the assertion below reports it
+            errors.append(exc)
+
+    threads = [threading.Thread(target=painter, args=(i,)) for i in range(4)]
+    for t in threads:
+        t.start()
+    for t in threads:
+        t.join()
+    s.pause()
+    assert errors == []
+    assert frames and not any(bad for _, bad in frames)  # obstacles never fire
+    # the field still follows the closed form from its last restart
+    s.reset()
+    s.update(free=np.ones((30, 30), dtype=bool))
+    s.step(7)
+    np.testing.assert_array_equal(s.active, closed_form_active(7, chebyshev_rho(30, 30, (29, 29))))
