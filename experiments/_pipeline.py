@@ -177,10 +177,22 @@ def _fig12(out: Path, seed: int, figures) -> dict:
     return summary
 
 
+def straight_start(free, goal, dist, target=(10, 10)) -> tuple[int, int]:
+    """The reachable free cell nearest ``target``, straight above the paper's goal.
+
+    A vertical trip is where the metrics differ: the chebyshev field has many optimal
+    paths (straight or diagonal, all cost the same), the diagonal metric only zigzags.
+    """
+    rows, cols = np.nonzero(free & np.isfinite(dist) & (dist > 0))
+    k = int(np.argmin((rows - target[0]) ** 2 + (cols - target[1]) ** 2))
+    return int(rows[k]), int(cols[k])
+
+
 def _fig56(out: Path, seed: int, figures) -> dict:
     from experiments import _figures as F
 
-    free, start, goal, _ = _tasks.paper_map(map_seed(seed, 0))
+    free, _, goal, dist = _tasks.paper_map(map_seed(seed, 0))
+    start = straight_start(free, goal, dist)
     summary = {}
     for name, metric, title in (("fig5", "chebyshev", "fig 5 - no direction favoured"),
                                 ("fig6", "diagonal", "fig 6 - diagonal direction favoured")):
@@ -191,6 +203,7 @@ def _fig56(out: Path, seed: int, figures) -> dict:
         p = np.asarray(r.path)
         diag = int(np.all(p[1:] != p[:-1], axis=1).sum())
         summary[name] = {
+            "start": list(start), "goal": list(goal),
             "metric": metric,
             "kernel": core.metric_kernel(metric).tolist(),
             "engine": r.engine,

@@ -80,20 +80,30 @@ def claims(s: dict) -> list[dict]:
                 f"differs: needs {_f(zero)} bits")
         stops = [r for r in f4["rows"] if r["to_go_mean"] is not None]
         if stops:
-            worst = max(r["to_go_mean"] for r in stops)
+            to_go = [r["to_go_mean"] for r in stops]
             add("fig 4 text", "LTA noise may stop the robot early, but it stops closer to the "
-                "goal.", f"Mean distance still to go at an early stop is at most "
-                f"{_f(worst)} of the start's distance (over {len(stops)} noisy settings).",
-                _verdict(worst < 1.0))
-            pairs = [(r["second_trial_success_rate"], 1 - r["early_stop_rate"]) for r in stops
-                     if r["second_trial_success_rate"] is not None]
-            better = sum(a >= b for a, b in pairs)
+                "goal.", f"At an early stop the robot still has {_f(min(to_go))} to "
+                f"{_f(max(to_go))} of the start's distance to go (mean per setting, "
+                f"{len(stops)} settings with stops); near 1 at the noisiest settings, where "
+                "it stops after a few cells.",
+                "agrees" if max(to_go) < 1.0 else
+                "partly: at the noisiest settings some runs stop on the start cell")
+            pairs = [(r["second_trial_success_rate"], 1 - r["early_stop_rate"], r)
+                     for r in stops if r["second_trial_success_rate"] is not None]
+            better = [r for a, b, r in pairs if a > b]
+            worse = [r for a, b, r in pairs if a < b]
+            both0 = sum(a == b == 0 for a, b, _ in pairs)
+            rescued = [r for r in f4["rows"] if r["early_stop_rate"] > 0
+                       and r["replan_success_rate"] == 1]
             add("fig 4 text", "Run again from where it stopped, the robot has a greater "
                 "probability of success in the second trial.",
-                f"Second-trial success >= first-trial success in {better} of {len(pairs)} "
-                f"noisy settings; with up to {s['config']['max_replans']} replans success is "
-                f"{_f(min(r['replan_success_rate'] for r in f4['rows']))} in the worst "
-                "setting.", _verdict(better >= 0.75 * len(pairs)))
+                f"Second-trial success beats first-trial success in {len(better)} of "
+                f"{len(pairs)} settings with stops, is lower in {len(worse)}, and both are 0 "
+                f"in {both0} (too noisy for either). With up to {s['config']['max_replans']} "
+                f"replans every run succeeds in {len(rescued)} settings that had early stops; "
+                f"worst success with replanning "
+                f"{_f(min(r['replan_success_rate'] for r in f4['rows']))}.",
+                _verdict(bool(better) and not worse))
     if "fig5" in s and "fig6" in s:
         f5, f6 = s["fig5"], s["fig6"]
         p5 = f5["moves_diagonal"] / max(f5["moves"], 1)

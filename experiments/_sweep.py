@@ -127,7 +127,10 @@ class RemoteDask:
     def __enter__(self):
         from distributed import Client
 
-        self.client = Client(self.address, timeout=30)
+        try:
+            self.client = Client(self.address, timeout=5)
+        except OSError as exc:
+            raise ValueError(f"scheduler: cannot connect to {self.address}: {exc}") from None
         return self.client
 
     def __exit__(self, *exc):

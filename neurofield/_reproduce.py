@@ -46,7 +46,7 @@ def configure(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--seed", type=_seed, default=0,
                         help="seed of the whole run: same seed, same files (default 0)")
     where = parser.add_mutually_exclusive_group()
-    where.add_argument("--workers", type=_workers, default=2, metavar="N",
+    where.add_argument("--workers", type=_workers, default=None, metavar="N",
                        help="local Dask cluster of N single-thread worker processes "
                             "(default 2; 0 = no Dask, run in this process)")
     where.add_argument("--scheduler", metavar="ADDRESS",
@@ -68,8 +68,8 @@ def run(args: argparse.Namespace) -> int:
 
     if args.scheduler:
         cluster = RemoteDask(args.scheduler)
-    elif args.workers > 0:
-        cluster = LocalDask(args.workers)
+    elif args.workers is None or args.workers > 0:
+        cluster = LocalDask(2 if args.workers is None else args.workers)
     else:
         cluster = nullcontext(None)
 

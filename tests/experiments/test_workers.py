@@ -1,0 +1,54 @@
+"""Same seed, same numbers: one Dask worker, two Dask workers, or none at all."""
+
+from __future__ import annotations
+
+import time
+
+import pytest
+
+from experiments._sweep import LocalDask, Task, run_tasks, task_seed
+
+from .conftest import SEED, run_cli
+
+pytestmark = pytest.mark.slow
+
+
+def test_same_seed_gives_identical_csvs_with_one_and_two_dask_workers(quick_run, tmp_path):
+    proc = run_cli(tmp_path, "--quick", "--seed", str(SEED), "--workers", "1",
+                   "--only", "fig3,fig4,inhibition,sta_noise", "--no-progress")
+    assert proc.returncode == 0, proc.stderr
+    for name in ("fig3.csv", "fig4.csv", "inhibition.csv", "sta_noise.csv"):
+        one = (tmp_path / name).read_bytes()
+        two = (quick_run.out / name).read_bytes()
+        assert one == two, f"{name} differs between 1 and 2 workers"
+
+
+def test_another_seed_gives_other_numbers(quick_run, tmp_path):
+    proc = run_cli(tmp_path, "--quick", "--seed", str(SEED + 1), "--workers", "0",
+                   "--only", "fig3", "--no-progress")
+    assert proc.returncode == 0, proc.stderr
+    assert (tmp_path / "fig3.csv").read_bytes() != (quick_run.out / "fig3.csv").read_bytes()
+
+
+def _slow_square(params: dict) -> tuple[int, int]:
+    # later tasks finish first, so completion order is the reverse of task order
+    time.sleep(0.02 * (5 - params["i"]))
+    return params["i"], params["i"] ** 2 + params["seed"] % 7
+
+
+def test_run_tasks_returns_task_order_whatever_order_workers_finish():
+    tasks = [Task(_slow_square, {"i": i, "seed": task_seed(SEED, 99, i)}) for i in range(6)]
+    serial = run_tasks(tasks)
+    seen = []
+    with LocalDask(2, processes=False) as client:
+        on_dask = run_tasks(tasks, client=client, progress=lambda d, t: seen.append((d, t)))
+    assert on_dask == serial and [r[0] for r in serial] == list(range(6))
+    assert seen[0] == (0, 6) and seen[-1] == (6, 6) and len(seen) == 7
+
+
+def test_task_seed_depends_on_every_part_of_the_key():
+    seeds = {task_seed(s, a, b) for s in range(3) for a in range(3) for b in range(3)}
+    assert len(seeds) == 27
+    assert task_seed(0, 4, 1) == task_seed(0, 4, 1)
+    with pytest.raises(ValueError, match="non-negative"):
+        task_seed(-1, 2)
