@@ -208,3 +208,14 @@ def test_command_line_entry_point_reports_errors_without_a_traceback(tmp_path):
     assert proc.returncode == 2
     assert "Traceback" not in proc.stderr
     assert "bad.map: map row 0, column 1: unknown terrain 'Q'" in proc.stderr
+
+
+@pytest.mark.parametrize("engine", ["field", "relaxation", "exact"])
+def test_every_engine_gives_the_same_optimal_cost(tmp_path, capsys, engine):
+    write_map(tmp_path / "m.txt", FREE)
+    code, out, err = _run(
+        capsys, tmp_path / "m.txt", "--start", "2,2", "--goal", "0,0", "--engine", engine, "--json"
+    )
+    assert code == 0, err
+    result = json.loads(out)
+    assert result["engine"] == engine and result["cost"] == 6.0
