@@ -98,7 +98,8 @@ export class Library {
     for (const info of maps) {
       const opt = document.createElement("option");
       opt.value = info.name;
-      opt.textContent = `${info.name} (${info.height}×${info.width})`;
+      opt.textContent = info.name;
+      opt.title = `${info.height} × ${info.width}`;
       list.append(opt);
     }
     if (keep && maps.some((i) => i.name === keep)) list.value = keep;

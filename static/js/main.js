@@ -14,7 +14,7 @@ import { SessionModel } from "./session.js";
 const $ = (id) => document.getElementById(id);
 
 const model = new SessionModel();
-model.onError = (text) => notify(text);
+model.onError = (text, kind = "error") => notify(text, kind);
 const canvas = $("map");
 const renderer = new Renderer(canvas);
 const painter = new Painter(canvas, renderer, model, { hover: $("hover"), onError: notify });
@@ -127,7 +127,7 @@ async function boot() {
   syncRenderer();
   renderer.fit();
   await library.refreshList().catch((err) => notify(err.message));
-  if (model.tick > 0) model.fetchLta().catch(() => {});
+  if (model.tick > 0) model.scheduleLta(0);
 }
 
 const ready = boot()

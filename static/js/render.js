@@ -34,7 +34,7 @@ for (let i = 0; i < 256; i++) {
 // Active cells over the heat map: the heat colour lifted towards white, so the wavefronts
 // read as a shimmer on the landscape instead of hiding it.
 const HEAT_ACTIVE = HEAT.map((c) => {
-  const lift = (v) => Math.round(v + 0.55 * (255 - v));
+  const lift = (v) => Math.round(v + 0.4 * (255 - v));
   return rgba(lift(c & 255), lift((c >> 8) & 255), lift((c >> 16) & 255));
 });
 // Heat starts a little above black so reached-but-far cells stay distinguishable from walls.
@@ -43,7 +43,7 @@ const heatIndex = (t) => Math.max(0, Math.min(255, Math.round(24 + t * 231)));
 export class Renderer {
   constructor(canvas) {
     this.canvas = canvas;
-    this.ctx = canvas.getContext("2d");
+    this.ctx = canvas.getContext("2d", { alpha: false });
     this.off = document.createElement("canvas");
     this.offCtx = this.off.getContext("2d");
     this.image = null;
@@ -56,6 +56,7 @@ export class Renderer {
     this.dirty = true;
     this.pending = false;
     this.fitted = false;
+    this.autoFit = true; // until the user zooms or pans, resizes re-fit the map
     new ResizeObserver(() => this.resize()).observe(canvas);
     this.resize();
   }
@@ -66,15 +67,15 @@ export class Renderer {
     const old = this.size;
     const w = Math.max(1, rect.width);
     const h = Math.max(1, rect.height);
-    // Keep the cell under the old centre in the centre: the view survives window resizes.
-    if (this.fitted) {
+    // A fitted view stays fitted; a zoomed or panned one keeps the cell under its centre.
+    if (this.fitted && !this.autoFit) {
       this.view.ox += (w - old.w) / 2;
       this.view.oy += (h - old.h) / 2;
     }
     this.size = { w, h, dpr };
     this.canvas.width = Math.round(w * dpr);
     this.canvas.height = Math.round(h * dpr);
-    if (!this.fitted && this.model?.grid) this.fit();
+    if ((!this.fitted || this.autoFit) && this.model?.grid) this.fit();
     this.request();
   }
 
@@ -115,6 +116,7 @@ export class Renderer {
     this.view.ox = (this.size.w - g.width * scale) / 2;
     this.view.oy = (this.size.h - g.height * scale) / 2;
     this.fitted = true;
+    this.autoFit = true;
     this.request();
   }
 
@@ -125,12 +127,14 @@ export class Renderer {
     v.ox = x - (x - v.ox) * f;
     v.oy = y - (y - v.oy) * f;
     v.scale = next;
+    this.autoFit = false;
     this.request();
   }
 
   panBy(dx, dy) {
     this.view.ox += dx;
     this.view.oy += dy;
+    this.autoFit = false;
     this.request();
   }
 
@@ -309,7 +313,7 @@ export class Renderer {
     if (!pos) return;
     const ctx = this.ctx;
     const [x, y] = this.center(pos.cell);
-    const r = Math.max(6, this.view.scale * 0.55);
+    const r = Math.max(5, this.view.scale * 0.36);
     ctx.save();
     ctx.shadowColor = "rgba(255, 255, 255, 0.6)";
     ctx.shadowBlur = 10;

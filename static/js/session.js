@@ -19,6 +19,8 @@ export const DEFAULT_PARAMS = {
   max_replans: 10,
 };
 
+export const MAX_LTA_CELLS = 1024 * 1024;
+
 const clone = (x) => JSON.parse(JSON.stringify(x));
 
 // The LTA endpoint's body: accept {"lta": [[...]]}, {"lta": [...], "height", "width"} or a bare
@@ -205,7 +207,17 @@ export class SessionModel extends EventTarget {
 
   // ---- LTA ----
   scheduleLta(delay) {
-    if (this.ltaTimer) return;
+    if (this.ltaTimer || !this.grid) return;
+    // The LTA travels as JSON; past ~1 M cells fetching it on every pause costs more than
+    // it shows, so big maps show the waves only.
+    if (this.grid.height * this.grid.width > MAX_LTA_CELLS) {
+      if (!this.ltaSkippedNoted) {
+        this.onError(`the LTA heat map is shown for maps up to ${MAX_LTA_CELLS.toLocaleString("en")} cells; ` +
+          "this one shows the waves only", "info");
+      }
+      this.ltaSkippedNoted = true;
+      return;
+    }
     this.ltaTimer = setTimeout(() => {
       this.ltaTimer = null;
       this.fetchLta().catch(() => {});
@@ -356,7 +368,7 @@ export class SessionModel extends EventTarget {
     await this.flushPaint();
     const s = await api.run(this.id);
     if (s && typeof s === "object" && "tick" in s) this.applySummary({ ...s, grid: undefined });
-    await this.fetchLta().catch(() => {});
+    this.scheduleLta(0);
     return s;
   }
 

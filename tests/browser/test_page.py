@@ -56,7 +56,7 @@ def cell_xy(page, r: int, c: int) -> tuple[float, float]:
     return box["x"] + x, box["y"] + y
 
 
-def drag(page, a, b, steps=25) -> None:
+def drag(page, a, b, steps=8) -> None:
     page.mouse.move(*cell_xy(page, *a))
     page.mouse.down()
     page.mouse.move(*cell_xy(page, *b), steps=steps)
@@ -144,9 +144,7 @@ def test_painted_wall_is_avoided_and_shown_cost_equals_api_plan(
     page.context.close()
 
 
-def test_noise_controls_change_what_the_page_sends_and_seeded_walks_repeat(
-    browser, live_server
-):
+def test_noise_controls_change_what_the_page_sends_and_seeded_walks_repeat(browser, live_server):
     rows = blank_rows(16, 24)
     for r in range(3, 13):
         rows[r] = rows[r][:11] + "#" + rows[r][12:]
@@ -184,8 +182,12 @@ def test_noise_controls_change_what_the_page_sends_and_seeded_walks_repeat(
     # A noisy walk (v_max = 2 LTA units) wanders: it is longer than the optimum here.
     expected = httpx.post(
         f"{live_server.url}/api/plan",
-        json={"grid": {"rows": rows}, "start": [8, 20], "goal": [8, 2],
-              "noise": {"selection_bits": -1, "seed": 7}},
+        json={
+            "grid": {"rows": rows},
+            "start": [8, 20],
+            "goal": [8, 2],
+            "noise": {"selection_bits": -1, "seed": 7},
+        },
         timeout=30,
     ).json()
     assert first == expected["path"]
@@ -232,7 +234,7 @@ def test_saved_map_loads_back_identical_after_reload(browser, live_server):
     assert state(page)["id"] == session_id
     page.get_by_role("button", name="Clear").click()
     page.wait_for_function("window.neurofield.state().rows.every(r => !r.includes('#'))")
-    page.get_by_label("Saved maps").select_option("walls-1")
+    page.get_by_label("Saved", exact=True).select_option("walls-1")
     page.get_by_role("button", name="Load map").click()
     page.wait_for_function(
         "rows => JSON.stringify(window.neurofield.state().rows) === JSON.stringify(rows)",
@@ -284,6 +286,10 @@ def test_bad_actions_show_a_message_and_break_nothing(browser, live_server):
     page.locator("#map").focus()
     page.keyboard.press("s")
     page.wait_for_function("window.neurofield.state().tick === 1")
+    page.keyboard.press(" ")
+    page.wait_for_function("window.neurofield.state().playing")
+    page.keyboard.press(" ")
+    page.wait_for_function("!window.neurofield.state().playing")
     page.keyboard.press("p")
     page.wait_for_function("window.neurofield.state().plan !== null")
     plan = state(page)["plan"]
@@ -313,29 +319,52 @@ def test_layout_at_two_sizes_keeps_state_on_resize(browser, live_server, artifac
     page.screenshot(path=artifacts_dir / "demo-1400x900.png")
     before = state(page)
 
+    # A smaller window: same session, plan and tick; the fitted map is re-fitted.
     page.set_viewport_size(LAPTOP)
-    page.wait_for_timeout(300)
+    canvas = page.locator("#map").bounding_box()
+    fit = min((canvas["width"] - 32) / 100, (canvas["height"] - 32) / 100)
+    page.wait_for_function(f"Math.abs(window.neurofield.state().view.scale - {fit}) < 1e-6")
     after = state(page)
     assert after["id"] == before["id"] and after["rows"] == before["rows"]
     assert after["plan"] == before["plan"] and after["tick"] == before["tick"]
-    assert after["view"]["scale"] == pytest.approx(before["view"]["scale"])
     page.screenshot(path=artifacts_dir / "demo-1280x720.png")
 
     # Every toolbar control is on screen and the canvas keeps most of the window.
-    for name in ["Wall brush", "Erase brush", "Play", "Step", "Reset", "Run to start",
-                 "Plan & walk", "Fit", "Help and shortcuts"]:
+    for name in [
+        "Wall brush",
+        "Erase brush",
+        "Play",
+        "Step",
+        "Reset",
+        "Run to start",
+        "Plan & walk",
+        "Fit",
+        "Help and shortcuts",
+    ]:
         box = page.get_by_role("button", name=name, exact=True).bounding_box()
         assert box and box["x"] >= 0 and box["x"] + box["width"] <= LAPTOP["width"], name
         assert box["y"] + box["height"] <= LAPTOP["height"], name
-    canvas = page.locator("#map").bounding_box()
-    assert canvas["width"] >= 900 and canvas["height"] >= 550
+    assert canvas["width"] >= 900 and canvas["height"] >= 580
 
-    # Wheel zoom and fit.
-    page.mouse.move(canvas["x"] + canvas["width"] / 2, canvas["y"] + canvas["height"] / 2)
+    # Wheel zoom at the cursor; a zoomed view keeps its scale and centre cell on resize;
+    # `f` fits again.
+    cx, cy = canvas["x"] + canvas["width"] / 2, canvas["y"] + canvas["height"] / 2
+    page.mouse.move(cx, cy)
     page.mouse.wheel(0, -500)
-    page.wait_for_function(f"window.neurofield.state().view.scale > {after['view']['scale']}")
+    page.wait_for_function(f"window.neurofield.state().view.scale > {fit * 1.5}")
+    zoomed = state(page)["view"]
+    centre = page.evaluate(
+        f"window.neurofield.renderer.cellAt({canvas['width'] / 2}, {canvas['height'] / 2})"
+    )
+    page.set_viewport_size({"width": 1300, "height": 760})
+    page.wait_for_timeout(300)
+    canvas2 = page.locator("#map").bounding_box()
+    assert state(page)["view"]["scale"] == zoomed["scale"]
+    assert centre == page.evaluate(
+        f"window.neurofield.renderer.cellAt({canvas2['width'] / 2}, {canvas2['height'] / 2})"
+    )
+    page.set_viewport_size(LAPTOP)
     page.keyboard.press("f")
-    fit = min((canvas["width"] - 32) / 100, (canvas["height"] - 32) / 100)
     page.wait_for_function(f"Math.abs(window.neurofield.state().view.scale - {fit}) < 1e-6")
 
     # Help overlay by keyboard.
@@ -344,5 +373,38 @@ def test_layout_at_two_sizes_keeps_state_on_resize(browser, live_server, artifac
     page.screenshot(path=artifacts_dir / "help-1280x720.png")
     page.keyboard.press("Escape")
     assert not page.get_by_role("dialog").is_visible()
+    assert page.errors == []
+    page.context.close()
+
+
+def test_import_png_then_export_png_round_trips_the_grid(browser, live_server, tmp_path):
+    from PIL import Image
+
+    blocked = {(1, 2), (2, 2), (3, 2), (4, 7), (5, 8), (6, 9), (0, 11)}
+    image = Image.new("L", (12, 8), 255)  # width 12, height 8; black = obstacle
+    for r, c in blocked:
+        image.putpixel((c, r), 0)
+    png = tmp_path / "little room.png"
+    image.save(png)
+
+    page = open_page(browser, live_server)
+    page.get_by_label("Import").set_input_files(str(png))
+    page.get_by_role("button", name="Import file").click()
+    page.wait_for_function("document.body.dataset.size === '8x12'")
+    assert page.get_by_label("Name").input_value() == "little-room"
+    assert obstacles(state(page)["rows"]) == blocked
+    assert obstacles(get_session(live_server, state(page)["id"])["grid"]["rows"]) == blocked
+
+    # Paint one more obstacle, export: the PNG holds the painted grid.
+    drag(page, (7, 0), (7, 1))
+    settle(page)
+    with page.expect_download() as info:
+        page.get_by_role("button", name="Export PNG").click()
+    out = tmp_path / "export.png"
+    info.value.save_as(out)
+    exported = Image.open(out).convert("L")
+    assert exported.size == (12, 8)
+    dark = {(r, c) for r in range(8) for c in range(12) if exported.getpixel((c, r)) < 128}
+    assert dark == blocked | {(7, 0), (7, 1)}
     assert page.errors == []
     page.context.close()
