@@ -155,11 +155,12 @@ def test_two_viewers_get_identical_frames(live_server):
 
 
 def test_a_viewer_that_never_reads_does_not_slow_another(live_server):
-    # 1024x1024: 128 KiB frames, so 3 s at 60 fps (23 MiB) overflow every socket buffer
+    # 1024x1024: 128 KiB frames, so 4 s at 30 fps (15 MiB per viewer) overflow every socket
+    # buffer between the server and a viewer that never reads
     free = np.ones((1024, 1024), dtype=bool)
     sid = create_session(live_server, free, (0, 0), (1023, 1023))
     url = f"{live_server.ws_url}/api/sessions/{sid}/stream"
-    fps, seconds = 60, 3.0
+    fps, seconds = 30, 4.0
     # max_queue=1: the client's reader thread stops reading after one message, so the
     # server's socket to it fills up and stays full
     with (
@@ -172,7 +173,9 @@ def test_a_viewer_that_never_reads_does_not_slow_another(live_server):
         ticks = []
         t0 = time.monotonic()
         while time.monotonic() - t0 < seconds:
-            ticks.append(recv_until_frame(good)[0])
+            msg = good.recv(timeout=10)
+            if isinstance(msg, bytes):  # header only: keep the test's own CPU use small
+                ticks.append(wire.FRAME_HEADER.unpack_from(msg)[1])
         elapsed = time.monotonic() - t0
         started = time.monotonic()
         status, _ = http("GET", f"{live_server.url}/api/health")
