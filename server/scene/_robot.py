@@ -10,7 +10,16 @@ from __future__ import annotations
 
 import numpy as np
 
-STOP_PAUSE_SECONDS = 1.0
+STOP_PAUSE_STEPS = 8.0
+
+
+def stop_pause(speed: float) -> float:
+    """Seconds the robot holds at an early stop when walking at ``speed`` [cells/s].
+
+    >>> stop_pause(2.0), stop_pause(16.0), stop_pause(100.0)
+    (1.0, 0.5, 0.15)
+    """
+    return min(1.0, max(0.15, STOP_PAUSE_STEPS / float(speed)))
 
 
 def stop_indices(path: np.ndarray, early_stops) -> list[int]:
@@ -36,15 +45,16 @@ def stop_indices(path: np.ndarray, early_stops) -> list[int]:
 class Walk:
     """Progress of one robot along ``path``; call :meth:`advance` with elapsed time."""
 
-    def __init__(self, path, early_stops=(), *, pause: float = STOP_PAUSE_SECONDS):
+    def __init__(self, path, early_stops=(), *, pause: float | None = None):
         self.path = np.asarray(path, dtype=np.int64).reshape(-1, 2)
         if len(self.path) == 0:
             raise ValueError("path: a walk needs at least one cell")
         self.stops = stop_indices(self.path, early_stops)
-        self.pause = float(pause)
+        self.pause = None if pause is None else float(pause)
         self.index = 0
         self._frac = 0.0
-        self._hold = self.pause if 0 in self.stops else 0.0
+        self._hold = 0.0
+        self._hold_at_start = 0 in self.stops
 
     @property
     def done(self) -> bool:
@@ -75,6 +85,9 @@ class Walk:
             raise ValueError(f"speed must be > 0 cells/s, got {speed}")
         entered: list[int] = []
         left = max(0.0, float(seconds))
+        pause = stop_pause(speed) if self.pause is None else self.pause
+        if self._hold_at_start:
+            self._hold_at_start, self._hold = False, pause
         while left > 0.0 and not self.done:
             if self._hold > 0.0:
                 used = min(left, self._hold)
@@ -91,5 +104,5 @@ class Walk:
                 self.index += 1
                 entered.append(self.index)
                 if self.index in self.stops:
-                    self._hold = self.pause
+                    self._hold = pause
         return entered

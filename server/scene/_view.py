@@ -59,6 +59,7 @@ class ClientView:
         self.controls = _gui.build_controls(client.gui)
         self.session = None
         self.walk: Walk | None = None
+        self._walk_finished = False
         self.layout: _surface.Layout | None = None
         self.nodes: dict[str, object] = {}
         self.stop_markers: list = []
@@ -406,6 +407,8 @@ class ClientView:
             free = session.free
             lta, active = session.lta, session.active
             start, goal = session.start, session.goal
+            params = session.params
+        _gui.show_params(self.controls, params)  # params changed elsewhere show here
         layout = _surface.Layout.for_shape(free.shape)
         self._free = free
         self._obstacle_blocks = _surface.block_obstacle(free, layout.factor)
@@ -567,6 +570,7 @@ class ClientView:
             self._info_pending = True
             return
         self.walk = Walk(path, event.get("early_stops") or ())
+        self._walk_finished = False
         self._walk_reached = bool(event.get("reached"))
         self._walk_reason = event.get("reason")
         f = self.layout.factor
@@ -590,7 +594,7 @@ class ClientView:
 
     def _advance_walk(self, dt: float) -> None:
         walk = self.walk
-        if walk.done and "trail" in self.nodes and not walk.holding:
+        if self._walk_finished:
             return
         entered = walk.advance(dt, float(self.controls.speed.value))
         f = self.layout.factor
@@ -627,6 +631,7 @@ class ClientView:
             else:
                 trail.points = points
         if walk.done:
+            self._walk_finished = True
             self._message = (
                 f"reached the goal in {len(walk.path) - 1} steps" if self._walk_reached
                 else f"stopped: {self._walk_reason or 'no path'}"
