@@ -13,7 +13,8 @@ export class ApiError extends Error {
 // FastAPI's 422 detail is either a string or a list of {loc, msg}; turn both into one sentence.
 export function describeDetail(detail) {
   if (detail == null) return "";
-  if (typeof detail === "string") return detail;
+  // "(PATCH goal)"-style hints are for API users; the page has its own tools for that.
+  if (typeof detail === "string") return detail.replace(/\s*\((?:PATCH|POST|PUT) [^)]*\)/g, "");
   if (Array.isArray(detail)) {
     return detail
       .map((d) => {

@@ -116,7 +116,7 @@ export class SessionModel extends EventTarget {
     if ("playing" in s) this.playing = !!s.playing;
     if (typeof s.fps === "number") this.fps = s.fps;
     if ("viewers" in s) this.viewers = s.viewers;
-    if (full) this.emit("params");
+    if (full || s.params) this.emit("params");
     this.emit("markers");
     this.emit("status");
   }

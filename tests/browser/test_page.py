@@ -140,6 +140,15 @@ def test_painted_wall_is_avoided_and_shown_cost_equals_api_plan(
     assert page.locator("#stat-outcome").inner_text() == "reached the goal"
     page.wait_for_timeout(1500)  # let the robot walk
     page.screenshot(path=artifacts_dir / "wall-plan-1400x900.png")
+
+    # Dragging the goal with the wall brush moves it (and paints nothing); the wave restarts.
+    page.get_by_role("button", name="Wall brush").click()
+    drag(page, (10, 5), (13, 3))
+    page.wait_for_function("window.neurofield.state().goal?.join() === '13,3'")
+    session = get_session(live_server, session_id)
+    assert session["goal"] == [13, 3] and session["tick"] == 0
+    assert obstacles(session["grid"]["rows"]) == wall
+    assert state(page)["plan"] is None
     assert page.errors == []
     page.context.close()
 
@@ -279,6 +288,14 @@ def test_bad_actions_show_a_message_and_break_nothing(browser, live_server):
     assert "goal" in messages(page).lower()
     assert state(page)["plan"] is None
 
+    # Stepping without a goal: the server's reason, in the page's words.
+    page.locator("#messages").evaluate("el => el.replaceChildren()")
+    page.keyboard.press("s")
+    page.wait_for_function("document.querySelector('#messages').innerText.includes('no goal')")
+    assert "Goal: the session has no goal; set one first" in messages(page)
+    assert "PATCH" not in messages(page)
+    assert state(page)["tick"] == 0
+
     # Everything still works afterwards: place the goal, step with the keyboard, plan.
     page.get_by_role("button", name="Place goal").click()
     click_cell(page, 9, 13)
@@ -367,6 +384,12 @@ def test_layout_at_two_sizes_keeps_state_on_resize(browser, live_server, artifac
     page.keyboard.press("f")
     page.wait_for_function(f"Math.abs(window.neurofield.state().view.scale - {fit}) < 1e-6")
 
+    # The 3-D view opens the viser scene on this session.
+    with page.expect_popup() as popup:
+        page.get_by_role("button", name="3-D view").click()
+    assert popup.value.url == f"{live_server.viser_url}/?session={after['id']}"
+    popup.value.close()
+
     # Help overlay by keyboard.
     page.keyboard.press("?")
     assert page.get_by_role("dialog").is_visible()
@@ -406,5 +429,50 @@ def test_import_png_then_export_png_round_trips_the_grid(browser, live_server, t
     assert exported.size == (12, 8)
     dark = {(r, c) for r in range(8) for c in range(12) if exported.getpixel((c, r)) < 128}
     assert dark == blocked | {(7, 0), (7, 1)}
+    assert page.errors == []
+    page.context.close()
+
+
+def test_metric_presets_and_kernel_editor_send_the_metric(browser, live_server):
+    session_id = make_session(live_server, blank_rows(10, 10), start=[0, 0], goal=[9, 9])
+    page = open_page(browser, live_server, session_id=session_id)
+
+    def patch_body(action):
+        with page.expect_request(lambda req: req.method == "PATCH") as info:
+            action()
+        return json.loads(info.value.post_data)
+
+    body = patch_body(lambda: page.get_by_label("Metric").select_option("manhattan"))
+    assert body["params"]["metric"] == "manhattan"
+    assert page.get_by_label("Cost of moving up-left").input_value() == ""
+    body = patch_body(lambda: page.get_by_label("Cost of moving up-left").fill("2.5"))
+    assert body["params"]["metric"] == {"kernel": [[2.5, 1, None], [1, None, 1], [None, 1, None]]}
+    assert page.get_by_label("Metric").input_value() == "custom"
+    body = patch_body(lambda: page.get_by_label("Corner cutting").uncheck())
+    assert body["params"]["corner_cutting"] is False
+    body = patch_body(lambda: page.get_by_label("Inhibition A").fill("20"))
+    assert body["params"]["inhibition"] == 20
+    page.wait_for_function("window.neurofield.state().params.inhibition === 20")
+    params = get_session(live_server, session_id)["params"]
+    assert params["corner_cutting"] is False and params["inhibition"] == 20
+
+    # Plan with the custom kernel: only down-right (cost 1 after this edit) moves diagonally.
+    patch_body(lambda: page.get_by_label("Cost of moving down-right").fill("1"))
+    page.wait_for_function("window.neurofield.state().params.metric?.kernel?.[2]?.[2] === 1")
+    page.get_by_role("button", name="Plan & walk").click()
+    page.wait_for_function("window.neurofield.state().plan !== null")
+    plan = state(page)["plan"]
+    expected = httpx.post(
+        f"{live_server.url}/api/plan",
+        json={
+            "grid": {"rows": blank_rows(10, 10)},
+            "start": [0, 0],
+            "goal": [9, 9],
+            "corner_cutting": False,
+            "metric": {"kernel": [[2.5, 1, None], [1, None, 1], [None, 1, 1]]},
+        },
+        timeout=30,
+    ).json()
+    assert plan["cost"] == expected["cost"] == 9
     assert page.errors == []
     page.context.close()
