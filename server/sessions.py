@@ -393,7 +393,7 @@ class Session:
                     return
             due += period
             now = time.monotonic()
-            if due < now - period:  # fell behind: drop the backlog instead of bursting
+            if due < now - 5 * period:  # far behind: drop the backlog instead of bursting
                 due = now
             self._wake.wait(max(0.0, due - now))
             self._wake.clear()
