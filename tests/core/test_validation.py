@@ -1,0 +1,143 @@
+"""Bad input raises ValueError naming the argument (never a crash deep inside)."""
+
+import math
+
+import numpy as np
+import pytest
+
+from core import NeuralField, count_spurious_maxima, exact_distance, metric_kernel, plan, random_map
+
+FREE = np.ones((4, 5), dtype=bool)
+FREE[1, 1] = False
+
+
+@pytest.mark.parametrize(
+    ("free", "match"),
+    [
+        (np.ones((4, 5), dtype=int), "free must be a boolean array"),
+        (np.ones((4, 5), dtype=float), "free must be a boolean array"),
+        (np.ones(5, dtype=bool), "free must be a 2-D array"),
+        (np.ones((2, 2, 2), dtype=bool), "free must be a 2-D array"),
+        (np.ones((0, 3), dtype=bool), "free must have at least one row"),
+        ("....", "free must be a boolean array"),
+    ],
+)
+def test_bad_grids_are_refused(free, match):
+    with pytest.raises(ValueError, match=match):
+        plan(free, (0, 0), (0, 1))
+    with pytest.raises(ValueError, match=match):
+        NeuralField(free, (0, 0))
+    with pytest.raises(ValueError, match=match):
+        exact_distance(free, (0, 0))
+
+
+@pytest.mark.parametrize(
+    ("cell", "match"),
+    [
+        ((4, 0), r"outside the 4 x 5 grid"),
+        ((0, -1), r"outside the 4 x 5 grid"),
+        ((1, 1), r"on an obstacle"),
+        ((0,), r"\(row, col\) pair"),
+        ((0.5, 1), r"pair of integers"),
+        ((True, 1), r"pair of integers"),
+        ("ab", r"\(row, col\) pair"),
+        (None, r"\(row, col\) pair"),
+    ],
+)
+@pytest.mark.parametrize("name", ["start", "goal"])
+def test_bad_start_and_goal_are_refused(cell, match, name):
+    cells = {"start": (0, 0), "goal": (3, 4)}
+    cells[name] = cell
+    with pytest.raises(ValueError, match=rf"^{name}.*{match}"):
+        plan(FREE, cells["start"], cells["goal"])
+
+
+def test_numpy_integer_cells_are_accepted():
+    r = plan(FREE, np.array([0, 0]), (np.int64(3), np.int32(4)))
+    assert r.reached
+
+
+@pytest.mark.parametrize(
+    "kernel",
+    [
+        [[1, 1, 1], [1, 0, 1], [1, 1, 0]],
+        [[1, 1, 1], [1, 0, 1], [1, 1, -2]],
+        [[1, 1, 1], [1, 0, 1], [1, 1, math.nan]],
+        [[1, 1, 1], [1, 0, 1], [1, 1, "x"]],
+        [[1, 1], [1, 1]],
+        [[math.inf] * 3, [math.inf, 0, math.inf], [None] * 3],
+    ],
+)
+def test_bad_metric_kernels_are_refused(kernel):
+    with pytest.raises(ValueError, match="metric"):
+        metric_kernel(kernel)
+    with pytest.raises(ValueError, match="metric"):
+        plan(FREE, (0, 0), (3, 4), metric=kernel)
+
+
+@pytest.mark.parametrize(
+    ("kwargs", "name"),
+    [
+        (dict(metric="euclid"), "metric"),
+        (dict(engine="gpu"), "engine"),
+        (dict(selection="softmax"), "selection"),
+        (dict(lta_noise_model="both"), "lta_noise_model"),
+        (dict(selection_noise_bits=math.nan), "selection_noise_bits"),
+        (dict(lta_noise_bits="3"), "lta_noise_bits"),
+        (dict(sta_noise_bits=math.inf), "sta_noise_bits"),
+        (dict(corner_cutting="yes"), "corner_cutting"),
+        (dict(replan=1), "replan"),
+        (dict(max_replans=-1), "max_replans"),
+        (dict(max_steps=2.5), "max_steps"),
+        (dict(seed=-3), "seed"),
+        (dict(seed="abc"), "seed"),
+        (dict(inhibition=0), "inhibition"),
+        (dict(disturbance=1.5), "disturbance"),
+    ],
+)
+def test_bad_plan_options_are_refused_by_name(kwargs, name):
+    with pytest.raises(ValueError, match=rf"^{name}"):
+        plan(FREE, (0, 0), (3, 4), **kwargs)
+
+
+@pytest.mark.parametrize(
+    ("kwargs", "name"),
+    [
+        (dict(inhibition=0.0), "inhibition"),
+        (dict(inhibition=-18.0), "inhibition"),
+        (dict(inhibition=math.nan), "inhibition"),
+        (dict(disturbance=0.0), "disturbance"),
+        (dict(disturbance=1.01), "disturbance"),
+        (dict(disturbance=math.nan), "disturbance"),
+        (dict(sta_noise_bits=math.nan), "sta_noise_bits"),
+        (dict(lta_noise_model="x"), "lta_noise_model"),
+        (dict(corner_cutting=None), "corner_cutting"),
+        (dict(implementation="binary", inhibition=9.0), "implementation"),
+        (dict(implementation="gpu"), "implementation"),
+    ],
+)
+def test_bad_field_parameters_are_refused_by_name(kwargs, name):
+    with pytest.raises(ValueError, match=rf"^{name}"):
+        NeuralField(FREE, (0, 0), **kwargs)
+
+
+def test_run_until_active_checks_its_cell_and_limit():
+    field = NeuralField(FREE, (0, 0))
+    with pytest.raises(ValueError, match=r"^cell"):
+        field.run_until_active((1, 1))
+    with pytest.raises(ValueError, match=r"^max_ticks"):
+        field.run_until_active((3, 4), max_ticks=-1)
+    assert not field.run_until_active((3, 4), max_ticks=2) and field.tick == 2
+
+
+def test_other_entry_points_check_their_arguments():
+    with pytest.raises(ValueError, match=r"^density"):
+        random_map((3, 3), 1.5)
+    with pytest.raises(ValueError, match=r"^shape"):
+        random_map((3,), 0.1)
+    with pytest.raises(ValueError, match=r"^keep_free"):
+        random_map((3, 3), 0.1, keep_free=[(5, 5)])
+    with pytest.raises(ValueError, match=r"^lta"):
+        count_spurious_maxima(np.zeros((2, 2)), FREE, (0, 0))
+    with pytest.raises(ValueError, match=r"^reached"):
+        count_spurious_maxima(np.zeros((4, 5)), FREE, (0, 0), reached=np.ones((4, 5)))
