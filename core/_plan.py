@@ -6,10 +6,11 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from ._controller import SELECTIONS, ascend
+from ._ascent_fast import STATUS, ascend_argmax
+from ._controller import SELECTIONS, Ascent, ascend
 from ._exact import distance_field
 from ._field import LTA_NOISE_MODELS, NeuralField
-from ._metrics import is_chebyshev, metric_kernel
+from ._metrics import is_chebyshev, metric_kernel, move_costs
 from ._relax import relaxation_fixpoint
 from ._validate import (
     check_bits,
@@ -87,6 +88,21 @@ class PlanResult:
                 lta[~np.isfinite(self.lta)] = None
                 out["lta"] = [[None if v is None else float(v) for v in row] for row in lta]
         return out
+
+
+def _ascend_compiled(w, free, goal, cell, kernel, corner_cutting, max_steps) -> Ascent:
+    path, cost, status, steps = ascend_argmax(
+        w,
+        free,
+        goal[0],
+        goal[1],
+        cell[0],
+        cell[1],
+        move_costs(kernel),
+        corner_cutting,
+        max_steps,
+    )
+    return Ascent([tuple(p) for p in path.tolist()], cost, STATUS[status], steps)
 
 
 def plan(
@@ -257,18 +273,21 @@ def plan(
             amp = 2.0 ** (-lta_noise_bits)
             noise = rng.uniform(-amp, amp, size=free.shape)
             w = np.where(free & np.isfinite(w), w + noise, w)
-        run = ascend(
-            w,
-            free,
-            goal,
-            cell,
-            kernel,
-            corner_cutting,
-            rng=rng,
-            selection=selection,
-            selection_noise_bits=selection_noise_bits,
-            max_steps=steps_left,
-        )
+        if selection == "argmax" and selection_noise_bits is None:
+            run = _ascend_compiled(w, free, goal, cell, kernel, corner_cutting, steps_left)
+        else:
+            run = ascend(
+                w,
+                free,
+                goal,
+                cell,
+                kernel,
+                corner_cutting,
+                rng=rng,
+                selection=selection,
+                selection_noise_bits=selection_noise_bits,
+                max_steps=steps_left,
+            )
         path.extend(run.path[1:])
         cost += run.cost
         steps_left -= run.steps
