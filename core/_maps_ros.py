@@ -39,6 +39,7 @@ PGM_FREE, PGM_OCCUPIED, PGM_UNKNOWN = 254, 0, 205
 DEFAULT_OCCUPIED_THRESH = 0.65
 DEFAULT_FREE_THRESH = 0.196
 MAX_YAML_BYTES = 64 * 1024
+MAX_YAML_DEPTH = 16
 
 
 def cell_to_world(cells, *, resolution: float, origin: Sequence[float], height: int) -> np.ndarray:
@@ -104,6 +105,15 @@ def parse_ros_yaml(text: str, *, name: str) -> dict:
     """Validated map_server YAML parameters (``yaml.safe_load``; errors name the key)."""
     import yaml
 
+    depth = deepest = 0
+    for ch in text:  # map_server YAML is flat; refuse deep flow nesting before parsing it
+        if ch in "[{":
+            depth += 1
+            deepest = max(deepest, depth)
+        elif ch in "]}":
+            depth -= 1
+    if deepest > MAX_YAML_DEPTH:
+        raise ValueError(f"{name}: not valid map YAML (nested {deepest} levels deep)")
     try:
         doc = yaml.safe_load(text)
     except yaml.YAMLError as exc:

@@ -205,8 +205,8 @@ def test_raw_mode_reads_occupancy_percent(tmp_path):
         ("image: [g.png\n", "m.yaml: not valid YAML at line"),
         ("- a\n- b\n", "m.yaml: expected a YAML mapping"),
         (
-            "image: " + "[" * 20000 + "]" * 20000 + "\n",
-            "m.yaml: not valid YAML (nested too deeply)",
+            "image: " + "[" * 3000 + "]" * 3000 + "\n",
+            "m.yaml: not valid map YAML (nested 3000 levels deep)",
         ),
         (
             "image: !!python/object/apply:os.system ['true']\nresolution: 1\norigin: [0, 0]\n",
