@@ -84,10 +84,12 @@ def create_app(
         if settings.demo:
             seed_demo(library, manager)
         manager.start_janitor(settings.eviction_interval_seconds)
+        scene = SceneHandle(port=None)
         if settings.scene and settings.viser_port is not None:
-            scene = start_scene(manager, host=settings.host, port=settings.viser_port)
-        else:
-            scene = SceneHandle(port=None)
+            try:
+                scene = start_scene(manager, host=settings.host, port=settings.viser_port)
+            except OSError as exc:  # e.g. the port is taken: the page and API still work
+                log.warning("3-D scene not started on port %s: %s", settings.viser_port, exc)
         app.state.scene = scene
         if on_ready is not None:
             on_ready(app)

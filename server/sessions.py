@@ -264,7 +264,7 @@ class Session:
                 reason = "start"
             else:
                 reason = "reset"
-            self._free = new_free.copy() if free is None else new_free
+            self._free = new_free
             self._start, self._goal, self._params = new_start, new_goal, new_params
             self.last_plan = None
             self._restart(reason)
