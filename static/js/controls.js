@@ -24,12 +24,15 @@ function onNumber(input, fn, delay = 450) {
   const fire = () => {
     clearTimeout(timer);
     timer = null;
+    if (document.activeElement !== input) delete input.dataset.editing;
     fn();
   };
   input.addEventListener("input", () => {
+    input.dataset.editing = "true";
     clearTimeout(timer);
     timer = setTimeout(fire, delay);
   });
+  input.addEventListener("blur", () => delete input.dataset.editing);
   input.addEventListener("change", fire);
 }
 
@@ -174,7 +177,7 @@ export class Controls {
 
   showKernel(kernel) {
     this.kernelInputs.forEach((input, i) => {
-      if (i === 4) return;
+      if (i === 4 || input.dataset.editing) return;
       const v = kernel[Math.floor(i / 3)][i % 3];
       input.value = v == null || !Number.isFinite(v) ? "" : String(+v.toFixed(4));
     });
@@ -246,9 +249,14 @@ export class Controls {
       this.showBits(outId, bits ?? null);
     }
     if (noise.lta_model) $("lta-model").value = noise.lta_model;
-    $("noise-seed").value = noise.seed == null ? "" : String(noise.seed);
+    // A field the user is typing in keeps what they typed.
+    const seed = $("noise-seed");
+    if (!seed.dataset.editing) seed.value = noise.seed == null ? "" : String(noise.seed);
     $("replan").checked = !!p.replan;
-    if (typeof p.max_replans === "number") $("max-replans").value = String(p.max_replans);
+    const maxReplans = $("max-replans");
+    if (typeof p.max_replans === "number" && !maxReplans.dataset.editing) {
+      maxReplans.value = String(p.max_replans);
+    }
   }
 
   showStats() {

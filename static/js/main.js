@@ -165,6 +165,7 @@ window.neurofield = {
       ltaTick: model.ltaTick,
       pendingPaint: model.paintQueue.length + (model.painting ? 1 : 0),
       view: { ...renderer.view },
+      walking: !!renderer.walk && !renderer.walkPosition()?.done,
     };
   },
   // Canvas point (CSS pixels, relative to the canvas) at the centre of cell (row, col).

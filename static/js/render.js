@@ -238,7 +238,7 @@ export class Renderer {
     if (!cell) return;
     const ctx = this.ctx;
     const [x, y] = this.center(cell);
-    const s = Math.max(12, this.view.scale * 0.9);
+    const s = Math.max(14, this.view.scale * 0.9);
     ctx.fillStyle = color;
     ctx.strokeStyle = "#0b0d12";
     ctx.lineWidth = 2;
@@ -313,7 +313,7 @@ export class Renderer {
     if (!pos) return;
     const ctx = this.ctx;
     const [x, y] = this.center(pos.cell);
-    const r = Math.max(5, this.view.scale * 0.36);
+    const r = Math.max(4, this.view.scale * 0.36);
     ctx.save();
     ctx.shadowColor = "rgba(255, 255, 255, 0.6)";
     ctx.shadowBlur = 10;

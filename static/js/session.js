@@ -311,13 +311,14 @@ export class SessionModel extends EventTarget {
     return this.patch({ goal: cell });
   }
 
+  // Only the changed keys travel (the server merges them, noise key by key), so two quick
+  // edits never undo each other.
   setParams(partial) {
-    const params = clone(this.params);
     for (const [k, v] of Object.entries(partial)) {
-      if (k === "noise") params.noise = { ...params.noise, ...v };
-      else params[k] = v;
+      if (k === "noise") this.params.noise = { ...this.params.noise, ...v };
+      else this.params[k] = clone(v);
     }
-    return this.patch({ params });
+    return this.patch({ params: partial });
   }
 
   async setGrid(grid, extra = {}) {

@@ -168,12 +168,11 @@ def test_noise_controls_change_what_the_page_sends_and_seeded_walks_repeat(brows
         return json.loads(info.value.post_data)
 
     body = patch_body(lambda: page.get_by_label("Selection noise").check())
-    assert body["params"]["noise"]["selection_bits"] == 0  # the slider's starting value
+    assert body["params"] == {"noise": {"selection_bits": 0}}  # the slider's starting value
     body = patch_body(lambda: page.get_by_label("Selection bits").fill("-1"))
-    assert body["params"]["noise"]["selection_bits"] == -1
+    assert body["params"] == {"noise": {"selection_bits": -1}}
     body = patch_body(lambda: page.get_by_label("Seed", exact=True).fill("7"))
-    assert body["params"]["noise"]["seed"] == 7
-    assert body["params"]["noise"]["selection_bits"] == -1
+    assert body["params"] == {"noise": {"seed": 7}}  # only what changed travels
     page.wait_for_function("window.neurofield.state().params.noise.seed === 7")
     assert page.locator("#sel-bits-out").inner_text() == "-1 bit"
     params = get_session(live_server, session_id)["params"]
@@ -210,6 +209,18 @@ def test_noise_controls_change_what_the_page_sends_and_seeded_walks_repeat(brows
     patch_body(lambda: page.get_by_label("Seed", exact=True).fill("8"))
     page.wait_for_function("window.neurofield.state().plan === null")
     assert walk() != first
+
+    # Two quick edits (a seed still being typed, then a checkbox) both reach the server.
+    page.get_by_label("Seed", exact=True).fill("9")
+    page.get_by_label("Replan when stopped early").check()
+    page.wait_for_function(
+        "(() => { const p = window.neurofield.state().params;"
+        " return p.replan && p.noise.seed === 9; })()"
+    )
+    page.wait_for_timeout(300)
+    params = get_session(live_server, session_id)["params"]
+    assert params["replan"] is True and params["noise"]["seed"] == 9
+    assert page.get_by_label("Seed", exact=True).input_value() == "9"
     assert page.errors == []
     page.context.close()
 
@@ -332,7 +343,7 @@ def test_layout_at_two_sizes_keeps_state_on_resize(browser, live_server, artifac
     page.wait_for_function("window.neurofield.state().ltaTick > 0")
     page.get_by_role("button", name="Plan & walk").click()
     page.wait_for_function("window.neurofield.state().plan !== null")
-    page.wait_for_timeout(6000)  # the robot has arrived
+    page.wait_for_function("!window.neurofield.state().walking", timeout=20_000)  # arrived
     page.screenshot(path=artifacts_dir / "demo-1400x900.png")
     before = state(page)
 
