@@ -132,11 +132,15 @@ def test_deleting_a_session_tells_its_listeners_and_stops_its_ticker():
 def test_ticker_plays_at_the_requested_rate_and_pauses():
     manager = SessionManager()
     s = manager.create(grid(40, 40), goal=(20, 20))
+    t0 = time.monotonic()
     s.play(50)
     time.sleep(1.0)
     s.pause()
+    elapsed = time.monotonic() - t0
     ticks = s.tick
-    assert 35 <= ticks <= 60, ticks
+    # never faster than asked (the schedule cannot run ahead of the clock); the lower
+    # bound only checks that it ticks at all on a busy machine (rates: benchmarks/)
+    assert 10 <= ticks <= 1 + 50 * elapsed, (ticks, elapsed)
     time.sleep(0.1)
     assert s.tick == ticks
     with pytest.raises(ValueError, match=r"^fps: must be a number from 1 to 120, got 500\.0$"):
