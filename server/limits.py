@@ -5,10 +5,6 @@ from __future__ import annotations
 import json
 
 
-class _TooLarge(Exception):
-    pass
-
-
 class BodyLimit:
     """Reject bodies over ``max_bytes`` (by Content-Length up front, or while streaming)."""
 
@@ -50,24 +46,30 @@ class BodyLimit:
                     return
         received = 0
         started = False
+        refused = False
 
         async def limited_receive():
-            nonlocal received
+            nonlocal received, refused
+            if refused:
+                return {"type": "http.disconnect"}
             message = await receive()
             if message["type"] == "http.request":
                 received += len(message.get("body", b""))
                 if received > limit:
-                    raise _TooLarge
+                    # Answer now and tell the app the client left: frameworks swallow
+                    # exceptions raised while they read the body.
+                    refused = True
+                    if not started:
+                        await self._reply(send, 413, f"body: over the limit of {limit} bytes")
+                    return {"type": "http.disconnect"}
             return message
 
-        async def tracking_send(message):
+        async def guarded_send(message):
             nonlocal started
+            if refused:
+                return  # the 413 is already out
             if message["type"] == "http.response.start":
                 started = True
             await send(message)
 
-        try:
-            await self.app(scope, limited_receive, tracking_send)
-        except _TooLarge:
-            if not started:
-                await self._reply(send, 413, f"body: over the limit of {limit} bytes")
+        await self.app(scope, limited_receive, guarded_send)

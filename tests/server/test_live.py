@@ -86,7 +86,9 @@ def test_serve_prints_the_urls(live_server):
     log = live_server.log()
     assert f"page       http://127.0.0.1:{live_server.port}/" in log
     assert f"API docs   http://127.0.0.1:{live_server.port}/docs" in log
-    assert "3-D scene" in log
+    assert f"3-D scene  http://127.0.0.1:{live_server.viser_port}/" in log
+    status, config = http("GET", f"{live_server.url}/api/config")
+    assert status == 200 and config["viser_port"] == live_server.viser_port
 
 
 def test_first_start_has_the_demo_map_and_a_session(live_server):

@@ -188,6 +188,17 @@ def test_oversize_body_is_refused_with_413_before_parsing(client):
     assert r.json()["detail"].endswith("is over the limit of 65536 bytes")
 
 
+def test_oversize_chunked_body_without_content_length_is_refused_with_413(client):
+    def chunks():
+        yield b'{"grid": {"rows": ["'
+        for _ in range(100):
+            yield b"." * 1000
+
+    r = client.post("/api/plan", content=chunks(), headers={"content-type": "application/json"})
+    assert r.status_code == 413
+    assert r.json()["detail"] == "body: over the limit of 65536 bytes"
+
+
 def test_custom_kernel_with_forbidden_diagonals_behaves_like_manhattan(client):
     kernel = [[None, 1, None], [1, 0, 1], [None, 1, None]]
     r = client.post(
