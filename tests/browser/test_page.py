@@ -487,3 +487,40 @@ def test_metric_presets_and_kernel_editor_send_the_metric(browser, live_server):
     assert plan["cost"] == expected["cost"] == 9
     assert page.errors == []
     page.context.close()
+
+
+def test_a_shared_link_shows_the_same_field_and_edits_to_every_viewer(browser, live_server):
+    session_id = make_session(live_server, blank_rows(16, 20), start=[1, 1], goal=[14, 18])
+    a = open_page(browser, live_server, session_id=session_id)
+    b = open_page(browser, live_server, session_id=session_id, viewport=LAPTOP)
+    same_rows = "rows => JSON.stringify(window.neurofield.state().rows) === JSON.stringify(rows)"
+
+    drag(a, (4, 3), (4, 12))
+    settle(a)
+    b.wait_for_function(same_rows, arg=state(a)["rows"])
+    assert obstacles(state(b)["rows"]) == {(4, c) for c in range(3, 13)}
+
+    # Seeded random obstacles from one viewer: the same grid everywhere, start/goal kept free.
+    a.get_by_label("Density").fill("0.3")
+    a.get_by_label("Map seed").fill("5")
+    wall_rows = state(a)["rows"]
+    with a.expect_response(lambda r: r.url.endswith("/random")) as info:
+        a.get_by_role("button", name="Random obstacles").click()
+    assert info.value.status == 200
+    rows = get_session(live_server, session_id)["grid"]["rows"]
+    assert rows != wall_rows
+    a.wait_for_function(same_rows, arg=rows)
+    b.wait_for_function(same_rows, arg=rows)
+    assert rows[1][1] == "." and rows[14][18] == "."
+    assert 0.2 < len(obstacles(rows)) / (16 * 20) < 0.4
+
+    # Stepping in one viewer moves the other's tick; the other's plan shows up too.
+    a.locator("#map").focus()
+    a.keyboard.press("s")
+    b.wait_for_function("window.neurofield.state().tick === 1")
+    b.get_by_role("button", name="Plan & walk").click()
+    a.wait_for_function("window.neurofield.state().plan !== null")
+    assert state(a)["plan"]["path"] == state(b)["plan"]["path"]
+    assert a.errors == [] and b.errors == []
+    a.context.close()
+    b.context.close()
