@@ -322,7 +322,7 @@ class Session:
             self._emit(self.status())
             return fired
 
-    def plan(self, *, include_lta: bool = False):
+    def plan(self):
         """``core.plan`` on the session's grid, start, goal and params; broadcasts a
         ``path`` event and keeps the result in ``last_plan``."""
         with self.lock:
