@@ -35,7 +35,7 @@ class Config:
     # beyond the paper: inhibition A and STA circuit noise
     inhibition_values: tuple[float, ...] = (2, 4, 6, 7, 8, 8.5, 9, 10, 11, 12, 14, 16, 17, 18, 20)
     inhibition_maps: int = 24
-    sta_bits: tuple[float, ...] = (-2.0, 0.0, 2.0, 4.0, 8.0, 12.0, 16.0, 24.0, 32.0)
+    sta_bits: tuple[float, ...] = (*_half_bits(-4.0, 0.0), 1.0, 2.0, 4.0, 8.0)
     sta_maps: int = 6
     sta_seeds: int = 4
 
@@ -54,7 +54,7 @@ QUICK = Config(
     bootstrap=200,
     inhibition_values=(4, 8, 9, 12, 18),
     inhibition_maps=3,
-    sta_bits=(0.0, 4.0, 8.0, 16.0),
+    sta_bits=(-3.0, -1.0, 0.0, 4.0),
     sta_maps=2,
     sta_seeds=1,
 )

@@ -103,7 +103,7 @@ def fig3_selection_noise(free, start, goal, optimal_path, shown, rows, path: Pat
             label="reached the goal")
     rx.set_ylim(-0.03, 1.03)
     rx.set_ylabel("reached rate (step limit 30 x optimal)")
-    rx.legend(loc="center left", fontsize=8)
+    rx.legend(loc="lower right", fontsize=8)
     bx.axhline(1.0, color="gray", linewidth=0.8)
     bx.set_xlabel("selection-noise dynamic range [bits]  (v_max = 2^-bits)")
     bx.set_ylabel("path-length inflation")
@@ -192,7 +192,7 @@ def inhibition_figure(rows, path: Path) -> None:
     ax.plot(a, [r["sta_wrong_tick_fraction"] for r in rows], marker="^",
             label="ticks whose STA is not the period-2 wave")
     ax.axvline(18, color="gray", linestyle="--", linewidth=0.8)
-    ax.text(18.2, 0.5, "A = 18\n(guaranteed)", fontsize=8)
+    ax.text(17.8, 0.5, "A = 18: period 2\non any map", fontsize=8, ha="right")
     ax.set_xlabel("inhibition A")
     ax.set_ylabel("rate")
     ax.set_ylim(-0.03, 1.03)

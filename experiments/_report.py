@@ -141,7 +141,12 @@ def claims(s: dict) -> list[dict]:
             f"Wave and plan intact (no LTA cell off, every plan reaches the goal) from "
             f"{_f(ok_from)} bits on; at {rows[0]['bits']:g} bits "
             f"{_f(rows[0]['lta_wrong_fraction'])} of the LTA cells are off and "
-            f"{_f(rows[0]['reached_rate'])} of plans reach the goal.", "beyond the paper")
+            f"{_f(rows[0]['reached_rate'])} of plans reach the goal. "
+            + ("The numbers are the same at every amplitude (noise seeds are shared across "
+               "bits): a silent neuron (x = 0) fires whenever its noise is positive, however "
+               "small, so the zero threshold of f leaves no noise margin."
+               if len({(r["lta_wrong_fraction"], r["reached_rate"]) for r in rows}) == 1
+               else ""), "beyond the paper")
     return out
 
 
