@@ -1,5 +1,8 @@
 """Exact engines: BFS for equal move costs and Dijkstra for any kernel (DESIGN.md §2).
 
+Dijkstra runs on a bucket queue when the move costs are within a factor 64 of each other
+(octile, diagonal, most custom kernels) and on an indexed binary heap otherwise.
+
 Both search backwards from the goal, so ``dist[k]`` is the cost of the cheapest path
 from cell ``k`` *to* the goal (moves may be anisotropic).  A diagonal move
 ``k -> k + (dr, dc)`` with ``corner_cutting=False`` needs both ``k + (dr, 0)`` and
@@ -140,6 +143,90 @@ def dijkstra_costs(free, goal_r, goal_c, costs, corner_cutting):
     return key.reshape(h, w)
 
 
+@numba.njit(cache=True)
+def dijkstra_buckets(free, goal_r, goal_c, costs, corner_cutting):
+    """Dijkstra with a bucket queue of width just under the cheapest move (Dial-like).
+
+    A node popped from bucket ``k`` is final: anything that could still improve it would
+    sit at least one cheapest move lower, i.e. in an earlier, already emptied bucket.  So
+    buckets need no ordering inside and each queue operation is O(1).  Used when the
+    dearest allowed move costs at most 64 cheapest ones; results equal the heap version.
+    """
+    h, w = free.shape
+    cmin = np.inf
+    cmax = 0.0
+    for i in range(8):
+        if np.isfinite(costs[i]):
+            cmin = min(cmin, costs[i])
+            cmax = max(cmax, costs[i])
+    width = cmin * (1.0 - 1e-6)  # margin against rounding at bucket edges
+    inv_width = 1.0 / width
+    nb = int(cmax * inv_width) + 2
+    cap = 256
+    buckets = np.empty((nb, cap), dtype=np.int32)
+    counts = np.zeros(nb, dtype=np.int64)
+    dist = np.full(h * w, np.inf)
+    done = np.zeros(h * w, dtype=np.bool_)
+    g = goal_r * w + goal_c
+    dist[g] = 0.0
+    buckets[0, 0] = g
+    counts[0] = 1
+    queued = 1
+    b = 0
+    level = 0
+    while queued > 0:
+        while counts[b] > 0:
+            counts[b] -= 1
+            queued -= 1
+            m = buckets[b, counts[b]]
+            if done[m]:
+                continue
+            done[m] = True
+            mr = m // w
+            mc = m - mr * w
+            km = dist[m]
+            for i in range(8):
+                c = costs[i]
+                if not np.isfinite(c):
+                    continue
+                dr = MOVE_ARRAY[i, 0]
+                dc = MOVE_ARRAY[i, 1]
+                kr = mr - dr
+                kc = mc - dc
+                if kr < 0 or kr >= h or kc < 0 or kc >= w or not free[kr, kc]:
+                    continue
+                k = kr * w + kc
+                if done[k]:
+                    continue
+                if (
+                    dr != 0
+                    and dc != 0
+                    and not corner_cutting
+                    and not (free[mr, kc] and free[kr, mc])
+                ):
+                    continue
+                nk = km + c
+                if nk < dist[k]:
+                    dist[k] = nk
+                    t = b + (int(nk * inv_width) - level)
+                    if t >= nb:
+                        t -= nb
+                    if counts[t] == buckets.shape[1]:
+                        bigger = np.empty((nb, 2 * buckets.shape[1]), dtype=np.int32)
+                        for j in range(nb):
+                            bigger[j, : counts[j]] = buckets[j, : counts[j]]
+                        buckets = bigger
+                    buckets[t, counts[t]] = k
+                    counts[t] += 1
+                    queued += 1
+        b = (b + 1) % nb
+        level += 1
+    return dist.reshape(h, w)
+
+
+BUCKET_MAX_RATIO = 64.0
+
+
 def distance_field(
     free: np.ndarray, goal: tuple[int, int], kernel: np.ndarray, corner_cutting: bool
 ) -> np.ndarray:
@@ -149,6 +236,9 @@ def distance_field(
     if unit is not None:
         hops = bfs_hops(free, goal[0], goal[1], np.isfinite(costs), corner_cutting)
         return np.where(hops >= 0, hops * unit, np.inf)
+    finite = costs[np.isfinite(costs)]
+    if finite.max() <= BUCKET_MAX_RATIO * finite.min():
+        return dijkstra_buckets(free, goal[0], goal[1], costs, corner_cutting)
     return dijkstra_costs(free, goal[0], goal[1], costs, corner_cutting)
 
 

@@ -131,7 +131,7 @@ class NeuralField:
             implementation = "binary" if binary_ok and _binary_available() else "reference"
         self.implementation = implementation
         self._masks_cache = None
-        self._lam = self.free.astype(np.float64)
+        self._lam_cache = None
         self.tick = 0
         self._reached = np.zeros(self.shape, dtype=bool)
         if implementation == "binary":
@@ -147,6 +147,12 @@ class NeuralField:
             self._sta = np.zeros(self.shape)
             self._lta = np.zeros(self.shape)
         self._lta_noisy = None  # binary path with state LTA noise: float LTA kept per tick
+
+    def _lam(self) -> np.ndarray:
+        """Rate constants lambda (1.0 free, 0.0 obstacle), built on first use."""
+        if self._lam_cache is None:
+            self._lam_cache = self.free.astype(np.float64)
+        return self._lam_cache
 
     def _masks(self) -> np.ndarray:
         if self._masks_cache is None:
@@ -199,12 +205,12 @@ class NeuralField:
                     self._lta_noisy = np.zeros(self.shape)
                 toggled = np.abs(self._bin.active().astype(np.float64) - before)
                 self._lta_noisy = self._lta_noisy + toggled
-                self._lta_noisy = self._lta_noisy + self._lam * lta_noise
+                self._lta_noisy = self._lta_noisy + self._lam() * lta_noise
         else:
             self._sta, self._lta = reference_step(
                 self._sta,
                 self._lta,
-                self._lam,
+                self._lam(),
                 self._y,
                 self.inhibition,
                 self._masks(),

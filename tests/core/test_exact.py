@@ -1,4 +1,4 @@
-"""Exact engines (numba BFS and Dijkstra) against plain-Python references."""
+"""Exact engines (numba BFS, heap and bucket-queue Dijkstra) against plain-Python references."""
 
 import math
 
@@ -8,6 +8,8 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from core import METRIC_PRESETS, exact_distance, metric_kernel
+from core._exact import dijkstra_buckets, dijkstra_costs
+from core._metrics import move_costs
 
 SETTINGS = settings(max_examples=40, deadline=None)
 
@@ -67,3 +69,14 @@ def test_anisotropic_kernel_costs_are_read_as_moves_towards_the_goal():
 def test_unreachable_cells_and_obstacles_are_inf():
     free = np.array([[True, False, True]])
     assert exact_distance(free, (0, 0)).tolist() == [[0.0, math.inf, math.inf]]
+
+
+@SETTINGS
+@given(grid=grids(), kernel=kernels(), corner_cutting=st.booleans())
+def test_bucket_queue_dijkstra_equals_the_heap_dijkstra(grid, kernel, corner_cutting):
+    free, goal = grid
+    costs = move_costs(metric_kernel(kernel))
+    heap = dijkstra_costs(free, goal[0], goal[1], costs, corner_cutting)
+    buckets = dijkstra_buckets(free, goal[0], goal[1], costs, corner_cutting)
+    np.testing.assert_array_equal(np.isinf(heap), np.isinf(buckets))
+    np.testing.assert_allclose(buckets[np.isfinite(buckets)], heap[np.isfinite(heap)], atol=1e-9)
