@@ -395,6 +395,15 @@ def test_layout_at_two_sizes_keeps_state_on_resize(browser, live_server, artifac
     page.keyboard.press("f")
     page.wait_for_function(f"Math.abs(window.neurofield.state().view.scale - {fit}) < 1e-6")
 
+    # Every control has an accessible name (a <label for>, aria-label or its own text).
+    unnamed = page.evaluate(
+        """() => [...document.querySelectorAll('input, select, textarea, button')]
+            .filter(el => !(el.labels?.length || el.getAttribute('aria-label')
+                            || (el.tagName === 'BUTTON' && el.textContent.trim())))
+            .map(el => el.outerHTML)"""
+    )
+    assert unnamed == []
+
     # The 3-D view opens the viser scene on this session.
     with page.expect_popup() as popup:
         page.get_by_role("button", name="3-D view").click()
