@@ -15,6 +15,7 @@ from __future__ import annotations
 import argparse
 import http.client
 import json
+import multiprocessing as mp
 import os
 import socket
 import statistics
@@ -141,61 +142,75 @@ def create_session(port: int, free: np.ndarray, goal) -> str:
     return json.loads(raw)["id"]
 
 
+def session_tick(port: int, sid: str) -> int:
+    with urllib.request.urlopen(f"http://127.0.0.1:{port}/api/sessions/{sid}") as r:
+        return json.load(r)["tick"]
+
+
+def _viewer(url: str, ready, window, out) -> None:
+    """One websocket viewer in its own process: frames received inside ``window``."""
+    with connect(url, max_size=None) as ws:
+        ready.put(True)
+        t0, t1 = window.get()
+        n = 0
+        while time.monotonic() < t1:
+            try:
+                msg = ws.recv(timeout=1)
+            except TimeoutError:
+                continue
+            if isinstance(msg, bytes) and t0 <= time.monotonic() < t1:
+                n += 1
+        out.put(n / (t1 - t0))
+
+
 def bench_stream(port: int, pid: int, seconds: float) -> list[tuple]:
+    # Viewers run in their own processes so that the readers do not share one GIL; the
+    # monotonic clock is system-wide, so one window serves all of them.
+    ctx = mp.get_context("spawn")
     rows = []
     fps = 60
     for viewers in (1, 10):
         sid = create_session(port, np.ones((512, 512), dtype=bool), (256, 256))
         url = f"ws://127.0.0.1:{port}/api/sessions/{sid}/stream"
-        sockets = [connect(url, max_size=None) for _ in range(viewers)]
-        counts = [0] * viewers
-        stop = threading.Event()
-
-        def reader(i: int, sockets=sockets, stop=stop, counts=counts) -> None:
-            ws = sockets[i]
-            while not stop.is_set():
-                try:
-                    msg = ws.recv(timeout=1)
-                except TimeoutError:
-                    continue
-                except Exception:
-                    return
-                if isinstance(msg, bytes) and len(msg) > HEADER:
-                    counts[i] += 1
-
-        threads = [threading.Thread(target=reader, args=(i,), daemon=True) for i in range(viewers)]
-        for t in threads:
-            t.start()
-        time.sleep(0.3)
-        sockets[0].send(json.dumps({"type": "play", "fps": fps}))
-        time.sleep(0.5)  # let it settle
+        ready, window, out = ctx.Queue(), ctx.Queue(), ctx.Queue()
+        procs = [
+            ctx.Process(target=_viewer, args=(url, ready, window, out), daemon=True)
+            for _ in range(viewers)
+        ]
+        for p in procs:
+            p.start()
+        for _ in procs:
+            ready.get(timeout=120)
+        conn = http.client.HTTPConnection("127.0.0.1", port, timeout=60)
+        post(conn, f"/api/sessions/{sid}/play", json.dumps({"fps": fps}).encode())
+        t0 = time.monotonic() + 1.0  # let it settle
+        t1 = t0 + seconds
+        for _ in procs:
+            window.put((t0, t1))
+        time.sleep(max(0.0, t0 - time.monotonic()))
         proc = psutil.Process(pid)
+        tick0 = session_tick(port, sid)
         c0 = sum(proc.cpu_times()[:2])
-        n0 = list(counts)
-        t0 = time.monotonic()
-        time.sleep(seconds)
-        elapsed = time.monotonic() - t0
+        time.sleep(max(0.0, t1 - time.monotonic()))
         c1 = sum(proc.cpu_times()[:2])
-        n1 = list(counts)
-        sockets[0].send(json.dumps({"type": "pause"}))
-        stop.set()
-        for t in threads:
-            t.join(timeout=3)
-        for ws in sockets:
-            ws.close()
-        per_viewer = [(b - a) / elapsed for a, b in zip(n0, n1, strict=True)]
+        tick1 = session_tick(port, sid)
+        per_viewer = [out.get(timeout=60) for _ in procs]
+        post(conn, f"/api/sessions/{sid}/pause", b"")
+        for p in procs:
+            p.join(timeout=10)
         rows.append(
             (
                 viewers,
+                (tick1 - tick0) / seconds,
                 min(per_viewer),
                 statistics.median(per_viewer),
                 min(per_viewer) / fps,
-                100 * (c1 - c0) / elapsed,
+                100 * (c1 - c0) / seconds,
             )
         )
-        conn = http.client.HTTPConnection("127.0.0.1", port)
         conn.request("DELETE", f"/api/sessions/{sid}")
         conn.getresponse().read()
+        conn.close()
     return rows
 
 
@@ -233,11 +248,11 @@ def main(argv: list[str] | None = None) -> int:
                 print(f"{name:34} {p50:9.2f} {p99:9.2f} {ratio:11.2f}")
             print("\n512x512 session played at fps=60 over websockets")
             print(
-                f"{'viewers':>7} {'min fps':>8} {'median fps':>11} {'min/60':>7} "
-                f"{'server CPU [% of a core]':>25}"
+                f"{'viewers':>7} {'ticks/s':>8} {'min fps':>8} {'median fps':>11} "
+                f"{'min/60':>7} {'server CPU [% of a core]':>25}"
             )
-            for viewers, lo, med, ratio, cpu in bench_stream(port, proc.pid, seconds):
-                print(f"{viewers:7d} {lo:8.1f} {med:11.1f} {ratio:7.2f} {cpu:25.0f}")
+            for viewers, tps, lo, med, ratio, cpu in bench_stream(port, proc.pid, seconds):
+                print(f"{viewers:7d} {tps:8.1f} {lo:8.1f} {med:11.1f} {ratio:7.2f} {cpu:25.0f}")
             mib = bench_memory(port, proc.pid, 2 if args.quick else 4)
             print(
                 f"\nmemory per 1024x1024 session (RSS growth / session): {mib:.1f} MiB "
