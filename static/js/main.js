@@ -39,6 +39,16 @@ model.addEventListener("change", (e) => {
   if (e.detail === "plan" && !model.plan) renderer.startWalk(null);
   if (["grid", "markers", "sta", "lta", "plan"].includes(e.detail)) syncRenderer();
   if (e.detail === "grid") document.body.dataset.size = `${model.grid.height}x${model.grid.width}`;
+  if (e.detail === "stream-open" || e.detail === "stream-closed") {
+    const open = e.detail === "stream-open";
+    if (!open && document.body.dataset.stream === "open") {
+      notify("lost the connection to the server; reconnecting…", "info", { timeout: 4000 });
+    }
+    document.body.dataset.stream = open ? "open" : "closed";
+    document.querySelector(".brand").title = open
+      ? "connected to the server (live waves)"
+      : "not connected to the server: reconnecting";
+  }
 });
 $("view-mode").addEventListener("change", () => {
   view.mode = $("view-mode").value;

@@ -91,12 +91,18 @@ export class SessionModel extends EventTarget {
 
   attach(summary) {
     this.stream?.close();
+    this.streamOpened = false;
     this.id = summary.id;
     this.applySummary(summary, { full: true });
     this.stream = new Stream(this.id, {
       onFrame: (f) => this.onFrame(f),
       onEvent: (e) => this.onEvent(e),
-      onState: (s) => this.emit(`stream-${s}`),
+      onState: (s) => {
+        // After a dropped connection the page may have missed edits: fetch the session again.
+        if (s === "open" && this.streamOpened) this.refresh().catch(() => {});
+        if (s === "open") this.streamOpened = true;
+        this.emit(`stream-${s}`);
+      },
     });
   }
 
