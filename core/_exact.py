@@ -19,13 +19,20 @@ from ._validate import check_bool, check_cell, check_free
 
 
 @numba.njit(cache=True)
-def bfs_hops(free, goal_r, goal_c, allowed, corner_cutting):
-    """Hop counts to the goal over the allowed moves (int32, -1 = unreachable)."""
+def bfs_hops(free, goal_r, goal_c, allowed, corner_cutting, target_r=-1, target_c=-1):
+    """Hop counts to the goal over the allowed moves (int32, -1 = unreachable).
+
+    With a target cell the search stops once every cell up to the target's hop count is
+    labelled (farther cells stay -1): all a field stopped at the target needs.
+    """
     h, w = free.shape
     dist = np.full((h, w), -1, dtype=np.int32)
     queue = np.empty(h * w, dtype=np.int32)
     dist[goal_r, goal_c] = 0
     queue[0] = goal_r * w + goal_c
+    limit = np.iinfo(np.int32).max
+    if target_r == goal_r and target_c == goal_c:
+        limit = 0
     head = 0
     tail = 1
     while head < tail:
@@ -33,6 +40,8 @@ def bfs_hops(free, goal_r, goal_c, allowed, corner_cutting):
         head += 1
         mr = m // w
         mc = m - mr * w
+        if dist[mr, mc] >= limit:
+            break
         dm = dist[mr, mc] + 1
         for i in range(8):
             if not allowed[i]:
@@ -50,7 +59,21 @@ def bfs_hops(free, goal_r, goal_c, allowed, corner_cutting):
             dist[kr, kc] = dm
             queue[tail] = kr * w + kc
             tail += 1
+            if kr == target_r and kc == target_c:
+                limit = dm
     return dist
+
+
+@numba.njit(cache=True)
+def lta_from_hops(hops, n):
+    """The field's LTA after ``n`` ticks from hop counts: ``max(0, n - hops)``, 0 unreached."""
+    h, w = hops.shape
+    out = np.zeros((h, w))
+    for r in range(h):
+        for c in range(w):
+            if 0 <= hops[r, c] < n:
+                out[r, c] = n - hops[r, c]
+    return out
 
 
 @numba.njit(cache=True)

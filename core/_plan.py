@@ -8,7 +8,7 @@ import numpy as np
 
 from ._ascent_fast import STATUS, ascend_argmax
 from ._controller import SELECTIONS, Ascent, ascend
-from ._exact import distance_field
+from ._exact import bfs_hops, distance_field, lta_from_hops
 from ._field import LTA_NOISE_MODELS, NeuralField
 from ._metrics import is_chebyshev, metric_kernel, move_costs
 from ._relax import relaxation_fixpoint
@@ -25,6 +25,7 @@ from ._validate import (
 
 ENGINES = ("auto", "field", "relaxation", "exact")
 UNREACHABLE = "goal is not reachable from start"
+_ALL_MOVES = np.ones(8, dtype=bool)
 
 
 @dataclass(frozen=True, eq=False)
@@ -214,8 +215,13 @@ def plan(
             "(use lta_noise_model='readout')"
         )
 
-    dist = distance_field(free, goal, kernel, corner_cutting)
-    if not np.isfinite(dist[start]):
+    if chebyshev:  # hop counts, labelled only as far as the start (all the field needs)
+        hops = bfs_hops(free, goal[0], goal[1], _ALL_MOVES, corner_cutting, start[0], start[1])
+        reachable = hops[start] >= 0
+    else:
+        dist = distance_field(free, goal, kernel, corner_cutting)
+        reachable = np.isfinite(dist[start])
+    if not reachable:
         return PlanResult(
             False, np.array([start], dtype=np.int64), 0.0, None, engine, 0, start, UNREACHABLE, None
         )
@@ -263,8 +269,10 @@ def plan(
             w, sweeps = relaxed[0].copy(), relaxed[1]
             ticks += sweeps
         elif chebyshev:  # exact, in the field's own units: w = max(0, n - hops)
-            n = int(dist[cell]) + 1
-            w = np.where(np.isfinite(dist), np.maximum(n - dist, 0.0), 0.0)
+            if hops[cell] < 0:  # a replan from beyond the labelled hops
+                hops = bfs_hops(free, goal[0], goal[1], _ALL_MOVES, corner_cutting)
+            n = int(hops[cell]) + 1
+            w = lta_from_hops(hops, n)
             ticks += n
         else:
             w = -dist

@@ -8,7 +8,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from core import METRIC_PRESETS, exact_distance, metric_kernel
-from core._exact import dijkstra_buckets, dijkstra_costs
+from core._exact import bfs_hops, dijkstra_buckets, dijkstra_costs
 from core._metrics import move_costs
 
 SETTINGS = settings(max_examples=40, deadline=None)
@@ -80,3 +80,13 @@ def test_bucket_queue_dijkstra_equals_the_heap_dijkstra(grid, kernel, corner_cut
     buckets = dijkstra_buckets(free, goal[0], goal[1], costs, corner_cutting)
     np.testing.assert_array_equal(np.isinf(heap), np.isinf(buckets))
     np.testing.assert_allclose(buckets[np.isfinite(buckets)], heap[np.isfinite(heap)], atol=1e-9)
+
+
+@SETTINGS
+@given(grid=grids(cells=2), corner_cutting=st.booleans())
+def test_bfs_with_a_target_labels_exactly_the_cells_up_to_the_target(grid, corner_cutting):
+    free, goal, target = grid
+    full = bfs_hops(free, goal[0], goal[1], np.ones(8, dtype=bool), corner_cutting)
+    part = bfs_hops(free, goal[0], goal[1], np.ones(8, dtype=bool), corner_cutting, *target)
+    limit = full[target] if full[target] >= 0 else np.iinfo(np.int32).max
+    np.testing.assert_array_equal(part, np.where(full <= limit, full, -1))
