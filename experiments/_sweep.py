@@ -101,6 +101,7 @@ class LocalDask:
             threads_per_worker=1,
             processes=self.processes,
             host="127.0.0.1",
+            protocol="tcp://",  # also for threads: a real address other clients can reach
             dashboard_address=None,
             silence_logs=logging.ERROR,
         )

@@ -52,3 +52,13 @@ def test_task_seed_depends_on_every_part_of_the_key():
     assert task_seed(0, 4, 1) == task_seed(0, 4, 1)
     with pytest.raises(ValueError, match="non-negative"):
         task_seed(-1, 2)
+
+
+def test_an_existing_cluster_given_by_address_gives_the_same_numbers(quick_run, tmp_path):
+    with LocalDask(1, processes=False) as client:
+        address = client.scheduler.address
+        assert address.startswith("tcp://127.0.0.1:")
+        proc = run_cli(tmp_path, "--quick", "--seed", str(SEED), "--scheduler", address,
+                       "--only", "fig3", "--no-progress")
+    assert proc.returncode == 0, proc.stderr
+    assert (tmp_path / "fig3.csv").read_bytes() == (quick_run.out / "fig3.csv").read_bytes()
