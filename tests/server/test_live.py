@@ -191,6 +191,29 @@ def test_a_viewer_that_never_reads_does_not_slow_another(live_server):
     assert status == 200 and health_latency < 1.0
 
 
+def test_the_api_answers_while_a_long_step_runs(live_server):
+    sid = create_session(live_server, np.ones((1024, 1024), dtype=bool), (0, 0), (512, 512))
+    result = {}
+
+    def long_step():
+        result["step"] = http(
+            "POST", f"{live_server.url}/api/sessions/{sid}/step", {"ticks": 12000}, timeout=120
+        )
+
+    worker = threading.Thread(target=long_step)
+    worker.start()
+    time.sleep(0.3)
+    started = time.monotonic()
+    status, _ = http("GET", f"{live_server.url}/api/health")
+    latency = time.monotonic() - started
+    still_running = worker.is_alive()
+    worker.join(timeout=120)
+    assert status == 200
+    assert still_running, "the step finished before the probe: make it longer"
+    assert latency < 1.0, f"health took {latency:.2f} s while a field was ticking"
+    assert result["step"][0] == 200 and result["step"][1]["tick"] == 12000
+
+
 def test_restart_keeps_saved_maps_and_ctrl_c_stops_cleanly(server_factory, tmp_path):
     data = tmp_path / "keep"
     server = server_factory(data)
