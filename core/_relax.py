@@ -19,6 +19,7 @@ def relaxation_fixpoint(
     kernel: np.ndarray,
     corner_cutting: bool,
     max_iterations: int | None = None,
+    implementation: str = "auto",
 ):
     """Iterate Eq. 6 synchronously to its fixpoint (inputs already checked).
 
@@ -28,7 +29,14 @@ def relaxation_fixpoint(
         ``-cost to goal``; ``-inf`` for obstacles and cells that cannot reach the goal.
     iterations : int
         Number of synchronous updates that changed at least one value.
+
+    ``implementation="auto"`` runs the compiled kernel of ``_relax_fast`` (same values and
+    counts) unless ``max_iterations`` is given; ``"reference"`` this numpy loop.
     """
+    if implementation == "auto" and max_iterations is None:
+        from ._relax_fast import relax_sweeps
+
+        return relax_sweeps(free, goal[0], goal[1], move_costs(kernel), corner_cutting)
     costs = move_costs(kernel)
     masks = coupling_masks(free, corner_cutting)
     moves = [(k, dr, dc, costs[k]) for k, (dr, dc) in enumerate(MOVES) if np.isfinite(costs[k])]

@@ -47,3 +47,16 @@ def test_relaxation_on_a_tiny_grid_exactly():
     w, sweeps = relaxation_fixpoint(free, (0, 0), metric_kernel("diagonal"), True)
     assert w.tolist() == [[0.0, -3.0, -6.0], [-3.0, -np.inf, -4.0]]
     assert sweeps == 2
+
+
+@SETTINGS
+@given(grid=grids(), kernel=kernels(), corner_cutting=st.booleans())
+def test_compiled_relaxation_equals_the_numpy_network_sweep_for_sweep(grid, kernel, corner_cutting):
+    free, goal = grid
+    k = metric_kernel(kernel)
+    ref_w, ref_sweeps = relaxation_fixpoint(
+        free, goal, k, corner_cutting, implementation="reference"
+    )
+    w, sweeps = relaxation_fixpoint(free, goal, k, corner_cutting)
+    np.testing.assert_array_equal(w, ref_w)
+    assert sweeps == ref_sweeps
