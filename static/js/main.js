@@ -21,6 +21,11 @@ const painter = new Painter(canvas, renderer, model, { hover: $("hover"), onErro
 
 const view = { mode: $("view-mode").value };
 
+// "auto": waves over the growing LTA while the wave spreads, then the bare LTA landscape
+// (the paper's fig 2) once it has reached the start.
+const effectiveMode = () =>
+  view.mode === "auto" ? (model.reachedTick == null ? "both" : "lta") : view.mode;
+
 function syncRenderer() {
   if (!model.grid) return;
   renderer.setModel({
@@ -32,12 +37,15 @@ function syncRenderer() {
     goal: model.goal,
     path: model.plan?.path || null,
     stops: model.plan?.early_stops || [],
-    mode: view.mode,
+    mode: effectiveMode(),
   });
 }
 model.addEventListener("change", (e) => {
   if (e.detail === "plan" && !model.plan) renderer.startWalk(null);
   if (["grid", "markers", "sta", "lta", "plan"].includes(e.detail)) syncRenderer();
+  else if (e.detail === "status" && renderer.model && renderer.model.mode !== effectiveMode()) {
+    syncRenderer();
+  }
   if (e.detail === "grid") document.body.dataset.size = `${model.grid.height}x${model.grid.width}`;
   if (e.detail === "stream-open" || e.detail === "stream-closed") {
     const open = e.detail === "stream-open";

@@ -275,11 +275,12 @@ export class Renderer {
       if (i === 0) ctx.moveTo(x, y);
       else ctx.lineTo(x, y);
     });
-    ctx.strokeStyle = "rgba(0, 0, 0, 0.55)";
-    ctx.lineWidth = Math.max(4, this.view.scale * 0.42);
+    // White on a dark casing reads on the dark map and on the light end of the heat map.
+    ctx.strokeStyle = "rgba(0, 0, 0, 0.7)";
+    ctx.lineWidth = Math.max(5, this.view.scale * 0.42);
     ctx.stroke();
-    ctx.strokeStyle = "#ffd166";
-    ctx.lineWidth = Math.max(2, this.view.scale * 0.24);
+    ctx.strokeStyle = "#f4f7fb";
+    ctx.lineWidth = Math.max(2.5, this.view.scale * 0.22);
     ctx.stroke();
     ctx.restore();
   }
@@ -313,12 +314,12 @@ export class Renderer {
     if (!pos) return;
     const ctx = this.ctx;
     const [x, y] = this.center(pos.cell);
-    const r = Math.max(4, this.view.scale * 0.36);
+    const r = Math.max(6, this.view.scale * 0.36);
     ctx.save();
     ctx.shadowColor = "rgba(255, 255, 255, 0.6)";
     ctx.shadowBlur = 10;
-    ctx.fillStyle = "#ffffff";
-    ctx.strokeStyle = "#1d4454";
+    ctx.fillStyle = "#ffd166";
+    ctx.strokeStyle = "#0b0d12";
     ctx.lineWidth = 2.5;
     ctx.beginPath();
     ctx.arc(x, y, r, 0, 2 * Math.PI);
