@@ -209,8 +209,10 @@ class Session:
             return None
         return core.NeuralField(free, goal, **planning.field_kwargs(params))
 
-    def _restart(self, reason: str, **extra) -> None:
-        self._field = self._new_field(self._free, self._goal, self._params)
+    def _restart(self, reason: str, field=_UNSET, **extra) -> None:
+        if field is _UNSET:
+            field = self._new_field(self._free, self._goal, self._params)
+        self._field = field
         self._reached_tick = None
         self.version += 1
         self.touch()
@@ -222,8 +224,11 @@ class Session:
         with self.lock:
             self._check_open()
             h, w = self._free.shape
-            arr = np.asarray(list(cells), dtype=np.int64) if cells is not None else None
-            if arr is None or arr.size == 0:
+            try:
+                arr = np.asarray(list(cells if cells is not None else ()), dtype=np.int64)
+            except (TypeError, ValueError):
+                raise ValueError("cells: expected a list of [row, col] pairs") from None
+            if arr.size == 0:
                 arr = np.zeros((0, 2), dtype=np.int64)
             if arr.ndim != 2 or arr.shape[1] != 2:
                 raise ValueError("cells: expected a list of [row, col] pairs")
@@ -253,7 +258,7 @@ class Session:
             new_goal = planning.check_cell("goal", new_goal, new_free)
             new_params = planning.merge_params(self._params, params)
             planning.check_params(new_params)
-            self._new_field(new_free, new_goal, new_params)  # core validates; may raise
+            field = self._new_field(new_free, new_goal, new_params)  # core validates it
             if free is not None:
                 reason = "grid"
             elif params:
@@ -267,7 +272,7 @@ class Session:
             self._free = new_free
             self._start, self._goal, self._params = new_start, new_goal, new_params
             self.last_plan = None
-            self._restart(reason)
+            self._restart(reason, field)
 
     def reset(self) -> None:
         """Restart the wave from tick 0 (same grid and parameters)."""

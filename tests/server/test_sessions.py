@@ -185,3 +185,11 @@ def test_concurrent_paint_step_and_play_never_corrupt_the_state():
     s.update(free=np.ones((30, 30), dtype=bool))
     s.step(7)
     np.testing.assert_array_equal(s.active, closed_form_active(7, chebyshev_rho(30, 30, (29, 29))))
+
+
+@pytest.mark.parametrize("cells", [[1, 2, 3, 4], [[1, 2, 3]], [[1, "a"]], [[[1, 2]]]])
+def test_paint_rejects_anything_but_row_col_pairs(cells):
+    s = SessionManager().create(grid(), goal=(5, 5))
+    with pytest.raises(ValueError, match=r"^cells: expected a list of \[row, col\] pairs$"):
+        s.paint(cells)
+    assert s.free.all()
