@@ -199,13 +199,9 @@ class NeuralField:
             if lta_noise is None:
                 self._bin.step()
             else:  # same float operations, in the same order, as reference_step
-                before = self._bin.active()
-                self._bin.step()
                 if self._lta_noisy is None:
                     self._lta_noisy = np.zeros(self.shape)
-                toggled = np.abs(self._bin.active().astype(np.float64) - before)
-                self._lta_noisy = self._lta_noisy + toggled
-                self._lta_noisy = self._lta_noisy + self._lam() * lta_noise
+                self._bin.step_with_lta_noise(self._lta_noisy, self._lam(), lta_noise)
         else:
             self._sta, self._lta = reference_step(
                 self._sta,

@@ -169,6 +169,19 @@ def _run(
 
 
 @numba.njit(cache=True)
+def add_toggles_and_noise(lta, before, after, lam, noise):
+    """``lta = (lta + |f(after) - f(before)|) + lam * noise`` per cell, in place: the float
+    operations of ``reference_step``'s Eq. 5 with state noise, in the same order."""
+    h, w = lta.shape
+    for r in range(h):
+        for c in range(w):
+            k = c >> 6
+            b = np.uint64(c & 63)
+            t = ((before[r, k] ^ after[r, k]) >> b) & np.uint64(1)
+            lta[r, c] = (lta[r, c] + (1.0 if t else 0.0)) + lam[r, c] * noise[r, c]
+
+
+@numba.njit(cache=True)
 def _lta(t0, missed, tick):
     h, w = t0.shape
     out = np.zeros((h, w))
@@ -250,6 +263,12 @@ class BinaryState:
         )
         self.tick += done
         return done
+
+    def step_with_lta_noise(self, lta, lam, noise):
+        """One tick, then Eq. 5 with state noise on the float ``lta`` (in place)."""
+        before = self.cur
+        self.run_until(-1, 0, 1)
+        add_toggles_and_noise(lta, self.bufs[before], self.bufs[self.cur], lam, noise)
 
     def step(self):
         self.run_until(-1, 0, 1)
