@@ -28,6 +28,8 @@ from core._maps_common import DEFAULT_MAX_CELLS, check_cells, check_free, read_t
 
 MOVINGAI_FREE = frozenset(".GS")
 MOVINGAI_BLOCKED = frozenset("@OTW")
+#: Slack beyond half a unit of the last printed digit, in units of that digit.
+TIE_SLACK = 0.05
 
 
 @dataclass(frozen=True)
@@ -261,15 +263,23 @@ def printed_decimals(text: str) -> int:
 
 
 def length_tolerance(length_text: str) -> float:
-    """Half a unit in the last printed digit, plus slack for ties in that digit."""
+    """Half a unit in the last printed digit, plus 5 % of a unit of slack for ties.
+
+    The published lengths carry summation error of their own: a true length just above a
+    tie (95 + 96 sqrt(2) = 230.7645020 printed ``230.764``, random512-10-0) can print
+    rounded down, 0.502 units away, and 8-decimal lengths (Berlin_0_256) are off by up to
+    ~1e-7; hence also 1e-9 relative slack. Distinct octile lengths a + b sqrt(2) of these
+    maps differ by far more than either.
+    """
     value = abs(float(length_text))
-    return 0.5 * 10.0 ** -printed_decimals(length_text) * (1 + 1e-6) + 1e-9 * max(1.0, value)
+    unit = 10.0 ** -printed_decimals(length_text)
+    return (0.5 + TIE_SLACK) * unit + 1e-9 * max(1.0, value)
 
 
 def length_matches(ours: float, scenario: Scenario | str) -> bool:
     """Whether our path length equals the scenario's printed length within its precision.
 
-    ``|ours - printed| <= 0.5 * 10**-decimals`` (plus a hair of slack for ties).
+    ``|ours - printed| <= 0.55 * 10**-decimals`` (half a unit plus slack for ties).
 
     >>> s = parse_movingai_scen("version 1\\n0\\tm\\t4\\t4\\t0\\t0\\t2\\t1\\t2.41421\\n")[0]
     >>> length_matches(1 + 2 ** 0.5, s), length_matches(2.4143, s)

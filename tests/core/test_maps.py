@@ -152,6 +152,11 @@ def test_length_matches_within_half_a_unit_of_the_last_printed_digit():
     assert not length_matches(math.inf, s)
     whole = Scenario(0, "m", 9, 9, (0, 0), (0, 5), 4787.0, "4787")
     assert length_matches(4787.4, whole) and not length_matches(4787.6, whole)
+    # random512-10-0.map.scen line 564 prints 230.764 for 95 + 96 sqrt(2) = 230.7645020:
+    # a near-tie the generator rounded down; 5 % of a unit of slack accepts it.
+    near_tie = Scenario(1, "m", 512, 512, (86, 358), (277, 262), 230.764, "230.764")
+    assert length_matches(230.76450198781737, near_tie)
+    assert not length_matches(230.76456, near_tie)
     eight = Scenario(0, "m", 9, 9, (0, 0), (0, 5), 2.0, "2.00000000")
     assert length_matches(2.000000004, eight) and not length_matches(2.00000001, eight)
 
