@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import time
+
 import pytest
 from fastapi.testclient import TestClient
 from starlette.websockets import WebSocketDisconnect
@@ -124,3 +126,25 @@ def test_deleting_the_session_disconnects_its_viewers(client, sid):
         with pytest.raises(WebSocketDisconnect) as info:
             ws.receive_json()
         assert info.value.code == 1001
+
+
+def test_the_janitor_evicts_idle_sessions_but_not_watched_ones(tmp_path):
+    s = Settings(
+        data_dir=tmp_path / "e",
+        scene=False,
+        demo=False,
+        session_ttl_seconds=0.3,
+        eviction_interval_seconds=0.05,
+    )
+    with TestClient(create_app(s)) as c:
+        body = {"grid": {"rows": ROWS}, "goal": [0, 0]}
+        idle = c.post("/api/sessions", json=body).json()["id"]
+        watched = c.post("/api/sessions", json=body).json()["id"]
+        with c.websocket_connect(f"/api/sessions/{watched}/stream") as ws:
+            ws.receive_json()
+            ws.receive_bytes()
+            deadline = time.monotonic() + 10
+            while c.get(f"/api/sessions/{idle}").status_code == 200:
+                assert time.monotonic() < deadline, "idle session was never evicted"
+                time.sleep(0.5)  # GETs touch the session, so poll slower than the TTL
+            assert [x["id"] for x in c.get("/api/sessions").json()] == [watched]
