@@ -124,6 +124,60 @@ def _tick(
 
 
 @numba.njit(cache=True)
+def _row_spread(row, out, nw):
+    """``out = west | row | east``: each cell or a horizontal neighbour is active."""
+    one = np.uint64(1)
+    top = np.uint64(63)
+    for k in range(nw):
+        c = row[k]
+        v = c | (c << one) | (c >> one)
+        if k > 0:
+            v |= row[k - 1] >> top
+        if k + 1 < nw:
+            v |= row[k + 1] << top
+        out[k] = v
+
+
+@numba.njit(cache=True)
+def _tick_corner_cutting(
+    act, new, free_b, goal_r, goal_k, goal_bit, ever, t0, missed, tick_after, w, spread
+):
+    # With corner cutting every neighbour couples, so "hears an active neighbour" is the
+    # OR of the three rows' horizontal spreads (the cell's own bit is harmless: an active
+    # cell turns off whatever it hears).  spread: (3, nw) scratch rows, rolled.
+    h, nw = act.shape
+    zero = np.uint64(0)
+    _row_spread(act[0], spread[1], nw)
+    if h > 1:
+        _row_spread(act[1], spread[2], nw)
+    for r in range(h):
+        prev = (r + 0) % 3
+        cur = (r + 1) % 3
+        nxt = (r + 2) % 3
+        if r + 1 < h and r > 0:
+            _row_spread(act[r + 1], spread[nxt], nw)
+        for k in range(nw):
+            hear = spread[cur, k]
+            if r > 0:
+                hear |= spread[prev, k]
+            if r + 1 < h:
+                hear |= spread[nxt, k]
+            if r == goal_r and k == goal_k:
+                hear |= goal_bit
+            c = act[r, k]
+            nv = ~c & free_b[r, k] & hear
+            new[r, k] = nv
+            e = ever[r, k]
+            anomaly = e & ~(nv ^ c)
+            if anomaly != zero:
+                _scatter_add(anomaly, r, k, w, missed)
+            fresh = nv & ~e
+            if fresh != zero:
+                _scatter_set(fresh, r, k, w, t0, tick_after)
+                ever[r, k] = e | fresh
+
+
+@numba.njit(cache=True)
 def _run(
     bufs,
     cur,
@@ -146,22 +200,39 @@ def _run(
     never).  Returns ``(ticks done, index of the current buffer)``."""
     sk = stop_c >> 6
     sb = np.uint64(stop_c & 63)
+    spread = np.zeros((3, bufs.shape[2]), dtype=np.uint64)
     for t in range(max_ticks):
-        _tick(
-            bufs[cur],
-            bufs[1 - cur],
-            free_b,
-            goal_r,
-            goal_k,
-            goal_bit,
-            diag,
-            corner_cutting,
-            ever,
-            t0,
-            missed,
-            tick + t + 1,
-            w,
-        )
+        if corner_cutting:
+            _tick_corner_cutting(
+                bufs[cur],
+                bufs[1 - cur],
+                free_b,
+                goal_r,
+                goal_k,
+                goal_bit,
+                ever,
+                t0,
+                missed,
+                tick + t + 1,
+                w,
+                spread,
+            )
+        else:
+            _tick(
+                bufs[cur],
+                bufs[1 - cur],
+                free_b,
+                goal_r,
+                goal_k,
+                goal_bit,
+                diag,
+                False,
+                ever,
+                t0,
+                missed,
+                tick + t + 1,
+                w,
+            )
         cur = 1 - cur
         if stop_r >= 0 and (bufs[cur][stop_r, sk] >> sb) & np.uint64(1):
             return t + 1, cur
