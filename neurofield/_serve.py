@@ -64,7 +64,7 @@ def run(args: argparse.Namespace) -> int:
         host=settings.host,
         port=settings.port,
         log_level=args.log_level,
-        ws_max_size=settings.max_body_bytes,
+        ws_max_size=1024 * 1024,  # client messages are small JSON commands
         timeout_graceful_shutdown=5,
     )
     server = uvicorn.Server(config)
