@@ -108,7 +108,7 @@ def bench_hop(name, case, repeat, rows):
     ours, r = best_time(lambda: plan(free, start, goal), repeat)
     assert r.reached and r.engine == "exact"
     costs = np.where(free, 1.0, np.inf)
-    t_sk, (sk_path, sk_cost) = best_time(
+    t_sk, (_sk_path, sk_cost) = best_time(
         lambda: route_through_array(costs, start, goal, fully_connected=True, geometric=False),
         max(1, repeat // 2),
     )
@@ -162,8 +162,7 @@ def bench_octile(name, case, repeat, rows):
         phi = np.ma.MaskedArray(np.ones(free.shape), mask=~free)
         phi[goal] = -1.0
         t_fmm, _ = best_time(lambda: skfmm.distance(phi), max(1, repeat // 2))
-        rows.append((name, "octile no-cut Dijkstra vs scikit-fmm (Euclid)", t_fmm / ours, "",
-                     ours))
+        rows.append((name, "octile no-cut Dijkstra vs scikit-fmm (Euclid)", t_fmm / ours, "", ours))
     except ImportError:  # pragma: no cover
         pass
 
@@ -204,19 +203,32 @@ def bench_field(name, case, repeat, rows, quick):
     if naive_ticks == ticks:
         assert np.array_equal(naive_lta, want)
     note = "" if naive_ticks == ticks else f" ({naive_ticks} of {ticks} ticks, scaled)"
-    rows.append((name, f"field to convergence vs naive numpy loop{note}", t_naive / t_field,
-                 ">= 20", t_field))
-    rows.append((name, f"field ({ticks} ticks) vs exact BFS: field/exact time",
-                 t_field / t_bfs, "<= 10", t_field))
+    rows.append(
+        (
+            name,
+            f"field to convergence vs naive numpy loop{note}",
+            t_naive / t_field,
+            ">= 20",
+            t_field,
+        )
+    )
+    rows.append(
+        (
+            name,
+            f"field ({ticks} ticks) vs exact BFS: field/exact time",
+            t_field / t_bfs,
+            "<= 10",
+            t_field,
+        )
+    )
 
 
 MEMORY_PROBE = """
 import resource, sys, numpy as np
 from core import NeuralField, random_map
 n = int(sys.argv[1])
+NeuralField(np.ones((4, 4), dtype=bool), (0, 0)).run_until_active((3, 3))  # compile
 free = random_map((n, n), 0.3, seed=n, keep_free=[(0, 0), (n - 1, n - 1)])
-field = NeuralField(free, (0, 0))
-field.step()
 base = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
 field = NeuralField(free, (0, 0))
 field.run_until_active((n - 1, n - 1), max_ticks=4 * n)
@@ -238,10 +250,12 @@ def bench_memory(n, rows):
     state = sum(v.nbytes for v in vars(field).values() if isinstance(v, np.ndarray))
     state += sum(v.nbytes for v in vars(field._bin).values() if isinstance(v, np.ndarray))
     rows.append((f"{n}²", "field state bytes per cell (binary path)", state / free.size, "", None))
-    rows.append((f"{n}²", "field peak traced bytes per cell (tracemalloc)", peak / free.size, "",
-                 None))
-    out = subprocess.run([sys.executable, "-c", MEMORY_PROBE, str(n)], capture_output=True,
-                         text=True, check=True)
+    rows.append(
+        (f"{n}²", "field peak traced bytes per cell (tracemalloc)", peak / free.size, "", None)
+    )
+    out = subprocess.run(
+        [sys.executable, "-c", MEMORY_PROBE, str(n)], capture_output=True, text=True, check=True
+    )
     rows.append((f"{n}²", "field peak RSS growth bytes per cell", float(out.stdout), "", None))
 
 
@@ -274,8 +288,11 @@ def main(argv=None) -> int:
     try:
         from threadpoolctl import threadpool_info
 
-        blas = [i.get("internal_api", "?") + ":" + str(i.get("architecture")) for i in
-                threadpool_info() if i.get("user_api") == "blas"]
+        blas = [
+            i.get("internal_api", "?") + ":" + str(i.get("architecture"))
+            for i in threadpool_info()
+            if i.get("user_api") == "blas"
+        ]
     except ImportError:  # pragma: no cover
         blas = []
     print(f"numpy {np.__version__}; BLAS {', '.join(blas) or 'unknown'}")
