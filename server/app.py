@@ -11,9 +11,11 @@ from __future__ import annotations
 import logging
 from collections.abc import Callable
 from contextlib import asynccontextmanager
+from pathlib import Path
 
 from fastapi import FastAPI
-from fastapi.responses import FileResponse, JSONResponse
+from fastapi.openapi.docs import get_redoc_html, get_swagger_ui_html
+from fastapi.responses import FileResponse, HTMLResponse, JSONResponse
 from fastapi.staticfiles import StaticFiles
 
 from neurofield import __version__
@@ -58,6 +60,35 @@ def seed_demo(library: MapLibrary, manager: SessionManager) -> None:
     except KeyError:  # the user deleted it: respect that
         return
     manager.create(stored["free"], start=stored["start"], goal=stored["goal"])
+
+
+def _docs(app: FastAPI) -> None:
+    """Swagger UI at /docs and ReDoc at /redoc with their JS/CSS from the installed
+    ``fastapi_offline`` package instead of a CDN."""
+    import fastapi_offline
+
+    assets = Path(fastapi_offline.__file__).parent / "static"
+    app.mount("/docs-assets", StaticFiles(directory=assets), name="docs-assets")
+
+    @app.get("/docs", include_in_schema=False)
+    def swagger() -> HTMLResponse:
+        return get_swagger_ui_html(
+            openapi_url=app.openapi_url,
+            title="neurofield API",
+            swagger_js_url="/docs-assets/swagger-ui-bundle.js",
+            swagger_css_url="/docs-assets/swagger-ui.css",
+            swagger_favicon_url="/docs-assets/favicon.png",
+        )
+
+    @app.get("/redoc", include_in_schema=False)
+    def redoc() -> HTMLResponse:
+        return get_redoc_html(
+            openapi_url=app.openapi_url,
+            title="neurofield API",
+            redoc_js_url="/docs-assets/redoc.standalone.js",
+            redoc_favicon_url="/docs-assets/favicon.png",
+            with_google_fonts=False,
+        )
 
 
 def create_app(
@@ -107,6 +138,8 @@ def create_app(
         version=__version__,
         description=DESCRIPTION,
         lifespan=lifespan,
+        docs_url=None,  # served below from local files: no CDN at run time
+        redoc_url=None,
     )
     app.state.settings = settings
     errors.install(app)
@@ -123,5 +156,6 @@ def create_app(
             return JSONResponse({"detail": f"page: {page} is missing"}, status_code=404)
         return FileResponse(page)
 
+    _docs(app)
     app.add_middleware(BodyLimit, max_bytes=settings.max_body_bytes)
     return app

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import re
 from collections import deque
 
 import numpy as np
@@ -81,6 +82,18 @@ def test_index_serves_the_page_and_static_files(tmp_path):
         js = c.get("/static/js/main.js")
         assert js.status_code == 200 and js.text == "export const x = 1;"
         assert c.get("/static/nope.js").status_code == 404
+
+
+def test_api_docs_load_their_scripts_from_this_server_not_a_cdn(client):
+    for page in ("/docs", "/redoc"):
+        html = client.get(page)
+        assert html.status_code == 200
+        urls = re.findall(r'(?:src|href)="([^"]+)"', html.text)
+        assert urls, page
+        for url in urls:
+            assert url.startswith("/"), f"{page} loads {url} from elsewhere"
+            assert client.get(url).status_code == 200, url
+        assert re.search(r"https?://", html.text) is None
 
 
 # -- /api/plan -----------------------------------------------------------------------
