@@ -78,6 +78,7 @@ def _docs(app: FastAPI) -> None:
             swagger_js_url="/docs-assets/swagger-ui-bundle.js",
             swagger_css_url="/docs-assets/swagger-ui.css",
             swagger_favicon_url="/docs-assets/favicon.png",
+            swagger_ui_parameters={"validatorUrl": None},  # no badge from swagger.io
         )
 
     @app.get("/redoc", include_in_schema=False)
