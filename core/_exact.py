@@ -174,23 +174,46 @@ def dijkstra_buckets(free, goal_r, goal_c, costs, corner_cutting):
     sit at least one cheapest move lower, i.e. in an earlier, already emptied bucket.  So
     buckets need no ordering inside and each queue operation is O(1).  Used when the
     dearest allowed move costs at most 64 cheapest ones; results equal the heap version.
+    The grid is padded by one blocked ring so neighbours need no bounds checks.
     """
     h, w = free.shape
+    pw = w + 2
+    n = (h + 2) * pw
+    pf = np.zeros(n, dtype=np.bool_)
+    for r in range(h):
+        for c in range(w):
+            pf[(r + 1) * pw + c + 1] = free[r, c]
+    # allowed moves: flat offset, cost, and (for corner checks) the two orthogonal offsets
+    off = np.empty(8, dtype=np.int64)
+    cost = np.empty(8)
+    side_a = np.empty(8, dtype=np.int64)
+    side_b = np.empty(8, dtype=np.int64)
+    check = np.zeros(8, dtype=np.bool_)
+    nm = 0
     cmin = np.inf
     cmax = 0.0
     for i in range(8):
-        if np.isfinite(costs[i]):
-            cmin = min(cmin, costs[i])
-            cmax = max(cmax, costs[i])
+        if not np.isfinite(costs[i]):
+            continue
+        dr = MOVE_ARRAY[i, 0]
+        dc = MOVE_ARRAY[i, 1]
+        off[nm] = dr * pw + dc
+        cost[nm] = costs[i]
+        side_a[nm] = dc  # m - dc = k + (dr, 0)
+        side_b[nm] = dr * pw  # m - dr * pw = k + (0, dc)
+        check[nm] = dr != 0 and dc != 0 and not corner_cutting
+        cmin = min(cmin, costs[i])
+        cmax = max(cmax, costs[i])
+        nm += 1
     width = cmin * (1.0 - 1e-6)  # margin against rounding at bucket edges
     inv_width = 1.0 / width
     nb = int(cmax * inv_width) + 2
     cap = 256
-    buckets = np.empty((nb, cap), dtype=np.int32)
+    buckets = np.empty((nb, cap), dtype=np.int64)
     counts = np.zeros(nb, dtype=np.int64)
-    dist = np.full(h * w, np.inf)
-    done = np.zeros(h * w, dtype=np.bool_)
-    g = goal_r * w + goal_c
+    dist = np.full(n, np.inf)
+    done = ~pf  # obstacles and the padding count as done
+    g = (goal_r + 1) * pw + goal_c + 1
     dist[g] = 0.0
     buckets[0, 0] = g
     counts[0] = 1
@@ -205,46 +228,36 @@ def dijkstra_buckets(free, goal_r, goal_c, costs, corner_cutting):
             if done[m]:
                 continue
             done[m] = True
-            mr = m // w
-            mc = m - mr * w
             km = dist[m]
-            for i in range(8):
-                c = costs[i]
-                if not np.isfinite(c):
-                    continue
-                dr = MOVE_ARRAY[i, 0]
-                dc = MOVE_ARRAY[i, 1]
-                kr = mr - dr
-                kc = mc - dc
-                if kr < 0 or kr >= h or kc < 0 or kc >= w or not free[kr, kc]:
-                    continue
-                k = kr * w + kc
+            for j in range(nm):
+                k = m - off[j]  # k moves to m
                 if done[k]:
                     continue
-                if (
-                    dr != 0
-                    and dc != 0
-                    and not corner_cutting
-                    and not (free[mr, kc] and free[kr, mc])
-                ):
+                if check[j] and not (pf[m - side_a[j]] and pf[m - side_b[j]]):
                     continue
-                nk = km + c
+                nk = km + cost[j]
                 if nk < dist[k]:
                     dist[k] = nk
                     t = b + (int(nk * inv_width) - level)
                     if t >= nb:
                         t -= nb
                     if counts[t] == buckets.shape[1]:
-                        bigger = np.empty((nb, 2 * buckets.shape[1]), dtype=np.int32)
-                        for j in range(nb):
-                            bigger[j, : counts[j]] = buckets[j, : counts[j]]
+                        bigger = np.empty((nb, 2 * buckets.shape[1]), dtype=np.int64)
+                        for q in range(nb):
+                            bigger[q, : counts[q]] = buckets[q, : counts[q]]
                         buckets = bigger
                     buckets[t, counts[t]] = k
                     counts[t] += 1
                     queued += 1
-        b = (b + 1) % nb
+        b += 1
+        if b == nb:
+            b = 0
         level += 1
-    return dist.reshape(h, w)
+    out = np.empty((h, w))
+    for r in range(h):
+        for c in range(w):
+            out[r, c] = dist[(r + 1) * pw + c + 1]
+    return out
 
 
 BUCKET_MAX_RATIO = 64.0
