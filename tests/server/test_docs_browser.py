@@ -1,0 +1,28 @@
+"""The interactive API docs render in a real Chromium without touching the internet."""
+
+from __future__ import annotations
+
+import pytest
+
+pytestmark = [pytest.mark.browser, pytest.mark.slow]
+
+
+def test_swagger_ui_renders_every_operation_from_local_files(browser, live_server):
+    page = browser.new_page()
+    requested: list[str] = []
+    page.on("request", lambda r: requested.append(r.url))
+    errors: list[str] = []
+    page.on("pageerror", lambda e: errors.append(str(e)))
+    page.goto(f"{live_server.url}/docs")
+    page.wait_for_selector(".opblock-summary-path", timeout=30_000)
+    paths = page.locator(".opblock-summary-path").all_inner_texts()
+    assert any("/api/plan" in p for p in paths)
+    assert any("/api/sessions/{session_id}/paint" in p.replace("\u200b", "") for p in paths)
+    outside = [
+        u
+        for u in requested
+        if not u.startswith(live_server.url) and not u.startswith(("data:", "blob:"))
+    ]
+    assert outside == []
+    assert errors == []
+    page.close()
