@@ -8,9 +8,13 @@ from __future__ import annotations
 
 import argparse
 import json
+import re
 import sys
 
 METRICS = ("chebyshev", "octile", "manhattan", "diagonal")
+# "-1.5,2" is a value (a pair with a negative first number), not an option.
+_NUMBER = r"-?(\d+\.?\d*|\.\d+)([eE][-+]?\d+)?"
+NEGATIVE_PAIR = re.compile(rf"^-(\d+\.?\d*|\.\d+)([eE][-+]?\d+)?(,{_NUMBER})?$")
 ENGINES = ("auto", "field", "relaxation", "exact")
 
 
@@ -20,6 +24,8 @@ def configure(parser: argparse.ArgumentParser) -> None:
         "a ROS map_server YAML (+ its image) or a MovingAI .map. Cells are ROW,COL with "
         "(0, 0) at the top-left; ROS maps also take world X,Y in metres."
     )
+    # argparse would take "--start-xy -1.5,2" for two options; accept negative pairs as values.
+    parser._negative_number_matcher = NEGATIVE_PAIR
     parser.add_argument("map", metavar="MAP", help="map file (for ROS maps: the .yaml)")
     start = parser.add_mutually_exclusive_group(required=True)
     start.add_argument("--start", metavar="R,C", help="start cell (row, column)")

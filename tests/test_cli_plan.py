@@ -219,3 +219,14 @@ def test_every_engine_gives_the_same_optimal_cost(tmp_path, capsys, engine):
     assert code == 0, err
     result = json.loads(out)
     assert result["engine"] == engine and result["cost"] == 6.0
+
+
+def test_negative_world_coordinates_are_values_not_options(tmp_path, capsys):
+    write_ros_map(tmp_path / "m.yaml", FREE, resolution=1.0, origin=(-6.0, -5.0, 0.0))
+    code, out, err = _run(
+        capsys, tmp_path / "m.yaml", "--start-xy", "-3.5,-2.5", "--goal-xy", "-.5,-4.5", "--json"
+    )
+    assert code == 0, err
+    result = json.loads(out)
+    assert result["start"] == [2, 2] and result["goal"] == [4, 5]
+    assert result["start_xy"] == [-3.5, -2.5] and result["goal_xy"] == [-0.5, -4.5]
