@@ -186,6 +186,16 @@ window.neurofield = {
       walking: !!renderer.walk && !renderer.walkPosition()?.done,
     };
   },
+  // [row, col] of every active cell in the latest STA frame (decoded from the websocket).
+  activeCells() {
+    const f = model.sta;
+    if (!f) return [];
+    const out = [];
+    for (let k = 0; k < f.height * f.width; k++) {
+      if ((f.bits[k >> 3] >> (k & 7)) & 1) out.push([Math.floor(k / f.width), k % f.width]);
+    }
+    return out;
+  },
   // Canvas point (CSS pixels, relative to the canvas) at the centre of cell (row, col).
   cellCenter(r, c) {
     return renderer.center([r, c]);

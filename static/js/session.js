@@ -21,6 +21,8 @@ export const DEFAULT_PARAMS = {
 
 export const MAX_LTA_CELLS = 1024 * 1024;
 
+const paintKey = (cells, obstacle) => `${obstacle ? 1 : 0}:${cells.map(([r, c]) => `${r},${c}`).join(";")}`;
+
 const clone = (x) => JSON.parse(JSON.stringify(x));
 
 // The LTA endpoint's body: accept {"lta": [[...]]}, {"lta": [...], "height", "width"} or a bare
@@ -64,6 +66,9 @@ export class SessionModel extends EventTarget {
     this.planCount = 0; // plans received so far (tests and the walk animation key on it)
     this.stream = null;
     this.paintQueue = [];
+    // Paint requests we sent whose websocket echo has not come back yet (key -> count). Our
+    // own edits are already on the page; re-applying a late echo could undo a newer grid.
+    this.ownPaints = new Map();
     this.painting = null;
     this.ltaTimer = null;
     this.planInFlight = false;
@@ -91,6 +96,7 @@ export class SessionModel extends EventTarget {
 
   attach(summary) {
     this.stream?.close();
+    this.ownPaints.clear();
     this.streamOpened = false;
     this.id = summary.id;
     this.applySummary(summary, { full: true });
@@ -201,8 +207,15 @@ export class SessionModel extends EventTarget {
     this.activeCount = 0;
     this.startActive = false;
     if (e.reason === "paint" && Array.isArray(e.cells) && this.grid) {
-      for (const [r, c] of e.cells) this.grid.set(r, c, !e.obstacle);
-      this.emit("grid");
+      const key = paintKey(e.cells, e.obstacle);
+      const mine = this.ownPaints.get(key) || 0;
+      if (mine > 0) {
+        if (mine === 1) this.ownPaints.delete(key);
+        else this.ownPaints.set(key, mine - 1);
+      } else {
+        for (const [r, c] of e.cells) this.grid.set(r, c, !e.obstacle);
+        this.emit("grid");
+      }
     }
     if (e.session) this.applySummary({ ...e.session, grid: undefined });
     const needsGrid = (e.reason === "grid" && this.gridPatches === 0) ||
@@ -280,9 +293,14 @@ export class SessionModel extends EventTarget {
         while (this.paintQueue.length && this.paintQueue[0].obstacle === obstacle) {
           cells = cells.concat(this.paintQueue.shift().cells);
         }
+        const key = paintKey(cells, obstacle);
+        this.ownPaints.set(key, (this.ownPaints.get(key) || 0) + 1);
         try {
           await api.paint(this.id, cells, obstacle);
         } catch (err) {
+          const n = (this.ownPaints.get(key) || 1) - 1;
+          if (n > 0) this.ownPaints.set(key, n);
+          else this.ownPaints.delete(key);
           this.onError(err.message);
           await this.refresh().catch(() => {});
         }

@@ -533,3 +533,24 @@ def test_a_shared_link_shows_the_same_field_and_edits_to_every_viewer(browser, l
     assert a.errors == [] and b.errors == []
     a.context.close()
     b.context.close()
+
+
+@pytest.mark.parametrize("ticks", [1, 4, 7])
+def test_sta_frames_decode_to_the_closed_form_wavefront(browser, live_server, ticks):
+    # DESIGN.md §1: after n ticks a cell is active iff rho < n and (n - 1 - rho) is even,
+    # rho = hop (sup-norm) distance from the goal; 7 x 9 (63 cells) spans 8 frame bytes + 7 bits.
+    height, width, goal = 7, 9, (3, 4)
+    session_id = make_session(live_server, blank_rows(height, width), goal=list(goal))
+    resp = httpx.post(f"{live_server.url}/api/sessions/{session_id}/step", json={"ticks": ticks})
+    assert resp.status_code == 200
+    page = open_page(browser, live_server, session_id=session_id, viewport=LAPTOP)
+    page.wait_for_function(f"window.neurofield.state().tick === {ticks}")
+    expected = sorted(
+        [r, c]
+        for r in range(height)
+        for c in range(width)
+        if (rho := max(abs(r - goal[0]), abs(c - goal[1]))) < ticks and (ticks - 1 - rho) % 2 == 0
+    )
+    assert sorted(page.evaluate("window.neurofield.activeCells()")) == expected
+    assert state(page)["activeCount"] == len(expected) == resp.json()["active_count"]
+    page.context.close()
