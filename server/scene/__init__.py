@@ -57,7 +57,7 @@ class SceneHandle:
 
 
 def start_scene(
-    sessions, *, host: str = "127.0.0.1", port: int | None = 8080, label: str = "neurofield"
+    sessions, *, host: str = "127.0.0.1", port: int | None = 8080, label: str | None = None
 ) -> SceneHandle:
     """Start the viser scene on ``host:port`` for the sessions of ``sessions``.
 

@@ -173,7 +173,8 @@ class ClientView:
         c.step.on_click(guarded(lambda e: self._require().step(1)))
         c.reset.on_click(guarded(lambda e: self._reset()))
         c.plan.on_click(guarded(lambda e: self._plan()))
-        c.mode.on_update(guarded(lambda e: self._request(_mode_pending=True)))
+        # Any change of mode (the user's or the server's) re-installs the drag callbacks.
+        c.mode.on_update(lambda e: self._request(_mode_pending=True))
         for handle in c.param_inputs():
             handle.on_update(guarded(lambda e: self._require().update(
                 params=_gui.param_patch(c, e.target))))
@@ -525,7 +526,7 @@ class ClientView:
         if handle is None:
             handle = self.client.scene.add_cylinder(
                 f"/neurofield/{name}", radius=0.6 * f, height=height, color=rgb,
-                position=position, wxyz=(0.70710678, 0.70710678, 0.0, 0.0),
+                position=position,
                 cast_shadow=False, receive_shadow=False,
             )
             self.nodes[name] = handle
@@ -607,7 +608,7 @@ class ClientView:
                 z = self._top_at(cell)
                 self.stop_markers.append(scene.add_cylinder(
                     f"/neurofield/stops/{k}", radius=0.9 * f, height=3.0 * f, color=STOP_RGB,
-                    position=(x, y, z + 1.5 * f), wxyz=(0.70710678, 0.70710678, 0.0, 0.0),
+                    position=(x, y, z + 1.5 * f),
                     cast_shadow=False, receive_shadow=False,
                 ))
                 self.stop_markers.append(scene.add_label(

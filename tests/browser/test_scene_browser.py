@@ -1,0 +1,148 @@
+"""The 3-D scene in Chromium (software WebGL): opening a session by URL, walking, painting.
+
+The first test drives a real ``neurofield serve`` (``live_server``); the second runs the
+scene in this process so it can read the browser's camera and click exactly on a cell.
+"""
+
+from __future__ import annotations
+
+import time
+
+import httpx
+import numpy as np
+import pytest
+from viser import transforms as vtf
+
+from server.scene import start_scene
+from server.sessions import SessionManager
+
+pytestmark = pytest.mark.browser
+
+VIEWPORT = {"width": 960, "height": 600}  # software WebGL: every pixel costs CPU
+
+
+def _wait(predicate, *, timeout: float = 20.0, what: str = "condition"):
+    deadline = time.monotonic() + timeout
+    while time.monotonic() < deadline:
+        value = predicate()
+        if value:
+            return value
+        time.sleep(0.1)
+    raise AssertionError(f"timed out after {timeout} s waiting for {what}")
+
+
+def _open(browser, url: str):
+    context = browser.new_context(viewport=VIEWPORT)
+    page = context.new_page()
+    page.errors = []
+    page.on("pageerror", lambda exc: page.errors.append(str(exc)))
+    page.goto(url)
+    page.get_by_text("Connected", exact=True).wait_for(timeout=30_000)
+    return page
+
+
+def test_the_3d_view_opens_the_url_session_and_walks_the_robot(
+    browser, live_server, artifacts_dir
+):
+    sessions = httpx.get(f"{live_server.url}/api/sessions", timeout=10).json()
+    demo = next(s for s in sessions if s["height"] == 100 and s["start"] and s["goal"])
+    rows = ["." * 12 for _ in range(8)]
+    other = httpx.post(f"{live_server.url}/api/sessions", timeout=10, json={
+        "grid": {"rows": rows}, "start": [0, 0], "goal": [7, 11]}).json()
+    config = httpx.get(f"{live_server.url}/api/config", timeout=10).json()
+    assert config["viser_port"] == live_server.viser_port
+
+    # The URL the page's "3-D view" button opens; the newer session must not win.
+    page = _open(browser, f"http://127.0.0.1:{config['viser_port']}/?session={demo['id']}")
+    page.get_by_text("100x100").first.wait_for(timeout=20_000)
+    assert page.locator("canvas").count() >= 1
+
+    def viewers(session_id: str) -> int:
+        return httpx.get(f"{live_server.url}/api/sessions/{session_id}", timeout=10).json()[
+            "viewers"]
+
+    _wait(lambda: viewers(demo["id"]) == 1, what="the scene watching the demo session")
+    assert viewers(other["id"]) == 0
+    assert f"session={demo['id']}" in page.url
+
+    page.get_by_role("button", name="plan & walk").click()
+    page.get_by_text("reached the goal in").wait_for(timeout=40_000)
+    # The same plan through the stateless API (the session's own /path would broadcast a
+    # new walk): the robot took exactly its steps.
+    grid = httpx.get(f"{live_server.url}/api/sessions/{demo['id']}", timeout=10).json()
+    path = httpx.post(f"{live_server.url}/api/plan", timeout=30, json={
+        "grid": grid["grid"], "start": grid["start"], "goal": grid["goal"]}).json()
+    assert path["reached"]
+    page.get_by_text(f"reached the goal in {len(path['path']) - 1} steps").wait_for(
+        timeout=5_000)
+    time.sleep(1.0)  # let software WebGL draw the last robot position
+    shot = artifacts_dir / "scene-after-walk.png"
+    page.screenshot(path=str(shot))
+    assert shot.stat().st_size > 20_000
+    assert page.errors == []
+    page.context.close()
+
+
+def _project(camera, point) -> tuple[float, float]:
+    """Canvas pixel of world ``point`` for viser's camera (T_world_camera, OpenCV axes)."""
+    rotation = vtf.SO3(np.asarray(camera.wxyz)).as_matrix()
+    p = rotation.T @ (np.asarray(point, dtype=float) - np.asarray(camera.position))
+    focal = 0.5 * camera.image_height / np.tan(0.5 * camera.fov)
+    return (0.5 * camera.image_width + focal * p[0] / p[2],
+            0.5 * camera.image_height + focal * p[1] / p[2])
+
+
+def test_clicks_and_drags_on_the_ground_paint_the_session(browser, artifacts_dir):
+    manager = SessionManager()
+    handle = start_scene(manager, port=0)
+    try:
+        session = manager.create(np.ones((30, 40), dtype=bool), start=(2, 2), goal=(27, 37))
+        page = _open(browser, f"http://127.0.0.1:{handle.port}/?session={session.id}")
+        view = _wait(lambda: next(iter(handle.views.values()), None), what="the view")
+        _wait(lambda: view.session is session and view.layout is not None, what="attach")
+        page.get_by_text("30x40").first.wait_for(timeout=20_000)
+
+        # The mode dropdown itself is covered over the protocol (tests/server/test_scene.py);
+        # under load its open animation made clicking its option here flaky.
+        view.controls.mode.value = "paint"
+        page.get_by_role("combobox", name="mode", exact=True).and_(
+            page.locator("[value=paint]")).wait_for(timeout=10_000)
+        _wait(lambda: view.controls.mode.value == "paint", what="paint mode")
+        time.sleep(1.0)  # the camera settles on the new session
+        canvas = page.locator("canvas").first.bounding_box()
+        camera = view.client.camera
+
+        def screen(cell):
+            x, y = view.layout.cell_xy(cell)
+            u, v = _project(camera, (x, y, 0.15))
+            scale_x = canvas["width"] / camera.image_width
+            scale_y = canvas["height"] / camera.image_height
+            return canvas["x"] + u * scale_x, canvas["y"] + v * scale_y
+
+        page.mouse.click(*screen((15, 20)))
+        _wait(lambda: not session.free[15, 20], what="the clicked cell painted")
+        assert (~session.free).sum() == 1
+
+        # A slow software-rendered page may take a while to see a press become a drag:
+        # keep the button down until the stroke arrived.
+        page.mouse.move(*screen((8, 10)))
+        page.mouse.down()
+        for k in range(1, 5):
+            page.mouse.move(*screen((8, 10 + 5 * k)), steps=3)
+            time.sleep(0.3)
+        try:
+            _wait(lambda: (~session.free[8, 10:31]).sum() >= 18, what="the dragged stroke")
+        except AssertionError as exc:
+            raise AssertionError(f"{exc}; painted: {np.argwhere(~session.free).tolist()}") from None
+        finally:
+            page.mouse.up()
+        painted = np.argwhere(~session.free)
+        assert set(map(tuple, painted)) >= {(15, 20)}
+        assert all(abs(r - 8) <= 1 for r, c in painted if (r, c) != (15, 20))
+        time.sleep(1.0)
+        page.screenshot(path=str(artifacts_dir / "scene-after-paint.png"))
+        assert page.errors == []
+        page.context.close()
+    finally:
+        handle.stop()
+        manager.close()
