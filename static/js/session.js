@@ -69,6 +69,7 @@ export class SessionModel extends EventTarget {
     // Paint requests we sent whose websocket echo has not come back yet (key -> count). Our
     // own edits are already on the page; re-applying a late echo could undo a newer grid.
     this.ownPaints = new Map();
+    this.eventSeq = 0; // websocket messages received (to spot stale REST answers)
     this.painting = null;
     this.ltaTimer = null;
     this.planInFlight = false;
@@ -134,7 +135,15 @@ export class SessionModel extends EventTarget {
   }
 
   async refresh() {
-    this.applySummary(await api.getSession(this.id), { full: true });
+    const seq = this.eventSeq;
+    const s = await api.getSession(this.id);
+    // Frames that came in while the GET was under way are newer than its tick.
+    if (this.eventSeq !== seq) {
+      delete s.tick;
+      delete s.active_count;
+      delete s.start_active;
+    }
+    this.applySummary(s, { full: true });
   }
 
   clearDerived() {
@@ -151,6 +160,7 @@ export class SessionModel extends EventTarget {
 
   // ---- websocket ----
   onFrame(frame) {
+    this.eventSeq++;
     if (!this.grid || frame.height !== this.grid.height || frame.width !== this.grid.width) return;
     this.sta = frame;
     this.tick = frame.tick;
@@ -167,6 +177,7 @@ export class SessionModel extends EventTarget {
   }
 
   onEvent(e) {
+    this.eventSeq++;
     switch (e.type) {
       case "status":
         if (typeof e.tick === "number") this.tick = e.tick;
