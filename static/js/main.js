@@ -181,7 +181,7 @@ window.neurofield = {
       plan: model.plan,
       planCount: model.planCount,
       ltaTick: model.ltaTick,
-      pendingPaint: model.paintQueue.length + (model.painting ? 1 : 0),
+      pendingPaint: model.paintSync.pending,
       view: { ...renderer.view },
       walking: !!renderer.walk && !renderer.walkPosition()?.done,
     };

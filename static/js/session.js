@@ -5,6 +5,7 @@
 
 import { api } from "./api.js";
 import { Grid, sameCell } from "./grid.js";
+import { PaintSync } from "./paintsync.js";
 import { countActive, Stream } from "./stream.js";
 
 export const DEFAULT_PARAMS = {
@@ -21,7 +22,6 @@ export const DEFAULT_PARAMS = {
 
 export const MAX_LTA_CELLS = 1024 * 1024;
 
-const paintKey = (cells, obstacle) => `${obstacle ? 1 : 0}:${cells.map(([r, c]) => `${r},${c}`).join(";")}`;
 
 const clone = (x) => JSON.parse(JSON.stringify(x));
 
@@ -65,12 +65,11 @@ export class SessionModel extends EventTarget {
     this.plan = null;
     this.planCount = 0; // plans received so far (tests and the walk animation key on it)
     this.stream = null;
-    this.paintQueue = [];
-    // Paint requests we sent whose websocket echo has not come back yet (key -> count). Our
-    // own edits are already on the page; re-applying a late echo could undo a newer grid.
-    this.ownPaints = new Map();
+    this.paintSync = new PaintSync(() => this.id, async (err) => {
+      this.onError(err.message);
+      await this.refresh().catch(() => {});
+    });
     this.eventSeq = 0; // websocket messages received (to spot stale REST answers)
-    this.painting = null;
     this.ltaTimer = null;
     this.planInFlight = false;
     this.gridPatches = 0; // our own grid PATCHes in flight (their reset needs no re-fetch)
@@ -97,7 +96,7 @@ export class SessionModel extends EventTarget {
 
   attach(summary) {
     this.stream?.close();
-    this.ownPaints.clear();
+    this.paintSync.clear();
     this.streamOpened = false;
     this.id = summary.id;
     this.applySummary(summary, { full: true });
@@ -218,12 +217,7 @@ export class SessionModel extends EventTarget {
     this.activeCount = 0;
     this.startActive = false;
     if (e.reason === "paint" && Array.isArray(e.cells) && this.grid) {
-      const key = paintKey(e.cells, e.obstacle);
-      const mine = this.ownPaints.get(key) || 0;
-      if (mine > 0) {
-        if (mine === 1) this.ownPaints.delete(key);
-        else this.ownPaints.set(key, mine - 1);
-      } else {
+      if (!this.paintSync.takeEcho(e.cells, e.obstacle)) {
         for (const [r, c] of e.cells) this.grid.set(r, c, !e.obstacle);
         this.emit("grid");
       }
@@ -290,38 +284,12 @@ export class SessionModel extends EventTarget {
     const changed = keep.filter(([r, c]) => this.grid.isFree(r, c) === obstacle);
     if (!changed.length) return;
     for (const [r, c] of changed) this.grid.set(r, c, !obstacle);
-    this.paintQueue.push({ cells: changed, obstacle });
     this.emit("grid");
-    this.flushPaint();
+    this.paintSync.push(changed, obstacle);
   }
 
-  async flushPaint() {
-    if (this.painting) return this.painting;
-    this.painting = (async () => {
-      while (this.paintQueue.length) {
-        const { obstacle } = this.paintQueue[0];
-        let cells = [];
-        while (this.paintQueue.length && this.paintQueue[0].obstacle === obstacle) {
-          cells = cells.concat(this.paintQueue.shift().cells);
-        }
-        const key = paintKey(cells, obstacle);
-        this.ownPaints.set(key, (this.ownPaints.get(key) || 0) + 1);
-        try {
-          await api.paint(this.id, cells, obstacle);
-        } catch (err) {
-          const n = (this.ownPaints.get(key) || 1) - 1;
-          if (n > 0) this.ownPaints.set(key, n);
-          else this.ownPaints.delete(key);
-          this.onError(err.message);
-          await this.refresh().catch(() => {});
-        }
-      }
-    })();
-    try {
-      await this.painting;
-    } finally {
-      this.painting = null;
-    }
+  flushPaint() {
+    return this.paintSync.flush();
   }
 
   async patch(body) {
