@@ -13,6 +13,7 @@ cells is active.
 from __future__ import annotations
 
 import math
+import struct
 from dataclasses import dataclass
 
 import numpy as np
@@ -28,7 +29,7 @@ OBSTACLE_HEIGHT = 3.0
 
 OBSTACLE_RGB = np.array([38, 38, 46], dtype=np.uint8)
 FRONT_RGB = np.array([255, 236, 64], dtype=np.uint8)
-ACTIVE_LIGHTEN = 0.25  # an active (firing) block is its height colour mixed with white
+ACTIVE_LIGHTEN = 0.2  # an active (firing) block is its height colour mixed with white
 # Height colour map (low -> high), interpolated linearly: deep blue .. teal .. orange .. red.
 _RAMP = np.array(
     [[48, 62, 150], [36, 130, 190], [40, 180, 150], [150, 205, 80], [245, 160, 40],
@@ -48,32 +49,55 @@ def display_factor(shape: tuple[int, int], *, max_side: int = MAX_DISPLAY_SIDE) 
     return max(1, math.ceil(max(shape) / max_side))
 
 
-def _blocks(a: np.ndarray, factor: int, fill) -> np.ndarray:
-    """(Hd, f, Wd, f) view of ``a`` padded with ``fill`` to whole blocks."""
+def _reduce(a: np.ndarray, factor: int, fill, ufunc) -> np.ndarray:
+    """``ufunc`` (np.maximum / np.add) over each factor x factor block of ``a``, edge
+    blocks padded with ``fill``; two contiguous passes (rows, then columns), fast on big
+    grids."""
     h, w = a.shape
     hd, wd = -(-h // factor), -(-w // factor)
-    padded = np.full((hd * factor, wd * factor), fill, dtype=a.dtype)
-    padded[:h, :w] = a
-    return padded.reshape(hd, factor, wd, factor)
+    if factor == 1:
+        return a.copy()
+    if hd * factor != h or wd * factor != w:
+        padded = np.full((hd * factor, wd * factor), fill, dtype=a.dtype)
+        padded[:h, :w] = a
+        a = padded
+    rows = ufunc.reduce(a.reshape(hd, factor, wd * factor), axis=1)
+    return ufunc.reduce(rows.reshape(hd, wd, factor), axis=2)
 
 
 def block_obstacle(free: np.ndarray, factor: int) -> np.ndarray:
     """bool (Hd, Wd): blocks where at least half of the real cells are obstacles."""
     free = np.asarray(free, dtype=bool)
-    cells = _blocks(np.ones_like(free), factor, False).sum(axis=(1, 3))
-    blocked = _blocks(~free, factor, False).sum(axis=(1, 3))
+    cells = _reduce(np.ones(free.shape, dtype=np.int64), factor, 0, np.add)
+    blocked = _reduce((~free).astype(np.int64), factor, 0, np.add)
     return 2 * blocked >= cells
 
 
 def block_any(mask: np.ndarray, factor: int) -> np.ndarray:
     """bool (Hd, Wd): blocks holding at least one True cell."""
-    return _blocks(np.asarray(mask, dtype=bool), factor, False).any(axis=(1, 3))
+    return _reduce(np.asarray(mask, dtype=np.uint8), factor, 0, np.maximum).astype(bool)
 
 
-def block_lta(lta: np.ndarray, free: np.ndarray, factor: int) -> np.ndarray:
-    """float64 (Hd, Wd): the largest LTA of each block's free cells (0 if none)."""
-    lta = np.where(np.asarray(free, dtype=bool), np.asarray(lta, dtype=np.float64), 0.0)
-    return _blocks(np.maximum(lta, 0.0), factor, 0.0).max(axis=(1, 3))
+def frame_blocks(frame: bytes, factor: int) -> tuple[tuple[int, int], np.ndarray]:
+    """``(shape, active blocks)`` of a binary STA frame (DESIGN.md §7) without a bool copy
+    of the full grid: the block reduction runs on the unpacked bits."""
+    magic, _tick, h, w = struct.unpack_from("<4sIHH", frame)
+    if magic != b"STA1":
+        raise ValueError(f"frame: magic {magic!r} is not b'STA1'")
+    bits = np.unpackbits(np.frombuffer(frame, dtype=np.uint8, offset=12), count=h * w,
+                         bitorder="little")
+    return (h, w), _reduce(bits.reshape(h, w), factor, 0, np.maximum).astype(bool)
+
+
+def block_lta(lta: np.ndarray, free: np.ndarray, factor: int, *, overwrite: bool = False):
+    """float64 (Hd, Wd): the largest LTA of each block's free cells (0 if none).
+
+    ``overwrite=True`` lets it reuse ``lta``'s memory (for a copy the caller owns).
+    """
+    lta = np.array(lta, dtype=np.float64, copy=not overwrite)
+    lta[~np.asarray(free, dtype=bool)] = 0.0
+    np.maximum(lta, 0.0, out=lta)
+    return _reduce(lta, factor, 0.0, np.maximum)
 
 
 @dataclass(frozen=True)

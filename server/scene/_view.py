@@ -18,15 +18,14 @@ import time
 import numpy as np
 import viser
 
-from server import wire
 from server.errors import NotFound
 from server.scene import _gui, _surface, _viser_private
 from server.scene._robot import Walk
 
 log = logging.getLogger("neurofield.scene")
 
-LOOP_SECONDS = 1.0 / 30.0  # worker wake-up period while something animates
-COLOUR_SECONDS = 1.0 / 20.0  # at most 20 wavefront updates per second
+LOOP_SECONDS = 1.0 / 50.0  # worker wake-up period while something animates
+COLOUR_SECONDS = 1.0 / 25.0  # at most 25 wavefront updates per second
 SURFACE_SECONDS = 0.2  # at least this between two height updates
 INFO_SECONDS = 0.25
 
@@ -344,9 +343,9 @@ class ClientView:
             if surface:
                 self._surface_pending = False
         if frame is not None and self.layout is not None:
-            _, active = wire.decode_frame(frame)
-            if active.shape == (self.layout.height, self.layout.width):
-                self._set_active(_surface.block_any(active, self.layout.factor))
+            shape, active_blocks = _surface.frame_blocks(frame, self.layout.factor)
+            if shape == (self.layout.height, self.layout.width):
+                self._set_active(active_blocks)
                 self._last["colour"] = now
                 if not surface:
                     self._push_colours()
@@ -391,7 +390,8 @@ class ClientView:
         self.controls.session.value = current
 
     def _read_lta_blocks(self, session) -> np.ndarray:
-        return _surface.block_lta(session.lta, self._free, self.layout.factor)
+        # session.lta is a fresh copy: reduce it in place.
+        return _surface.block_lta(session.lta, self._free, self.layout.factor, overwrite=True)
 
     def _rebuild(self, *, new_session: bool = False) -> None:
         session = self.session
@@ -520,12 +520,12 @@ class ClientView:
                 handle.visible = False
             return
         f = self.layout.factor
-        height = 4.0 * f
+        height = 6.0 * f
         x, y = self.layout.cell_xy(cell)
         position = (x, y, self._top_at(cell) + height / 2.0)
         if handle is None:
             handle = self.client.scene.add_cylinder(
-                f"/neurofield/{name}", radius=0.6 * f, height=height, color=rgb,
+                f"/neurofield/{name}", radius=1.0 * f, height=height, color=rgb,
                 position=position,
                 cast_shadow=False, receive_shadow=False,
             )
@@ -542,7 +542,7 @@ class ClientView:
             handle = self.nodes.get(name)
             if handle is not None and cell is not None and handle.visible:
                 x, y = self.layout.cell_xy(cell)
-                handle.position = (x, y, self._top_at(cell) + 2.0 * self.layout.factor)
+                handle.position = (x, y, self._top_at(cell) + 3.0 * self.layout.factor)
 
     # -- the robot -----------------------------------------------------------------------
     def _clear_walk(self) -> None:

@@ -31,6 +31,7 @@ from hypothesis import strategies as st
 from viser import _messages
 
 import core
+from server import wire
 from server.scene import _surface, _viser_private, start_scene
 from server.scene._robot import Walk, stop_indices, stop_pause
 from server.sessions import SessionManager
@@ -665,3 +666,18 @@ def test_serve_runs_the_scene_on_its_port_and_frees_both_ports_on_shutdown(serve
     assert server.stop() == 0
     assert _can_listen(server.port)
     assert _can_listen(server.viser_port)
+
+
+@settings(max_examples=40, deadline=None)
+@given(st.integers(1, 40), st.integers(1, 40), st.integers(1, 7), st.integers(0, 2**32 - 1))
+def test_frame_blocks_equal_the_blocks_of_the_decoded_frame(h, w, factor, seed):
+    active = np.random.default_rng(seed).random((h, w)) < 0.3
+    frame = wire.encode_frame(17, active)
+    _, decoded = wire.decode_frame(frame)
+    shape, blocks = _surface.frame_blocks(frame, factor)
+    assert shape == (h, w)
+    expected = np.zeros((-(-h // factor), -(-w // factor)), dtype=bool)
+    for r, c in np.argwhere(decoded):
+        expected[r // factor, c // factor] = True
+    np.testing.assert_array_equal(blocks, expected)
+    np.testing.assert_array_equal(_surface.block_any(active, factor), expected)
