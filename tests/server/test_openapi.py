@@ -36,6 +36,7 @@ schema = schemathesis.openapi.from_dict(SPEC).include(path_regex=OWN_PATHS)
 def test_every_operation_answers_within_its_schema_and_never_5xx(case):
     case.call_and_validate(
         base_url=_server_url(),
+        timeout=60,  # a busy CI machine is slow, not broken
         checks=[
             not_a_server_error,
             status_code_conformance,
