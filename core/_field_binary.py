@@ -124,18 +124,21 @@ def _tick(
 
 
 @numba.njit(cache=True)
-def _row_spread(row, out, nw):
-    """``out = west | row | east``: each cell or a horizontal neighbour is active."""
+def _row_spread(act, r, out, q, nw):
+    """``out[q] = west | row | east`` of row ``r``: the cell or a horizontal neighbour is on."""
     one = np.uint64(1)
     top = np.uint64(63)
-    for k in range(nw):
-        c = row[k]
-        v = c | (c << one) | (c >> one)
-        if k > 0:
-            v |= row[k - 1] >> top
-        if k + 1 < nw:
-            v |= row[k + 1] << top
-        out[k] = v
+    if nw == 1:
+        c = act[r, 0]
+        out[q, 0] = c | (c << one) | (c >> one)
+        return
+    c = act[r, 0]
+    out[q, 0] = c | (c << one) | (c >> one) | (act[r, 1] << top)
+    for k in range(1, nw - 1):
+        c = act[r, k]
+        out[q, k] = c | (c << one) | (c >> one) | (act[r, k - 1] >> top) | (act[r, k + 1] << top)
+    c = act[r, nw - 1]
+    out[q, nw - 1] = c | (c << one) | (c >> one) | (act[r, nw - 2] >> top)
 
 
 @numba.njit(cache=True)
@@ -144,37 +147,34 @@ def _tick_corner_cutting(
 ):
     # With corner cutting every neighbour couples, so "hears an active neighbour" is the
     # OR of the three rows' horizontal spreads (the cell's own bit is harmless: an active
-    # cell turns off whatever it hears).  spread: (3, nw) scratch rows, rolled.
+    # cell turns off whatever it hears).  spread: (4, nw) scratch; rows 0-2 roll through
+    # the grid, row 3 stays zero (the rows beyond the edges).  2-D indexing throughout:
+    # numba row views cost more than the work here.
     h, nw = act.shape
     zero = np.uint64(0)
-    _row_spread(act[0], spread[1], nw)
-    if h > 1:
-        _row_spread(act[1], spread[2], nw)
+    _row_spread(act, 0, spread, 1, nw)
     for r in range(h):
-        prev = (r + 0) % 3
+        p = 3 if r == 0 else r % 3
         cur = (r + 1) % 3
-        nxt = (r + 2) % 3
-        if r + 1 < h and r > 0:
-            _row_spread(act[r + 1], spread[nxt], nw)
-        for k in range(nw):
-            hear = spread[cur, k]
-            if r > 0:
-                hear |= spread[prev, k]
-            if r + 1 < h:
-                hear |= spread[nxt, k]
-            if r == goal_r and k == goal_k:
-                hear |= goal_bit
-            c = act[r, k]
-            nv = ~c & free_b[r, k] & hear
-            new[r, k] = nv
+        q = 3
+        if r + 1 < h:
+            q = (r + 2) % 3
+            _row_spread(act, r + 1, spread, q, nw)
+        for k in range(nw):  # branch-free: the whole of Eq. 4 for 64 neurons
+            new[r, k] = ~act[r, k] & free_b[r, k] & (spread[p, k] | spread[cur, k] | spread[q, k])
+        if r == goal_r:  # the disturbance: the goal turns on whenever it is off
+            new[r, goal_k] |= ~act[r, goal_k] & goal_bit
+        for k in range(nw):  # Eq. 5 bookkeeping: first toggles and missed toggles
             e = ever[r, k]
-            anomaly = e & ~(nv ^ c)
-            if anomaly != zero:
-                _scatter_add(anomaly, r, k, w, missed)
+            nv = new[r, k]
+            anomaly = e & ~(nv ^ act[r, k])
             fresh = nv & ~e
-            if fresh != zero:
-                _scatter_set(fresh, r, k, w, t0, tick_after)
-                ever[r, k] = e | fresh
+            if (anomaly | fresh) != zero:
+                if anomaly != zero:
+                    _scatter_add(anomaly, r, k, w, missed)
+                if fresh != zero:
+                    _scatter_set(fresh, r, k, w, t0, tick_after)
+                    ever[r, k] = e | fresh
 
 
 @numba.njit(cache=True)
@@ -200,7 +200,7 @@ def _run(
     never).  Returns ``(ticks done, index of the current buffer)``."""
     sk = stop_c >> 6
     sb = np.uint64(stop_c & 63)
-    spread = np.zeros((3, bufs.shape[2]), dtype=np.uint64)
+    spread = np.zeros((4, bufs.shape[2]), dtype=np.uint64)
     for t in range(max_ticks):
         if corner_cutting:
             _tick_corner_cutting(
