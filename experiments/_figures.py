@@ -109,7 +109,7 @@ def fig3_selection_noise(free, start, goal, optimal_path, shown, rows, path: Pat
     bx.set_ylabel("path-length inflation")
     bx.set_title("path-length inflation vs dynamic range")
     bx.invert_xaxis()
-    bx.legend(loc="upper left", fontsize=8)
+    bx.legend(loc="center left", fontsize=8)
     fig.tight_layout()
     _save(fig, path)
 

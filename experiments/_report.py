@@ -139,10 +139,20 @@ def claims(s: dict) -> list[dict]:
             if r["lta_wrong_fraction"] > 0 or r["reached_rate"] < 1:
                 break
             ok_from = r["bits"]
+        arrive = None
+        for r in reversed(rows):
+            if r["reached_rate"] < 1:
+                break
+            arrive = r
+        tail = ""
+        if arrive is not None and arrive["lta_wrong_fraction"] > 0:
+            tail = (f"Plans still always reach the goal down to {arrive['bits']:g} bits, "
+                    f"where {_f(arrive['lta_wrong_fraction'])} of the LTA cells are off and "
+                    f"{_f(arrive['optimal_rate'])} of the paths are optimal. ")
         add("beyond", "(abstract: 'substantial levels of circuit noise') How much STA noise "
             "does the wave tolerate?",
             f"Wave and plan intact (no LTA cell off, every plan reaches the goal) from "
-            f"{_f(ok_from)} bits on; at {rows[0]['bits']:g} bits "
+            f"{_f(ok_from)} bits on. {tail}At {rows[0]['bits']:g} bits "
             f"{_f(rows[0]['lta_wrong_fraction'])} of the LTA cells are off and "
             f"{_f(rows[0]['reached_rate'])} of plans reach the goal. "
             + ("The numbers are the same at every amplitude (noise seeds are shared across "
@@ -250,3 +260,15 @@ def write(out: Path, s: dict) -> None:
             "vertical-align:top}img{max-width:100%}</style></head><body>"
             + "\n".join(body) + "</body></html>\n")
     (out / "report.html").write_text(page)
+
+
+def rebuild(out: Path) -> dict:
+    """Rewrite the claims and the report of a finished run from its results.json."""
+    import json
+
+    out = Path(out)
+    summary = json.loads((out / "results.json").read_text())
+    summary["claims"] = claims(summary)
+    write(out, summary)
+    (out / "results.json").write_text(json.dumps(summary, indent=1, sort_keys=True) + "\n")
+    return summary
