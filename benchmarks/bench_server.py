@@ -195,6 +195,8 @@ def bench_stream(port: int, pid: int, seconds: float) -> list[tuple]:
         c1 = sum(proc.cpu_times()[:2])
         tick1 = session_tick(port, sid)
         per_viewer = [out.get(timeout=60) for _ in procs]
+        conn.close()  # idle longer than the keep-alive timeout: use a fresh connection
+        conn = http.client.HTTPConnection("127.0.0.1", port, timeout=60)
         post(conn, f"/api/sessions/{sid}/pause", b"")
         for p in procs:
             p.join(timeout=10)

@@ -42,7 +42,34 @@ def grid_to_free(grid: Grid, settings: Settings, *, field: str = "grid") -> np.n
         )
     if h > MAX_SIDE or w > MAX_SIDE:
         raise TooLarge(f"{field}: {h}x{w} has a side over {MAX_SIDE} cells")
+    free = rows_to_free(rows)
+    if free is not None:
+        return free
     try:
         return parse_rows(rows)
     except ValueError as exc:
         raise ValueError(f"{field}.{exc}") from None
+
+
+_CODES = np.zeros(256, dtype=np.int8)  # 1 = free, 0 = obstacle, -1 = not allowed
+_CODES[:] = -1
+_CODES[ord(".")] = 1
+_CODES[ord("#")] = 0
+_CODES[ord("@")] = 0
+
+
+def rows_to_free(rows: list[str]) -> np.ndarray | None:
+    """Fast path of ``core.maps.parse_rows`` for well-formed rows (one numpy pass instead
+    of a Python loop per row); None when anything is off, so that ``parse_rows`` (the
+    reference) produces the error message."""
+    width = len(rows[0])
+    if width == 0 or any(len(r) != width for r in rows):
+        return None
+    try:
+        data = "".join(rows).encode("ascii")
+    except UnicodeEncodeError:
+        return None
+    codes = _CODES[np.frombuffer(data, dtype=np.uint8)]
+    if (codes < 0).any():
+        return None
+    return (codes == 1).reshape(len(rows), width)

@@ -126,7 +126,9 @@ def result_json(result, *, include_lta: bool = False) -> dict:
     data = result.to_dict(include_lta=include_lta)
     if not include_lta:
         data.pop("lta", None)
-    return _finite(data)
+    # to_dict gives plain ints for cells and None for non-finite LTA values; only the
+    # top-level floats (cost) can still be inf, which JSON cannot carry
+    return {k: _finite(v) if isinstance(v, float | np.generic) else v for k, v in data.items()}
 
 
 def check_cell(name: str, cell, free: np.ndarray) -> tuple[int, int] | None:
