@@ -18,7 +18,7 @@ import time
 import numpy as np
 import viser
 
-from server.errors import NotFound
+from server.errors import LimitReached, NotFound
 from server.scene import _gui, _surface, _viser_private
 from server.scene._robot import Walk
 
@@ -160,7 +160,7 @@ class ClientView:
                     return
                 try:
                     fn(event)
-                except (ValueError, KeyError) as exc:
+                except (ValueError, KeyError, LimitReached) as exc:
                     self._request(_message=str(exc).strip("'\""), _info_pending=True)
 
             return callback
@@ -612,8 +612,7 @@ class ClientView:
                     cast_shadow=False, receive_shadow=False,
                 ))
                 self.stop_markers.append(scene.add_label(
-                    f"/neurofield/stops/{k}/label",
-                    f"early stop {k} at ({int(cell[0])}, {int(cell[1])}): replanning",
+                    f"/neurofield/stops/{k}/label", f"stop {k}",
                     position=(0.0, 0.0, 2.0 * f),
                 ))
                 self._message = f"early stop {k} at ({int(cell[0])}, {int(cell[1])}): replanning"
