@@ -80,6 +80,8 @@ def start_scene(
     server.scene.configure_environment_map("warehouse", environment_intensity=0.35)
     server.scene.configure_default_lights(True, cast_shadow=False)
     handle = SceneHandle(port=server.get_port(), server=server)
+    if port and handle.port != port:
+        log.warning("3-D scene: port %s is taken, viser bound %s instead", port, handle.port)
 
     def on_connect(client: viser.ClientHandle) -> None:
         session_id = _viser_private.query_session(client)

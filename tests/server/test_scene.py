@@ -682,3 +682,18 @@ def test_frame_blocks_equal_the_blocks_of_the_decoded_frame(h, w, factor, seed):
         expected[r // factor, c // factor] = True
     np.testing.assert_array_equal(blocks, expected)
     np.testing.assert_array_equal(_surface.block_any(active, factor), expected)
+
+
+def test_a_taken_port_moves_the_scene_on_and_the_handle_reports_the_port_bound(caplog):
+    manager = SessionManager()
+    with socket.socket(socket.AF_INET, socket.SOCK_STREAM) as blocker:
+        blocker.bind(("127.0.0.1", 0))
+        blocker.listen()
+        taken = blocker.getsockname()[1]
+        handle = start_scene(manager, port=taken)
+        try:
+            assert handle.port is not None and handle.port > taken
+            assert f"port {taken} is taken, viser bound {handle.port}" in caplog.text
+        finally:
+            handle.stop()
+    manager.close()
