@@ -48,15 +48,15 @@ FULL = Config(name="full", fig3_bits=_half_bits(-3.0, 4.0), fig3_seeds=20)
 QUICK = Config(
     name="quick",
     fig3_bits=_half_bits(-2.0, 2.0),
-    fig3_seeds=4,
-    fig4_maps=3,
-    fig4_seeds=2,
+    fig3_seeds=6,
+    fig4_maps=4,
+    fig4_seeds=3,
     bootstrap=200,
     inhibition_values=(4, 8, 9, 12, 18),
-    inhibition_maps=3,
+    inhibition_maps=4,
     sta_bits=(-3.0, -1.0, 0.0, 4.0),
     sta_maps=2,
-    sta_seeds=1,
+    sta_seeds=2,
 )
 
 
