@@ -41,46 +41,55 @@ def _open(browser, url: str):
     return page
 
 
-def test_the_3d_view_opens_the_url_session_and_walks_the_robot(
+def test_the_page_3d_button_opens_the_scene_on_its_session_and_the_robot_walks(
     browser, live_server, artifacts_dir
 ):
     sessions = httpx.get(f"{live_server.url}/api/sessions", timeout=10).json()
     demo = next(s for s in sessions if s["height"] == 100 and s["start"] and s["goal"])
-    rows = ["." * 12 for _ in range(8)]
-    other = httpx.post(f"{live_server.url}/api/sessions", timeout=10, json={
-        "grid": {"rows": rows}, "start": [0, 0], "goal": [7, 11]}).json()
     config = httpx.get(f"{live_server.url}/api/config", timeout=10).json()
     assert config["viser_port"] == live_server.viser_port
 
-    # The URL the page's "3-D view" button opens; the newer session must not win.
-    page = _open(browser, f"http://127.0.0.1:{config['viser_port']}/?session={demo['id']}")
-    page.get_by_text("100x100").first.wait_for(timeout=20_000)
-    assert page.locator("canvas").count() >= 1
+    context = browser.new_context(viewport=VIEWPORT)
+    page = context.new_page()
+    page.goto(f"{live_server.url}/?session={demo['id']}")
+    page.wait_for_function("document.body.dataset.ready === 'true'", timeout=20_000)
+    # A newer session: the scene must open the page's session, not the newest.
+    other = httpx.post(f"{live_server.url}/api/sessions", timeout=10, json={
+        "grid": {"rows": ["." * 12] * 8}, "start": [0, 0], "goal": [7, 11]}).json()
+    with context.expect_page(timeout=20_000) as opened:
+        page.locator("#btn-3d").click()
+    scene = opened.value
+    scene.errors = []
+    scene.on("pageerror", lambda exc: scene.errors.append(str(exc)))
+    expected_url = f"http://127.0.0.1:{live_server.viser_port}/?session={demo['id']}"
+    assert scene.url == expected_url
+    scene.get_by_text("Connected", exact=True).wait_for(timeout=30_000)
+    scene.get_by_text("100x100").first.wait_for(timeout=20_000)
+    assert scene.locator("canvas").count() >= 1
 
     def viewers(session_id: str) -> int:
         return httpx.get(f"{live_server.url}/api/sessions/{session_id}", timeout=10).json()[
             "viewers"]
 
-    _wait(lambda: viewers(demo["id"]) == 1, what="the scene watching the demo session")
+    _wait(lambda: viewers(demo["id"]) == 2, what="the page and the scene on the demo session")
     assert viewers(other["id"]) == 0
-    assert f"session={demo['id']}" in page.url
 
-    page.get_by_role("button", name="plan & walk").click()
-    page.get_by_text("reached the goal in").wait_for(timeout=40_000)
+    scene.get_by_role("button", name="plan & walk").click()
+    scene.get_by_text("reached the goal in").wait_for(timeout=40_000)
     # The same plan through the stateless API (the session's own /path would broadcast a
     # new walk): the robot took exactly its steps.
     grid = httpx.get(f"{live_server.url}/api/sessions/{demo['id']}", timeout=10).json()
     path = httpx.post(f"{live_server.url}/api/plan", timeout=30, json={
         "grid": grid["grid"], "start": grid["start"], "goal": grid["goal"]}).json()
     assert path["reached"]
-    page.get_by_text(f"reached the goal in {len(path['path']) - 1} steps").wait_for(
+    scene.get_by_text(f"reached the goal in {len(path['path']) - 1} steps").wait_for(
         timeout=5_000)
     time.sleep(1.0)  # let software WebGL draw the last robot position
     shot = artifacts_dir / "scene-after-walk.png"
-    page.screenshot(path=str(shot))
+    scene.screenshot(path=str(shot))
     assert shot.stat().st_size > 20_000
-    assert page.errors == []
-    page.context.close()
+    assert scene.errors == []
+    context.close()
 
 
 def _project(camera, point) -> tuple[float, float]:
