@@ -69,7 +69,8 @@ def claims(s: dict) -> list[dict]:
                 _verdict(r0["inflation_mean"] > 1.0 and rl["reached_rate"] == 1.0))
     if "fig4" in s:
         f4 = s["fig4"]
-        for model, zero in f4["zero_from"].items():
+        for model in s["config"]["fig4_models"]:
+            zero = f4["zero_from"][model]
             rs = sorted((r for r in f4["rows"] if r["model"] == model), key=lambda r: r["bits"])
             grows = all(a["spurious_mean"] >= b["spurious_mean"] - max(
                 0.0, (b["spurious_hi"] or 0) - b["spurious_mean"]) for a, b in pairwise(rs))
