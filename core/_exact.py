@@ -23,45 +23,64 @@ def bfs_hops(free, goal_r, goal_c, allowed, corner_cutting, target_r=-1, target_
     """Hop counts to the goal over the allowed moves (int32, -1 = unreachable).
 
     With a target cell the search stops once every cell up to the target's hop count is
-    labelled (farther cells stay -1): all a field stopped at the target needs.
+    labelled (farther cells stay -1): all a field stopped at the target needs.  Runs on a
+    grid padded by one blocked ring, so neighbours need no bounds checks.
     """
     h, w = free.shape
-    dist = np.full((h, w), -1, dtype=np.int32)
-    queue = np.empty(h * w, dtype=np.int32)
-    dist[goal_r, goal_c] = 0
-    queue[0] = goal_r * w + goal_c
+    pw = w + 2
+    n = (h + 2) * pw
+    dist = np.full(n, -2, dtype=np.int32)  # -2 blocked (obstacle or padding), -1 unseen
+    for r in range(h):
+        for c in range(w):
+            if free[r, c]:
+                dist[(r + 1) * pw + c + 1] = -1
+    off = np.empty(8, dtype=np.int64)
+    side_a = np.empty(8, dtype=np.int64)
+    side_b = np.empty(8, dtype=np.int64)
+    check = np.zeros(8, dtype=np.bool_)
+    nm = 0
+    for i in range(8):
+        if allowed[i]:
+            dr = MOVE_ARRAY[i, 0]
+            dc = MOVE_ARRAY[i, 1]
+            off[nm] = dr * pw + dc
+            side_a[nm] = dc
+            side_b[nm] = dr * pw
+            check[nm] = dr != 0 and dc != 0 and not corner_cutting
+            nm += 1
+    queue = np.empty(h * w, dtype=np.int64)
+    g = (goal_r + 1) * pw + goal_c + 1
+    t = (target_r + 1) * pw + target_c + 1 if target_r >= 0 else -1
+    dist[g] = 0
+    queue[0] = g
     limit = np.iinfo(np.int32).max
-    if target_r == goal_r and target_c == goal_c:
+    if t == g:
         limit = 0
     head = 0
     tail = 1
     while head < tail:
         m = queue[head]
         head += 1
-        mr = m // w
-        mc = m - mr * w
-        if dist[mr, mc] >= limit:
+        if dist[m] >= limit:
             break
-        dm = dist[mr, mc] + 1
-        for i in range(8):
-            if not allowed[i]:
+        dm = dist[m] + 1
+        for j in range(nm):
+            k = m - off[j]  # k moves to m
+            if dist[k] != -1:
                 continue
-            dr = MOVE_ARRAY[i, 0]
-            dc = MOVE_ARRAY[i, 1]
-            kr = mr - dr
-            kc = mc - dc
-            if kr < 0 or kr >= h or kc < 0 or kc >= w:
+            if check[j] and not (dist[m - side_a[j]] != -2 and dist[m - side_b[j]] != -2):
                 continue
-            if dist[kr, kc] >= 0 or not free[kr, kc]:
-                continue
-            if dr != 0 and dc != 0 and not corner_cutting and not (free[mr, kc] and free[kr, mc]):
-                continue
-            dist[kr, kc] = dm
-            queue[tail] = kr * w + kc
+            dist[k] = dm
+            queue[tail] = k
             tail += 1
-            if kr == target_r and kc == target_c:
+            if k == t:
                 limit = dm
-    return dist
+    out = np.empty((h, w), dtype=np.int32)
+    for r in range(h):
+        for c in range(w):
+            d = dist[(r + 1) * pw + c + 1]
+            out[r, c] = d if d >= 0 else -1
+    return out
 
 
 @numba.njit(cache=True)
