@@ -225,10 +225,12 @@ def bench_field(name, case, repeat, rows, quick):
 
 MEMORY_PROBE = """
 import resource, sys, numpy as np
-from core import NeuralField, random_map
+from core import NeuralField
 n = int(sys.argv[1])
 NeuralField(np.ones((4, 4), dtype=bool), (0, 0)).run_until_active((3, 3))  # compile
-free = random_map((n, n), 0.3, seed=n, keep_free=[(0, 0), (n - 1, n - 1)])
+# a 1-byte-per-cell map draw, so building the map does not set the peak
+free = np.random.default_rng(n).integers(0, 10, size=(n, n), dtype=np.uint8) >= 3
+free[0, 0] = free[n - 1, n - 1] = True
 base = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
 field = NeuralField(free, (0, 0))
 field.run_until_active((n - 1, n - 1), max_ticks=4 * n)
@@ -284,7 +286,7 @@ def main(argv=None) -> int:
         bench_octile("maze512", maze, repeat, rows)
         bench_field("maze512", maze, repeat, rows, quick=args.quick)
     bench_field("random512", random_case(512, seed=512), repeat, rows, quick=args.quick)
-    bench_memory(512 if args.quick else 1024, rows)
+    bench_memory(512 if args.quick else 2048, rows)
     try:
         from threadpoolctl import threadpool_info
 
