@@ -353,7 +353,8 @@ class ClientView:
             started = time.monotonic()
             self._lta_blocks = self._read_lta_blocks(self.session)
             self._push_heights()
-            self._last["surface"] = now + 4 * (time.monotonic() - started)  # big fields: slower
+            # Big fields: the LTA read costs; keep it to a tenth of the time.
+            self._last["surface"] = now + 10 * (time.monotonic() - started)
 
     # -- scene building ------------------------------------------------------------------
     def _attach(self, session_id: str | None) -> None:
