@@ -223,20 +223,25 @@ def bench_field(name, case, repeat, rows, quick):
     )
 
 
+# Peak RSS from /proc (VmHWM belongs to this process image; ru_maxrss would include the
+# parent's size at fork time).
 MEMORY_PROBE = """
-import resource, sys, numpy as np
+import sys, numpy as np
 from core import NeuralField
+def hwm():
+    for line in open("/proc/self/status"):
+        if line.startswith("VmHWM:"):
+            return int(line.split()[1]) * 1024
 n = int(sys.argv[1])
 NeuralField(np.ones((4, 4), dtype=bool), (0, 0)).run_until_active((3, 3))  # compile
 # a 1-byte-per-cell map draw, so building the map does not set the peak
 free = np.random.default_rng(n).integers(0, 10, size=(n, n), dtype=np.uint8) >= 3
 free[0, 0] = free[n - 1, n - 1] = True
-base = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
+base = hwm()
 field = NeuralField(free, (0, 0))
 field.run_until_active((n - 1, n - 1), max_ticks=4 * n)
 lta = field.lta
-peak = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
-print((peak - base) * 1024 / free.size)
+print((hwm() - base) / free.size)
 """
 
 
