@@ -33,7 +33,9 @@ START_RGB = (40, 200, 90)
 GOAL_RGB = (250, 190, 30)
 ROBOT_RGB = (230, 40, 60)
 PATH_RGB = (235, 235, 235)
-TRAIL_RGB = (230, 40, 60)
+# After each early stop the trail changes colour: every replanned leg is seen on its own.
+TRAIL_LEGS_RGB = np.array([[230, 40, 60], [250, 140, 30], [150, 60, 220], [20, 150, 200]],
+                          dtype=np.uint8)
 STOP_RGB = (200, 40, 220)
 
 # A unit cube centred at the origin (outward winding): the shape of every block.
@@ -47,6 +49,14 @@ CUBE_FACES = np.array(
      [2, 3, 7], [2, 7, 6], [0, 4, 7], [0, 7, 3], [1, 2, 6], [1, 6, 5]],
     dtype=np.uint32,
 )
+
+
+def trail_colours(segments: int, stops: list[int]) -> np.ndarray:
+    """uint8 (segments, 2, 3): segment i (path cell i -> i + 1) coloured by its leg, the
+    number of early stops at or before cell i."""
+    leg = np.searchsorted(np.asarray(stops, dtype=np.int64), np.arange(segments), side="right")
+    rgb = TRAIL_LEGS_RGB[leg % len(TRAIL_LEGS_RGB)]
+    return np.repeat(rgb[:, None, :], 2, axis=1)
 
 
 class ClientView:
@@ -624,13 +634,16 @@ class ClientView:
         cells = [tuple(c) for c in walk.path[: walk.index + 1]]
         if len(cells) >= 2:
             points = self._path_points(cells, 0.5 * f)
+            colours = trail_colours(len(points), walk.stops)
             trail = self.nodes.get("trail")
             if trail is None:
                 self.nodes["trail"] = scene.add_line_segments(
-                    "/neurofield/trail", points, TRAIL_RGB, thickness=0.6 * f
+                    "/neurofield/trail", points, colours, thickness=0.6 * f
                 )
             else:
-                trail.points = points
+                with self.client.atomic():
+                    trail.points = points
+                    trail.colors = colours
         if walk.done:
             self._walk_finished = True
             self._message = (

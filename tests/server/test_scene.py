@@ -34,6 +34,7 @@ import core
 from server import wire
 from server.scene import _surface, _viser_private, start_scene
 from server.scene._robot import Walk, stop_indices, stop_pause
+from server.scene._view import trail_colours
 from server.sessions import SessionManager
 from tests.conftest import port_is_free
 
@@ -494,6 +495,14 @@ def test_early_stops_are_marked_where_the_robot_replans(scene):
     _wait(lambda: f"reached the goal in {steps} steps" in view.controls.info.content,
           what="the end of the walk in the panel")
 
+    def trail(c):
+        return c.nodes["/neurofield/trail"]["props"]["colors"].reshape(-1, 2, 3)
+
+    client.wait_for(lambda c: len(trail(c)) == steps, what="the whole trail")
+    colours = trail(client)
+    for index in stops:  # each replanned leg starts in a new colour
+        assert tuple(colours[index - 1, 0]) != tuple(colours[index, 0])
+
 
 def test_painting_in_the_scene_changes_the_session_grid(scene):
     manager, _, connect = scene
@@ -697,3 +706,12 @@ def test_a_taken_port_moves_the_scene_on_and_the_handle_reports_the_port_bound(c
         finally:
             handle.stop()
     manager.close()
+
+
+def test_trail_legs_change_colour_after_each_early_stop():
+    colours = trail_colours(6, [2, 4])
+    assert colours.shape == (6, 2, 3) and colours.dtype == np.uint8
+    legs = [tuple(colours[i, 0]) for i in range(6)]
+    assert legs[0] == legs[1] != legs[2] == legs[3] != legs[4] == legs[5]
+    np.testing.assert_array_equal(colours[:, 0], colours[:, 1])
+    assert (trail_colours(3, []) == trail_colours(3, [])[0]).all()
