@@ -715,3 +715,22 @@ def test_trail_legs_change_colour_after_each_early_stop():
     assert legs[0] == legs[1] != legs[2] == legs[3] != legs[4] == legs[5]
     np.testing.assert_array_equal(colours[:, 0], colours[:, 1])
     assert (trail_colours(3, []) == trail_colours(3, [])[0]).all()
+
+
+def test_a_session_without_start_or_goal_shows_the_grid_and_explains_refused_actions(scene):
+    manager, _, connect = scene
+    session = manager.create(np.ones((5, 6), dtype=bool))
+    client, view = connect(session.id)
+    assert client.nodes["/neurofield/field"]["props"]["batched_positions"].size == 5 * 6 * 3
+    assert "/neurofield/start" not in client.nodes and "/neurofield/goal" not in client.nodes
+    client.click_button("run")
+    _wait(lambda: "goal: the session has no goal" in view.controls.info.content,
+          what="the refusal in the panel")
+    client.click_button("plan & walk")
+    _wait(lambda: "start: the session has no start" in view.controls.info.content,
+          what="the plan refusal in the panel")
+    client.set_gui("mode", "set goal")
+    _wait(lambda: view.controls.mode.value == "set goal", what="goal mode")
+    client.click_node("/neurofield/ground", *_down_ray(view.layout, (4, 5)))
+    _wait(lambda: session.goal == (4, 5), what="the goal")
+    client.wait_for(lambda c: "/neurofield/goal" in c.nodes, what="the goal marker")
