@@ -164,6 +164,13 @@ def _tick_corner_cutting(
             new[r, k] = ~act[r, k] & free_b[r, k] & (spread[p, k] | spread[cur, k] | spread[q, k])
         if r == goal_r:  # the disturbance: the goal turns on whenever it is off
             new[r, goal_k] |= ~act[r, goal_k] & goal_bit
+        flag = zero
+        for k in range(nw):  # branch-free test: does any word need Eq. 5 bookkeeping?
+            e = ever[r, k]
+            nv = new[r, k]
+            flag |= (e & ~(nv ^ act[r, k])) | (nv & ~e)
+        if flag == zero:
+            continue
         for k in range(nw):  # Eq. 5 bookkeeping: first toggles and missed toggles
             e = ever[r, k]
             nv = new[r, k]
