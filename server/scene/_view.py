@@ -623,8 +623,8 @@ class ClientView:
                     cast_shadow=False, receive_shadow=False,
                 ))
                 self.stop_markers.append(scene.add_label(
-                    f"/neurofield/stops/{k}/label", f"stop {k}",
-                    position=(0.0, 0.0, 2.0 * f),
+                    f"/neurofield/stop_labels/{k}", f"stop {k}",
+                    position=(x, y, z + 3.5 * f), anchor="bottom-center",
                 ))
                 self._message = f"early stop {k} at ({int(cell[0])}, {int(cell[1])}): replanning"
                 self._info_pending = True

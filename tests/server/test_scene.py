@@ -490,7 +490,7 @@ def test_early_stops_are_marked_where_the_robot_replans(scene):
     for k, index in enumerate(stops, start=1):
         marker = client.nodes[f"/neurofield/stops/{k}"]
         assert marker["position"][:2] == pytest.approx(view.layout.cell_xy(result.path[index]))
-        assert client.nodes[f"/neurofield/stops/{k}/label"]["props"]["text"] == f"stop {k}"
+        assert client.nodes[f"/neurofield/stop_labels/{k}"]["props"]["text"] == f"stop {k}"
     steps = len(result.path) - 1
     _wait(lambda: f"reached the goal in {steps} steps" in view.controls.info.content,
           what="the end of the walk in the panel")
