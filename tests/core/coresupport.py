@@ -19,7 +19,9 @@ def move_ok(free, r, c, dr, dc, corner_cutting):
     """Whether the move (r, c) -> (r + dr, c + dc) is legal on ``free``."""
     h, w = free.shape
     nr, nc = r + dr, c + dc
-    if not (0 <= nr < h and 0 <= nc < w) or not free[nr, nc] or not free[r, c]:
+    if not (0 <= r < h and 0 <= c < w and 0 <= nr < h and 0 <= nc < w):
+        return False
+    if not free[nr, nc] or not free[r, c]:
         return False
     return corner_cutting or dr == 0 or dc == 0 or bool(free[r + dr, c] and free[r, c + dc])
 
