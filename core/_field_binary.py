@@ -44,22 +44,35 @@ def unpack_bits(words, w):
     return out
 
 
+# De Bruijn lookup: the index of a word's lowest set bit without scanning all 64 bits
+_DEBRUIJN = np.uint64(0x03F79D71B4CB0A89)
+_DEBRUIJN_INDEX = np.zeros(64, dtype=np.int64)
+for _i in range(64):  # Python ints: the product wraps modulo 2**64 as in the kernel
+    _DEBRUIJN_INDEX[(((1 << _i) * 0x03F79D71B4CB0A89) % 2**64) >> 58] = _i
+
+
+@numba.njit(cache=True)
+def _lowest_bit(x):
+    b = x & (~x + np.uint64(1))
+    return _DEBRUIJN_INDEX[(b * _DEBRUIJN) >> np.uint64(58)]
+
+
 @numba.njit(cache=True)
 def _scatter_set(word, r, k, w, target, value):
-    for b in range(64):
-        if (word >> np.uint64(b)) & np.uint64(1):
-            c = k * 64 + b
-            if c < w:
-                target[r, c] = value
+    while word:
+        c = k * 64 + _lowest_bit(word)
+        if c < w:
+            target[r, c] = value
+        word &= word - np.uint64(1)
 
 
 @numba.njit(cache=True)
 def _scatter_add(word, r, k, w, target):
-    for b in range(64):
-        if (word >> np.uint64(b)) & np.uint64(1):
-            c = k * 64 + b
-            if c < w:
-                target[r, c] += 1
+    while word:
+        c = k * 64 + _lowest_bit(word)
+        if c < w:
+            target[r, c] += 1
+        word &= word - np.uint64(1)
 
 
 @numba.njit(cache=True)
@@ -160,15 +173,19 @@ def _tick_corner_cutting(
         if r + 1 < h:
             q = (r + 2) % 3
             _row_spread(act, r + 1, spread, q, nw)
+        flag = zero  # does any word of the row need Eq. 5 bookkeeping?
         for k in range(nw):  # branch-free: the whole of Eq. 4 for 64 neurons
-            new[r, k] = ~act[r, k] & free_b[r, k] & (spread[p, k] | spread[cur, k] | spread[q, k])
-        if r == goal_r:  # the disturbance: the goal turns on whenever it is off
-            new[r, goal_k] |= ~act[r, goal_k] & goal_bit
-        flag = zero
-        for k in range(nw):  # branch-free test: does any word need Eq. 5 bookkeeping?
+            c = act[r, k]
+            nv = ~c & free_b[r, k] & (spread[p, k] | spread[cur, k] | spread[q, k])
+            new[r, k] = nv
             e = ever[r, k]
-            nv = new[r, k]
-            flag |= (e & ~(nv ^ act[r, k])) | (nv & ~e)
+            flag |= (e & ~(nv ^ c)) | (nv & ~e)
+        if r == goal_r:  # the disturbance: the goal turns on whenever it is off
+            c = act[r, goal_k]
+            nv = new[r, goal_k] | (~c & goal_bit)
+            new[r, goal_k] = nv
+            e = ever[r, goal_k]
+            flag |= (e & ~(nv ^ c)) | (nv & ~e)
         if flag == zero:
             continue
         for k in range(nw):  # Eq. 5 bookkeeping: first toggles and missed toggles
