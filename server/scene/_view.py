@@ -28,6 +28,7 @@ LOOP_SECONDS = 1.0 / 50.0  # worker wake-up period while something animates
 COLOUR_SECONDS = 1.0 / 25.0  # at most 25 wavefront updates per second
 SURFACE_SECONDS = 0.2  # at least this between two height updates
 INFO_SECONDS = 0.25
+PARAMS_QUIET_SECONDS = 0.75  # panel follows outside param changes this long after a local one
 
 START_RGB = (40, 200, 90)
 GOAL_RGB = (250, 190, 30)
@@ -88,6 +89,8 @@ class ClientView:
         self._pause_pending = False
         self._mode_pending = True
         self._message = ""
+        self._params_pending = False
+        self._param_touch = 0.0  # when this user last moved a parameter control
         # Worker-only state.
         self._we_play = False
         self._free: np.ndarray | None = None
@@ -184,9 +187,13 @@ class ClientView:
         c.plan.on_click(guarded(lambda e: self._plan()))
         # Any change of mode (the user's or the server's) re-installs the drag callbacks.
         c.mode.on_update(lambda e: self._request(_mode_pending=True))
+        def change_param(event) -> None:
+            self._param_touch = time.monotonic()
+            patch = _gui.param_patch(c, event.target)
+            self._require().update(params=patch)
+
         for handle in c.param_inputs():
-            handle.on_update(guarded(lambda e: self._require().update(
-                params=_gui.param_patch(c, e.target))))
+            handle.on_update(guarded(change_param))
 
     def _require(self):
         session = self.session
@@ -335,6 +342,14 @@ class ClientView:
             self._last["colour"] = self._last["surface"] = now
         if session is not None and not rebuild:
             self._update_live(now)
+        if (
+            self._params_pending
+            and session is not None
+            and now - self._param_touch >= PARAMS_QUIET_SECONDS
+        ):
+            # Not while the user is moving a control: an older reset would move it back.
+            self._params_pending = False
+            _gui.show_params(self.controls, session.params)
         if path_event is not None:
             self._start_walk(path_event)
         if self.walk is not None:
@@ -419,8 +434,7 @@ class ClientView:
             free = session.free
             lta, active = session.lta, session.active
             start, goal = session.start, session.goal
-            params = session.params
-        _gui.show_params(self.controls, params)  # params changed elsewhere show here
+        self._params_pending = True  # params changed elsewhere show in the panel (_work)
         layout = _surface.Layout.for_shape(free.shape)
         self._free = free
         self._obstacle_blocks = _surface.block_obstacle(free, layout.factor)
