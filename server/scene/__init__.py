@@ -85,7 +85,8 @@ def start_scene(
 
     def on_connect(client: viser.ClientHandle) -> None:
         session_id = _viser_private.query_session(client)
-        view = ClientView(client, sessions, session_id)
+        view = ClientView(client, sessions, session_id,
+                          connected=lambda: client.client_id in server.get_clients())
         with handle._lock:
             if handle.server is None:  # stopping
                 stale = view

@@ -63,8 +63,10 @@ def trail_colours(segments: int, stops: list[int]) -> np.ndarray:
 class ClientView:
     """The scene and panel of one connected client (see the module docstring)."""
 
-    def __init__(self, client: viser.ClientHandle, manager, session_id: str | None) -> None:
+    def __init__(self, client: viser.ClientHandle, manager, session_id: str | None, *,
+                 connected=lambda: True) -> None:
         self.client = client
+        self._connected = connected  # False once viser dropped the client
         self.manager = manager
         self.controls = _gui.build_controls(client.gui)
         self.session = None
@@ -299,7 +301,7 @@ class ClientView:
         while True:
             self._wake.wait(LOOP_SECONDS if self._animating() else 1.0)
             self._wake.clear()
-            if self._closed:
+            if self._closed or not self._connected():
                 return
             now = time.monotonic()
             dt, last = now - last, now
