@@ -15,7 +15,7 @@ from ._metrics import MOVE_ARRAY
 STATUS = ("reached", "spurious", "stuck", "steps")
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, nogil=True)
 def ascend_argmax(w, free, goal_r, goal_c, start_r, start_c, costs, corner_cutting, max_steps):
     """Returns ``(path (k, 2) int64, cost, status index, steps)``."""
     h, wd = free.shape

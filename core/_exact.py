@@ -18,7 +18,7 @@ from ._metrics import MOVE_ARRAY, metric_kernel, move_costs, uniform_cost
 from ._validate import check_bool, check_cell, check_free
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, nogil=True)
 def bfs_hops(free, goal_r, goal_c, allowed, corner_cutting, target_r=-1, target_c=-1):
     """Hop counts to the goal over the allowed moves (int32, -1 = unreachable).
 
@@ -83,7 +83,7 @@ def bfs_hops(free, goal_r, goal_c, allowed, corner_cutting, target_r=-1, target_
     return out
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, nogil=True)
 def lta_from_hops(hops, n):
     """The field's LTA after ``n`` ticks from hop counts: ``max(0, n - hops)``, 0 unreached."""
     h, w = hops.shape
@@ -95,7 +95,7 @@ def lta_from_hops(hops, n):
     return out
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, nogil=True)
 def _sift_up(heap, pos, key, i):
     node = heap[i]
     k = key[node]
@@ -111,7 +111,7 @@ def _sift_up(heap, pos, key, i):
     pos[node] = i
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, nogil=True)
 def _sift_down(heap, pos, key, i, size):
     node = heap[i]
     k = key[node]
@@ -132,7 +132,7 @@ def _sift_down(heap, pos, key, i, size):
     pos[node] = i
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, nogil=True)
 def dijkstra_costs(free, goal_r, goal_c, costs, corner_cutting):
     """Cheapest cost to the goal for each cell (float64, inf = unreachable).
 
@@ -185,7 +185,7 @@ def dijkstra_costs(free, goal_r, goal_c, costs, corner_cutting):
     return key.reshape(h, w)
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, nogil=True)
 def dijkstra_buckets(free, goal_r, goal_c, costs, corner_cutting):
     """Dijkstra with a bucket queue of width just under the cheapest move (Dial-like).
 

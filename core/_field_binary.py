@@ -20,7 +20,7 @@ _U63 = np.uint64(63)
 _DIAGONALS = (0, 2, 5, 7)  # MOVES indices of NW, NE, SW, SE
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, nogil=True)
 def pack_bits(a):
     """Pack a (H, W) bool array into (H, ceil(W / 64)) uint64 words, column c -> bit c % 64."""
     h, w = a.shape
@@ -33,7 +33,7 @@ def pack_bits(a):
     return out
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, nogil=True)
 def unpack_bits(words, w):
     """Inverse of :func:`pack_bits` for width ``w``."""
     h = words.shape[0]
@@ -51,13 +51,13 @@ for _i in range(64):  # Python ints: the product wraps modulo 2**64 as in the ke
     _DEBRUIJN_INDEX[(((1 << _i) * 0x03F79D71B4CB0A89) % 2**64) >> 58] = _i
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, nogil=True)
 def _lowest_bit(x):
     b = x & (~x + np.uint64(1))
     return _DEBRUIJN_INDEX[(b * _DEBRUIJN) >> np.uint64(58)]
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, nogil=True)
 def _scatter_set(word, r, k, w, target, value):
     while word:
         c = k * 64 + _lowest_bit(word)
@@ -66,7 +66,7 @@ def _scatter_set(word, r, k, w, target, value):
         word &= word - np.uint64(1)
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, nogil=True)
 def _scatter_add(word, r, k, w, target):
     while word:
         c = k * 64 + _lowest_bit(word)
@@ -75,7 +75,7 @@ def _scatter_add(word, r, k, w, target):
         word &= word - np.uint64(1)
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, nogil=True)
 def _tick(
     act,
     new,
@@ -136,7 +136,7 @@ def _tick(
                 ever[r, k] = e | fresh
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, nogil=True)
 def _row_spread(act, r, out, q, nw):
     """``out[q] = west | row | east`` of row ``r``: the cell or a horizontal neighbour is on."""
     one = np.uint64(1)
@@ -154,7 +154,7 @@ def _row_spread(act, r, out, q, nw):
     out[q, nw - 1] = c | (c << one) | (c >> one) | (act[r, nw - 2] >> top)
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, nogil=True)
 def _tick_corner_cutting(
     act, new, free_b, goal_r, goal_k, goal_bit, ever, t0, missed, tick_after, w, spread
 ):
@@ -201,7 +201,7 @@ def _tick_corner_cutting(
                     ever[r, k] = e | fresh
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, nogil=True)
 def _run(
     bufs,
     cur,
@@ -263,7 +263,7 @@ def _run(
     return max_ticks, cur
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, nogil=True)
 def add_toggles_and_noise(lta, before, after, lam, noise):
     """``lta = (lta + |f(after) - f(before)|) + lam * noise`` per cell, in place: the float
     operations of ``reference_step``'s Eq. 5 with state noise, in the same order."""
@@ -276,7 +276,7 @@ def add_toggles_and_noise(lta, before, after, lam, noise):
             lta[r, c] = (lta[r, c] + (1.0 if t else 0.0)) + lam[r, c] * noise[r, c]
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, nogil=True)
 def _lta(t0, missed, tick):
     h, w = t0.shape
     out = np.zeros((h, w))
@@ -287,7 +287,7 @@ def _lta(t0, missed, tick):
     return out
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, nogil=True)
 def _sta(act, prev, w, goal_r, goal_c, y, masks):
     # x = y [goal] + (coupled neighbours active last tick) on active cells, 0 elsewhere
     h = act.shape[0]

@@ -14,7 +14,7 @@ import numpy as np
 from ._metrics import MOVE_ARRAY
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, nogil=True)
 def _hears(free, kr, kc, i, corner_cutting):
     """Whether cell k hears k + MOVES[i] (both free, on the grid, corner rule)."""
     h, w = free.shape
@@ -27,7 +27,7 @@ def _hears(free, kr, kc, i, corner_cutting):
     return corner_cutting or dr == 0 or dc == 0 or (free[mr, kc] and free[kr, mc])
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, nogil=True)
 def relax_sweeps(free, goal_r, goal_c, costs, corner_cutting):
     """Returns ``(w, sweeps)`` like the numpy reference (w = -cost, -inf unreachable)."""
     h, w = free.shape
