@@ -4,6 +4,7 @@ Compared within the printed precision (half a unit in the last printed digit plu
 slack, see ``shared/data/movingai/README.md``).
 """
 
+import os
 from pathlib import Path
 
 import numpy as np
@@ -16,7 +17,15 @@ DATA = Path(__file__).resolve().parents[3] / "shared" / "data" / "movingai"
 SMALL = ["arena", "den312d"]
 LARGE = ["Berlin_0_256", "maze512-1-0", "random512-10-0"]
 
-pytestmark = pytest.mark.skipif(not DATA.is_dir(), reason=f"no MovingAI data at {DATA}")
+
+
+@pytest.fixture(autouse=True)
+def _movingai_data():
+    # The data sits beside the repository (../shared); CI always has it, so never skip there.
+    if not DATA.is_dir():
+        if os.environ.get("CI", "").lower() == "true":
+            pytest.fail(f"CI=true but the MovingAI data is missing at {DATA}")
+        pytest.skip(f"no MovingAI data at {DATA}")
 
 
 def tolerance(text: str) -> float:
