@@ -52,6 +52,12 @@ CUBE_FACES = np.array(
 )
 
 
+def camera_pose(height: int, width: int) -> tuple[tuple, tuple]:
+    """``(position, look_at)`` of the camera for a grid: from the south, above, whole grid."""
+    side = float(max(height, width))
+    return (width / 2.0, -0.45 * height, 0.8 * side), (width / 2.0, height / 2.0, 0.0)
+
+
 def trail_colours(segments: int, stops: list[int]) -> np.ndarray:
     """uint8 (segments, 2, 3): segment i (path cell i -> i + 1) coloured by its leg, the
     number of early stops at or before cell i."""
@@ -452,11 +458,10 @@ class ClientView:
         self._place_marker("start", start, START_RGB)
         self._place_marker("goal", goal, GOAL_RGB)
         if new_session:
-            h, w = layout.height, layout.width
-            side = float(max(h, w))
+            position, look_at = camera_pose(layout.height, layout.width)
             # Position first: setting it moves look_at along (viser's rule).
-            self.client.camera.position = (w / 2.0, -0.45 * h, 0.8 * side)
-            self.client.camera.look_at = (w / 2.0, h / 2.0, 0.0)
+            self.client.camera.position = position
+            self.client.camera.look_at = look_at
 
     def _add_field_nodes(self, scene, layout: _surface.Layout) -> None:
         for name in ("field", "ground"):

@@ -14,6 +14,7 @@ import pytest
 from viser import transforms as vtf
 
 from server.scene import start_scene
+from server.scene._view import camera_pose
 from server.sessions import SessionManager
 
 pytestmark = pytest.mark.browser
@@ -117,9 +118,16 @@ def test_clicks_and_drags_on_the_ground_paint_the_session(browser, artifacts_dir
         page.get_by_role("combobox", name="mode", exact=True).and_(
             page.locator("[value=paint]")).wait_for(timeout=10_000)
         _wait(lambda: view.controls.mode.value == "paint", what="paint mode")
-        time.sleep(1.0)  # the camera settles on the new session
-        canvas = page.locator("canvas").first.bounding_box()
         camera = view.client.camera
+
+        position, look_at = camera_pose(30, 40)
+
+        def settled():  # the browser reported the camera the scene set for this grid
+            return np.allclose(camera.look_at, look_at, atol=0.05) and np.allclose(
+                camera.position, position, atol=0.05)
+
+        _wait(settled, what="the camera on the grid")
+        canvas = page.locator("canvas").first.bounding_box()
 
         def screen(cell):
             x, y = view.layout.cell_xy(cell)
