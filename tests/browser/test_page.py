@@ -528,7 +528,9 @@ def test_a_shared_link_shows_the_same_field_and_edits_to_every_viewer(browser, l
     a.keyboard.press("s")
     b.wait_for_function("window.neurofield.state().tick === 1")
     b.get_by_role("button", name="Plan & walk").click()
+    # Both pages get the plan asynchronously (b from its own response, a from the path event).
     a.wait_for_function("window.neurofield.state().plan !== null")
+    b.wait_for_function("window.neurofield.state().plan !== null")
     assert state(a)["plan"]["path"] == state(b)["plan"]["path"]
     assert a.errors == [] and b.errors == []
     a.context.close()
