@@ -161,11 +161,12 @@ def test_noise_controls_change_what_the_page_sends_and_seeded_walks_repeat(brows
     page = open_page(browser, live_server, session_id=session_id)
 
     def patch_body(action):
-        with page.expect_request(
-            lambda req: req.method == "PATCH" and f"/api/sessions/{session_id}" in req.url
+        # Wait for the answer, not just the request, so the server has applied it.
+        with page.expect_response(
+            lambda r: r.request.method == "PATCH" and f"/api/sessions/{session_id}" in r.url
         ) as info:
             action()
-        return json.loads(info.value.post_data)
+        return json.loads(info.value.request.post_data)
 
     body = patch_body(lambda: page.get_by_label("Selection noise").check())
     assert body["params"] == {"noise": {"selection_bits": 0}}  # the slider's starting value
@@ -458,9 +459,10 @@ def test_metric_presets_and_kernel_editor_send_the_metric(browser, live_server):
     page = open_page(browser, live_server, session_id=session_id)
 
     def patch_body(action):
-        with page.expect_request(lambda req: req.method == "PATCH") as info:
+        # Wait for the answer, not just the request, so the server has applied it.
+        with page.expect_response(lambda r: r.request.method == "PATCH") as info:
             action()
-        return json.loads(info.value.post_data)
+        return json.loads(info.value.request.post_data)
 
     body = patch_body(lambda: page.get_by_label("Metric").select_option("manhattan"))
     assert body["params"]["metric"] == "manhattan"
