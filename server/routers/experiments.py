@@ -25,7 +25,10 @@ _create_lock = threading.Lock()
 class ExperimentStart(BaseModel):
     """What to run: the quick or the full sweep sizes, the seed, which figures."""
 
-    model_config = ConfigDict(extra="forbid")
+    model_config = ConfigDict(
+        extra="forbid",
+        json_schema_extra={"examples": [{"quick": True, "seed": 0, "figures": ["fig4"]}]},
+    )
     quick: bool = Field(True, description="small sweeps (about a minute) instead of the full run")
     seed: int = Field(0, ge=0, lt=2**32, description="same seed, same numbers as the CLI")
     figures: list[FigureName] | None = Field(

@@ -21,14 +21,19 @@ from server.settings import Settings
 
 pytestmark = pytest.mark.slow
 
-# The service's own resources; map file import/export and experiments have their own tests.
-OWN_PATHS = r"^/api/(health|config|plan|sessions|maps(/\{name\})?$)"
+# Every path of the API. POST /api/experiments is left out of the fuzzing only: each call
+# starts a background sweep of up to minutes (tests/experiments cover it end to end).
+API_PATHS = r"^/api/"
 
 
 # The schema is built in-process at collection time (parametrisation needs it then) and
 # the calls go to the real server; a test below checks the server serves the same schema.
 SPEC = create_app(Settings(scene=False, demo=False)).openapi()
-schema = schemathesis.openapi.from_dict(SPEC).include(path_regex=OWN_PATHS)
+schema = (
+    schemathesis.openapi.from_dict(SPEC)
+    .include(path_regex=API_PATHS)
+    .exclude(method="POST", path="/api/experiments")
+)
 
 
 @schema.parametrize()
@@ -69,9 +74,10 @@ def test_every_request_body_has_an_example_and_error_responses_are_documented(li
     schemas = spec["components"]["schemas"]
     for path, ops in spec["paths"].items():
         for method, op in ops.items():
-            if "requestBody" not in op or not re.match(OWN_PATHS, path):
-                continue
-            ref = op["requestBody"]["content"]["application/json"]["schema"]
+            content = op.get("requestBody", {}).get("content", {})
+            if "application/json" not in content or not re.match(API_PATHS, path):
+                continue  # no body, or a multipart upload (tests/server/test_map_files.py)
+            ref = content["application/json"]["schema"]
             ref = ref.get("$ref") or next(x["$ref"] for x in ref.get("anyOf", []) if "$ref" in x)
             body = schemas[ref.rsplit("/", 1)[1]]
             assert body.get("examples"), f"{method.upper()} {path}: request body has no example"
