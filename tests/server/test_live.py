@@ -192,12 +192,19 @@ def test_a_viewer_that_never_reads_does_not_slow_another(live_server):
 
 
 def test_the_api_answers_while_a_long_step_runs(live_server):
-    sid = create_session(live_server, np.ones((1024, 1024), dtype=bool), (0, 0), (512, 512))
+    sid = create_session(live_server, np.ones((512, 512), dtype=bool), (0, 0), (256, 256))
+    # STA noise (40 bits: numerically the clean field) keeps the field on the literal Eq. 4-5
+    # loop, ~20 ms a tick here, so 150 ticks take seconds whatever the fast path can do.
+    status, _ = http(
+        "PATCH", f"{live_server.url}/api/sessions/{sid}", {"params": {"noise": {"sta_bits": 40}}}
+    )
+    assert status == 200
+    ticks = 150
     result = {}
 
     def long_step():
         result["step"] = http(
-            "POST", f"{live_server.url}/api/sessions/{sid}/step", {"ticks": 12000}, timeout=120
+            "POST", f"{live_server.url}/api/sessions/{sid}/step", {"ticks": ticks}, timeout=120
         )
 
     worker = threading.Thread(target=long_step)
@@ -211,7 +218,7 @@ def test_the_api_answers_while_a_long_step_runs(live_server):
     assert status == 200
     assert still_running, "the step finished before the probe: make it longer"
     assert latency < 1.0, f"health took {latency:.2f} s while a field was ticking"
-    assert result["step"][0] == 200 and result["step"][1]["tick"] == 12000
+    assert result["step"][0] == 200 and result["step"][1]["tick"] == ticks
 
 
 def test_restart_keeps_saved_maps_and_ctrl_c_stops_cleanly(server_factory, tmp_path):
