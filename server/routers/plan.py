@@ -2,7 +2,12 @@
 
 from __future__ import annotations
 
-from fastapi import APIRouter
+import json
+import os
+from functools import partial
+
+import anyio
+from fastapi import APIRouter, Request, Response
 
 import core
 from server import planning
@@ -13,17 +18,7 @@ from server.schemas import PlanRequest, PlanResponse
 router = APIRouter(prefix="/api", tags=["plan"])
 
 
-@router.post(
-    "/plan",
-    response_model=PlanResponse,
-    response_model_exclude_unset=True,
-    responses=error_responses(413, 422),
-)
-def plan(body: PlanRequest, settings: SettingsDep) -> dict:
-    """Plan a path on ``grid`` from ``start`` to ``goal`` with the oscillatory field.
-
-    An unreachable goal is not an error: ``reached`` is false and ``reason`` says why.
-    """
+def _plan_json(body: PlanRequest, settings) -> dict:
     free = grid_to_free(body.grid, settings)
     start = planning.check_cell("start", body.start, free)
     goal = planning.check_cell("goal", body.goal, free)
@@ -31,3 +26,32 @@ def plan(body: PlanRequest, settings: SettingsDep) -> dict:
     planning.check_params(params)
     result = core.plan(free, start, goal, **planning.plan_kwargs(params))
     return planning.result_json(result, include_lta=body.include_lta)
+
+
+def _limiter(request: Request) -> anyio.CapacityLimiter:
+    # As many plans at once as there are cores: more threads only fight over the GIL and
+    # the caches, and queued requests are then served in arrival order (a short tail).
+    state = request.app.state
+    if getattr(state, "plan_limiter", None) is None:
+        state.plan_limiter = anyio.CapacityLimiter(os.cpu_count() or 1)
+    return state.plan_limiter
+
+
+@router.post(
+    "/plan",
+    response_model=PlanResponse,
+    response_model_exclude_unset=True,
+    responses=error_responses(413, 422),
+)
+async def plan(body: PlanRequest, settings: SettingsDep, request: Request) -> Response:
+    """Plan a path on ``grid`` from ``start`` to ``goal`` with the oscillatory field.
+
+    An unreachable goal is not an error: ``reached`` is false and ``reason`` says why.
+    """
+    data = await anyio.to_thread.run_sync(
+        partial(_plan_json, body, settings), limiter=_limiter(request)
+    )
+    # Already plain JSON types (result_json): encode once here instead of FastAPI's generic
+    # encoder, which costs more than the plan on big paths. The schema is still PlanResponse
+    # (schemathesis checks the answers against it).
+    return Response(json.dumps(data, separators=(",", ":")), media_type="application/json")
