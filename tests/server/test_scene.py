@@ -142,7 +142,11 @@ class ViserProtocolClient:
         deadline = time.monotonic() + timeout
         while time.monotonic() < deadline:
             with self._lock:
-                value = predicate(self)
+                try:
+                    value = predicate(self)
+                except (KeyError, IndexError):
+                    # a node's props and position come in separate messages: not there yet
+                    value = None
             if value:
                 return value
             time.sleep(0.05)
@@ -167,6 +171,7 @@ class ViserProtocolClient:
         self.set_gui(label, True)
 
     def click_node(self, name: str, ray_origin, ray_direction) -> None:
+        self.wait_for(lambda c: name in c.nodes, what=f"scene node {name}")
         with self._lock:
             owner = self.nodes[name].get("owner", "")
         self.send(_messages.SceneNodeClickMessage(
@@ -176,6 +181,7 @@ class ViserProtocolClient:
         ))
 
     def drag_node(self, name: str, phase: str, start_position, end_position) -> None:
+        self.wait_for(lambda c: name in c.nodes, what=f"scene node {name}")
         with self._lock:
             owner = self.nodes[name].get("owner", "")
         self.send(_messages.SceneNodeDragMessage(
@@ -209,7 +215,11 @@ def scene():
                 view = views[n - 1]
                 client.wait_for(lambda c: "session" in _labels(c), what="the panel")
                 if view.session is not None:
-                    client.wait_for(lambda c: "/neurofield/field" in c.nodes, what="the field")
+                    # the initial scene: field, ground and the markers the session has
+                    wanted = {"/neurofield/field", "/neurofield/ground"}
+                    wanted |= {f"/neurofield/{k}" for k in ("start", "goal")
+                               if getattr(view.session, k) is not None}
+                    client.wait_for(lambda c, w=wanted: w <= set(c.nodes), what="the scene")
                 return client, view
             time.sleep(0.05)
         raise AssertionError("the scene never made a view for the client")
@@ -436,8 +446,13 @@ def test_create_run_plan_builds_surface_markers_robot_and_path(scene):
     layout = view.layout
     sx, sy = layout.cell_xy(session.start)
     gx, gy = layout.cell_xy(session.goal)
-    assert client.nodes["/neurofield/start"]["position"][:2] == pytest.approx((sx, sy))
-    assert client.nodes["/neurofield/goal"]["position"][:2] == pytest.approx((gx, gy))
+
+    def xy(c, name):
+        # a node's position arrives in its own message, possibly after the node itself
+        return tuple(c.nodes[name].get("position", (None, None))[:2])
+
+    client.wait_for(lambda c: xy(c, "/neurofield/start") == pytest.approx((sx, sy))
+                    and xy(c, "/neurofield/goal") == pytest.approx((gx, gy)), what="the markers")
 
     assert session.run()
     # The surface rises to the LTA: z scale of each box = floor + Z * lta (factor 1 here).
@@ -487,10 +502,16 @@ def test_early_stops_are_marked_where_the_robot_replans(scene):
     assert result.reached and len(result.early_stops) == 9
     stops = stop_indices(result.path, result.early_stops)
     client.wait_for(lambda c: "/neurofield/stops/9" in c.nodes, timeout=20, what="9 stop marks")
-    for k, index in enumerate(stops, start=1):
-        marker = client.nodes[f"/neurofield/stops/{k}"]
-        assert marker["position"][:2] == pytest.approx(view.layout.cell_xy(result.path[index]))
-        assert client.nodes[f"/neurofield/stop_labels/{k}"]["props"]["text"] == f"stop {k}"
+
+    def marks_placed(c):
+        return all(
+            c.nodes[f"/neurofield/stops/{k}"]["position"][:2]
+            == pytest.approx(view.layout.cell_xy(result.path[index]))
+            and c.nodes[f"/neurofield/stop_labels/{k}"]["props"]["text"] == f"stop {k}"
+            for k, index in enumerate(stops, start=1)
+        )
+
+    client.wait_for(marks_placed, what="the stop marks at the stop cells")
     steps = len(result.path) - 1
     _wait(lambda: f"reached the goal in {steps} steps" in view.controls.info.content,
           what="the end of the walk in the panel")
