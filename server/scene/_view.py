@@ -110,6 +110,7 @@ class ClientView:
         self._geometry: tuple | None = None  # (layout, tops): read by pointer callbacks
         self._last = {"colour": 0.0, "surface": 0.0, "info": 0.0}
         self._drag_cell: tuple[int, int] | None = None
+        self._drag_lock = threading.Lock()
         self._wire_controls()
         self._thread = threading.Thread(
             target=self._loop, name=f"scene-client-{client.client_id}", daemon=True
@@ -256,19 +257,26 @@ class ClientView:
         if geometry is None:
             return
         layout, tops = geometry
-        if event.phase == "start":
-            x, y, _ = event.start_position
-            cell = layout.cell_at(x, y)
-            self._drag_cell = None
-        else:
-            origin = np.asarray(self.client.camera.position, dtype=np.float64)
-            direction = np.asarray(event.end_position, dtype=np.float64) - origin
-            cell = _surface.ray_to_cell(layout, tops, origin, direction)
-        if cell is not None:
-            self._apply_mode(cell, self._drag_cell)
-            self._drag_cell = cell
-        if event.phase == "end":
-            self._drag_cell = None
+        # viser runs callbacks on a thread pool, so a drag's phases can arrive out of order
+        # (an update before its start): strokes are drawn under one lock, and a segment with
+        # no previous cell starts from the drag's own start point.
+        x0, y0, _ = event.start_position
+        start_cell = layout.cell_at(x0, y0)
+        with self._drag_lock:
+            if event.phase == "start":
+                if self._drag_cell is not None:
+                    return  # an update of this drag came first and drew from start_cell
+                cell, previous = start_cell, None
+            else:
+                origin = np.asarray(self.client.camera.position, dtype=np.float64)
+                direction = np.asarray(event.end_position, dtype=np.float64) - origin
+                cell = _surface.ray_to_cell(layout, tops, origin, direction)
+                previous = self._drag_cell if self._drag_cell is not None else start_cell
+            if cell is not None:
+                self._apply_mode(cell, previous)
+                self._drag_cell = cell
+            if event.phase == "end":
+                self._drag_cell = None
 
     def _apply_mode(self, cell: tuple[int, int], previous: tuple[int, int] | None) -> None:
         mode = self.controls.mode.value
