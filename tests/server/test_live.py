@@ -9,10 +9,10 @@ import threading
 import time
 import urllib.error
 import urllib.request
-from collections import deque
 
 import numpy as np
 import pytest
+from serversupport import hop_distance
 from websockets.sync.client import connect
 
 from core.maps import format_rows, parse_rows
@@ -32,23 +32,6 @@ def http(method: str, url: str, body=None, timeout: float = 30.0):
             return r.status, (json.loads(raw) if raw else None)
     except urllib.error.HTTPError as exc:
         return exc.code, json.loads(exc.read() or b"null")
-
-
-def hop_distance(free: np.ndarray, goal) -> np.ndarray:
-    """8-connected BFS hops from goal (-1 = unreached), written out for the tests."""
-    h, w = free.shape
-    rho = np.full((h, w), -1)
-    rho[goal] = 0
-    queue = deque([goal])
-    while queue:
-        r, c = queue.popleft()
-        for dr in (-1, 0, 1):
-            for dc in (-1, 0, 1):
-                rr, cc = r + dr, c + dc
-                if 0 <= rr < h and 0 <= cc < w and free[rr, cc] and rho[rr, cc] < 0:
-                    rho[rr, cc] = rho[r, c] + 1
-                    queue.append((rr, cc))
-    return rho
 
 
 def closed_form(n: int, rho: np.ndarray) -> np.ndarray:

@@ -3,34 +3,17 @@
 from __future__ import annotations
 
 import re
-from collections import deque
 
 import numpy as np
 import pytest
 from fastapi.testclient import TestClient
+from serversupport import hop_distance
 
 from core.maps import format_rows, parse_rows
 from server.app import create_app
 from server.settings import Settings
 
 ROWS = ["....", ".##.", "....", "...."]
-
-
-def hop_distance(free: np.ndarray, goal) -> np.ndarray:
-    """8-connected BFS hops from goal (-1 = unreached), written out for the tests."""
-    h, w = free.shape
-    rho = np.full((h, w), -1)
-    rho[goal] = 0
-    queue = deque([goal])
-    while queue:
-        r, c = queue.popleft()
-        for dr in (-1, 0, 1):
-            for dc in (-1, 0, 1):
-                rr, cc = r + dr, c + dc
-                if 0 <= rr < h and 0 <= cc < w and free[rr, cc] and rho[rr, cc] < 0:
-                    rho[rr, cc] = rho[r, c] + 1
-                    queue.append((rr, cc))
-    return rho
 
 
 @pytest.fixture
