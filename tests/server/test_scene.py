@@ -483,8 +483,13 @@ def test_create_run_plan_builds_surface_markers_robot_and_path(scene):
         return pos is not None and pos[:2] == pytest.approx((gx, gy))
 
     client.wait_for(robot_at_goal, timeout=15, what="the robot at the goal")
-    trail = client.nodes["/neurofield/trail"]["props"]["points"].reshape(-1, 2, 3)
-    assert len(trail) == len(result.path) - 1
+
+    def trail_segments(c):
+        return len(c.nodes["/neurofield/trail"]["props"]["points"].reshape(-1, 2, 3))
+
+    # the trail's last update is its own message and may come after the robot's position
+    client.wait_for(lambda c: trail_segments(c) >= len(result.path) - 1, what="the trail")
+    assert trail_segments(client) == len(result.path) - 1
     assert "reached the goal" in view.controls.info.content
 
 
