@@ -31,6 +31,7 @@ With ``spread=0``, no noise, ``leak=0``, unbounded registers (``None`` bits) and
 
 from __future__ import annotations
 
+import functools
 import numbers
 
 import numba
@@ -72,6 +73,85 @@ def _input(x, f, coupling, inhibition, rate, y, noise, leak):
                 v = v + rate[i, j] * noise[i, j]
             z[i, j] = v
     return z
+
+
+@numba.njit(cache=True, nogil=True)
+def _tick(sta, lta, first, tick, coupling, inhibition, rate, y, noise, leak, threshold, regs):
+    """One whole tick in place, the float operations of ``AnalogField.reference_step``.
+
+    ``regs = (sta step, sta full scale, lta step, lta full scale)``, a step ``<= 0`` for an
+    exact register; the clips and the rounding are numpy's (``np.clip`` = max then min,
+    ``np.round`` = ``rint``), so the two agree float for float.  Only the neighbours of
+    active neurons sum their couplings: with outputs 0 or 1 and weights >= 0 the skipped
+    terms are ``+0.0``, which leave the sum as it is.
+    """
+    h, w = sta.shape
+    f = np.zeros((h + 2, w + 2))  # outputs, padded with silent neurons
+    near = np.zeros((h + 2, w + 2), dtype=np.bool_)  # some neighbour (or itself) active
+    for i in range(h):
+        for j in range(w):
+            if sta[i, j] > threshold:
+                f[i + 1, j + 1] = 1.0
+                for a in range(3):
+                    for b in range(3):
+                        near[i + a, j + b] = True
+    noisy = noise.shape[0] > 0
+    sta_step, sta_fs, lta_step, lta_fs = regs[0], regs[1], regs[2], regs[3]
+    for i in range(h):
+        for j in range(w):
+            lateral = 0.0
+            if near[i + 1, j + 1]:
+                for k in range(8):
+                    if f[i + 1 + _MOVE_ARRAY[k, 0], j + 1 + _MOVE_ARRAY[k, 1]] > 0.0:
+                        lateral += coupling[k, i, j]
+            fi = f[i + 1, j + 1]
+            drive = lateral - inhibition[i, j] * fi
+            xi = sta[i, j] if leak == 0.0 else (1.0 - leak) * sta[i, j]
+            v = xi + rate[i, j] * y[i, j] + rate[i, j] * drive
+            if noisy:
+                v = v + rate[i, j] * noise[i, j]
+            if not (v >= 0.0 or np.isnan(v)):  # np.maximum(v, 0.0)
+                v = 0.0
+            if sta_step > 0.0:
+                v = np.rint(v / sta_step) * sta_step
+                v = v if v > 0.0 else 0.0
+                v = v if v < sta_fs else sta_fs
+            sta[i, j] = v
+            on = 1.0 if v > threshold else 0.0
+            u = lta[i, j] + abs(on - fi)
+            if lta_step > 0.0:
+                u = np.rint(u / lta_step) * lta_step
+                u = u if u > 0.0 else 0.0
+                u = u if u < lta_fs else lta_fs
+            lta[i, j] = u
+            if on > 0.0 and first[i, j] < 0:
+                first[i, j] = tick + 1
+
+
+@functools.lru_cache(maxsize=8)
+def _seeded_normals(seed: int, shape: tuple) -> tuple:
+    return tuple(a for a in _draw_normals(np.random.default_rng(seed), shape))
+
+
+def _draw_normals(device, shape: tuple) -> tuple:
+    """The device's standard normals, in draw order: ``A``, ``D_kl``, ``y``, ``lambda``."""
+    out = (
+        device.standard_normal(shape),
+        device.standard_normal((8, *shape)),
+        device.standard_normal(()),
+        device.standard_normal(shape),
+    )
+    for a in out:
+        a.setflags(write=False)
+    return out
+
+
+def _device_normals(mismatch_seed, shape: tuple) -> tuple:
+    """The normals of a device: one draw per integer seed and shape, kept (a sweep builds
+    the same device at many spreads), a fresh draw for a Generator or ``None``."""
+    if isinstance(mismatch_seed, numbers.Integral) and not isinstance(mismatch_seed, bool):
+        return _seeded_normals(int(mismatch_seed), tuple(shape))
+    return _draw_normals(make_rng(mismatch_seed, "mismatch_seed"), tuple(shape))
 
 
 def _check_register_bits(value, name: str) -> int | None:
@@ -206,24 +286,36 @@ class AnalogField:
             self.lta_full_scale = float(2 ** (self.lta_bits or 1) - 1)
         corner_cutting = check_bool(corner_cutting, "corner_cutting")
         self._rng = make_rng(seed)
-        device = make_rng(mismatch_seed, "mismatch_seed")
+        make_rng(mismatch_seed, "mismatch_seed")  # checks it
+        e_a, e_d, e_y, e_rate = _device_normals(mismatch_seed, self.shape)
 
-        def draw(nominal, shape):
+        def draw(nominal, e):
             # ones exactly when spread = 0, so the ideal circuit is Eq. 4 float for float
-            e = device.standard_normal(shape)
             return np.maximum(nominal * (1.0 + self.spread * e), 0.0)
 
         masks = coupling_masks(self.free, corner_cutting)
-        self.inhibition_map = draw(nominal_a, self.shape)
-        self.coupling = np.where(masks, draw(1.0, masks.shape), 0.0)
-        self.goal_disturbance = float(draw(y, ()))
-        self.rate = np.where(self.free, draw(1.0, self.shape), 0.0)
+        self.inhibition_map = draw(nominal_a, e_a)
+        self.coupling = np.where(masks, draw(1.0, e_d), 0.0)
+        self.goal_disturbance = float(draw(y, e_y))
+        self.rate = np.where(self.free, draw(1.0, e_rate), 0.0)
         self._y = np.zeros(self.shape)
         self._y[self.goal] = self.goal_disturbance
         self._sta = np.zeros(self.shape)
         self._lta = np.zeros(self.shape)
         self._first = np.full(self.shape, -1, dtype=np.int64)
         self.tick = 0
+
+        def step_of(bits, full_scale):
+            return -1.0 if bits is None else full_scale / (2**bits - 1)
+
+        self._regs = np.array(
+            [
+                step_of(self.sta_bits, self.sta_full_scale),
+                self.sta_full_scale,
+                step_of(self.lta_bits, self.lta_full_scale),
+                self.lta_full_scale,
+            ]
+        )
 
     @property
     def sta(self) -> np.ndarray:
@@ -245,13 +337,36 @@ class AnalogField:
         """Tick at which each neuron first fired (int64 (H, W), -1 = never)."""
         return self._first.copy()
 
+    def _noise(self) -> np.ndarray:
+        if self.noise_bits is None:
+            return _NO_NOISE
+        amp = 2.0 ** (-self.noise_bits)
+        return self._rng.uniform(-amp, amp, size=self.shape)
+
     def step(self) -> None:
-        """Advance one synchronous tick (see the module docstring)."""
+        """Advance one synchronous tick (see the module docstring): one compiled pass,
+        float for float :meth:`reference_step`."""
+        noise = self._noise()
+        _tick(
+            self._sta,
+            self._lta,
+            self._first,
+            self.tick,
+            self.coupling,
+            self.inhibition_map,
+            self.rate,
+            self._y,
+            noise,
+            self.leak,
+            self.threshold,
+            self._regs,
+        )
+        self.tick += 1
+
+    def reference_step(self) -> None:
+        """:meth:`step` in numpy, one operation at a time (the reference it is tested on)."""
         f = (self._sta > self.threshold).astype(np.float64)
-        noise = _NO_NOISE
-        if self.noise_bits is not None:
-            amp = 2.0 ** (-self.noise_bits)
-            noise = self._rng.uniform(-amp, amp, size=self.shape)
+        noise = self._noise()
         z = _input(
             self._sta, f, self.coupling, self.inhibition_map, self.rate, self._y, noise, self.leak
         )

@@ -72,6 +72,59 @@ def test_ideal_circuit_matches_eq_4_5_for_any_whole_inhibition_with_unit_disturb
     _assert_same_every_tick(analog, ideal, _ticks(hop_distance(free, goal)))
 
 
+@SETTINGS
+@given(
+    grid=grids(max_side=24),
+    inhibition=st.floats(1.0, 20.0),
+    disturbance=st.floats(0.05, 1.0),
+    theta=st.floats(0.01, 1.5),
+    noise_bits=st.one_of(st.none(), st.floats(-1.0, 10.0)),
+    spread=st.sampled_from([0.0, 0.05, 0.3, 2.0]),
+    leak=st.sampled_from([0.0, 0.1, 0.9]),
+    sta_bits=st.one_of(st.none(), st.integers(1, 10)),
+    lta_bits=st.one_of(st.none(), st.integers(1, 8)),
+    lta_full_scale=st.one_of(st.none(), st.floats(0.5, 300.0)),
+    seeds=st.tuples(st.integers(0, 2**32 - 1), st.integers(0, 2**32 - 1)),
+)
+def test_compiled_tick_is_the_numpy_reference_float_for_float(
+    grid, inhibition, disturbance, theta, noise_bits, spread, leak, sta_bits, lta_bits,
+    lta_full_scale, seeds,
+):  # fmt: skip
+    free, goal = grid
+    kw = dict(
+        inhibition=inhibition,
+        disturbance=disturbance,
+        threshold=theta,
+        noise_bits=noise_bits,
+        spread=spread,
+        leak=leak,
+        sta_bits=sta_bits,
+        lta_bits=lta_bits,
+        lta_full_scale=lta_full_scale,
+        seed=seeds[0],
+        mismatch_seed=seeds[1],
+    )
+    fast, reference = AnalogField(free, goal, **kw), AnalogField(free, goal, **kw)
+    for _ in range(25):
+        fast.step()
+        reference.reference_step()
+        assert fast.tick == reference.tick
+        np.testing.assert_array_equal(fast.sta, reference.sta)
+        np.testing.assert_array_equal(np.signbit(fast.sta), np.signbit(reference.sta))
+        np.testing.assert_array_equal(fast.lta, reference.lta)
+        np.testing.assert_array_equal(fast.first_active, reference.first_active)
+
+
+def test_a_device_drawn_from_an_integer_seed_is_the_one_of_its_generator():
+    free, _, goal = core.paper_setup(seed=2)
+    kept = AnalogField(free, goal, spread=0.1, mismatch_seed=5)  # drawn once, then reused
+    again = AnalogField(free, goal, spread=0.2, mismatch_seed=5)
+    fresh = AnalogField(free, goal, spread=0.1, mismatch_seed=np.random.default_rng(5))
+    for name in ("coupling", "inhibition_map", "rate", "goal_disturbance"):
+        np.testing.assert_array_equal(getattr(kept, name), getattr(fresh, name))
+    np.testing.assert_allclose(again.rate[free] - 1.0, 2 * (kept.rate[free] - 1.0))
+
+
 def test_ideal_circuit_on_the_paper_map_gives_the_papers_lta_and_the_optimal_path():
     free, start, goal = core.paper_setup(seed=0)
     field = AnalogField(free, goal)
