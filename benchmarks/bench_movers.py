@@ -8,8 +8,11 @@ rectangles of 1-3 x 1-3 cells at random places with random velocities in {-1, 0,
 moving every 2 ticks.  The robot walks one cell a tick (speed = fps), driven tick by tick
 on this thread (the session's own ``_tick``: field, movers, robot, no ticker).
 
-Reported per density, over the seeds: collisions (ticks the robot shares a cell with a
-mover: must be 0), goals reached, and against two references computed afterwards:
+Movers do not know the robot; the robot waits for them to pass and steps aside when one is
+about to move onto it.  Reported per density, over the seeds: collisions (a mover's move
+the robot could not get out of the way of, so the mover stopped at it — the robot JSON's
+``collisions`` — plus ticks it shares a cell with a mover: must be 0), dodges (steps
+aside), goals reached, and against two references computed afterwards:
 
 * cost: cells walked / the static shortest way (``exact_distance`` on the map without
   movers: a lower bound of any walk's cost);
@@ -89,9 +92,10 @@ def run(seed, movers, side):
             ticks = t
             break
     robot = s.robot_json()
+    collisions += robot["collisions"]
     shortest = float(core.exact_distance(free, goal)[start])
     best = hindsight_ticks(free, start, goal, blocked)
-    return collisions, ticks, robot["cost"], shortest, best
+    return collisions, ticks, robot["cost"], shortest, best, robot["dodges"]
 
 
 def main(argv=None) -> None:
@@ -102,7 +106,10 @@ def main(argv=None) -> None:
     args = parser.parse_args(argv)
     seeds = 5 if args.quick else args.seeds
     print(f"robot among movers: {seeds} seeds x {len(DENSITIES)} densities, {args.side}²")
-    print("movers  collisions  reached  cost/shortest (mean, max)  ticks/hindsight (mean, max)")
+    print(
+        "movers  collisions  dodges  reached  cost/shortest (mean, max)"
+        "  ticks/hindsight (mean, max)"
+    )
     for k in DENSITIES:
         rows = [run(seed, k, args.side) for seed in range(seeds)]
         collisions = sum(r[0] for r in rows)
@@ -110,7 +117,7 @@ def main(argv=None) -> None:
         cost = [r[2] / r[3] for r in done]
         time = [r[1] / r[4] for r in done if r[4]]
         print(
-            f"{k:>6} {collisions:>11} {len(done):>5}/{seeds:<3} "
+            f"{k:>6} {collisions:>11} {sum(r[5] for r in rows):>7} {len(done):>5}/{seeds:<3} "
             f"{np.mean(cost):>12.3f} {np.max(cost):>8.3f}"
             f"{np.mean(time):>22.3f} {np.max(time):>8.3f}",
             flush=True,

@@ -492,17 +492,21 @@ class NeuralField:
             return float(self.tick - r) if 0 <= r < self.tick else 0.0
         return float(self.lta[cell] if self._bin is not None else self._lta[cell])
 
-    def climb(self, cell):
+    def climb(self, cell, *, avoid=None, aside=False):
         """The coupled neighbour of ``cell`` with the highest LTA, if it is higher than
         ``cell``'s own (the gradient step of the controller, ties to the first in move
-        order); None when there is none (not reached yet, or a goal)."""
+        order); None when there is none (not reached yet, or a goal).
+
+        ``avoid`` (a set of cells, tuples) names cells not to step on (where a moving
+        obstacle will be); ``aside=True`` takes the best coupled neighbour not avoided even
+        if its LTA is not higher (stepping out of a mover's way)."""
         cell = tuple(int(v) for v in cell)
         lat = self._lat
         p = lat.index(cell)
         best, here = None, self.lta_at(cell)
-        if here <= 0.0:
+        if here <= 0.0 and not aside:
             return None
-        top = here
+        top = -np.inf if aside else here
         for j, d in enumerate(moves(self.ndim)):
             if not self._allowed[j]:
                 continue
@@ -516,6 +520,8 @@ class NeuralField:
                 (v + dv) % n if wrap else v + dv
                 for v, dv, n, wrap in zip(cell, d, self.shape, self.periodic, strict=True)
             )
+            if avoid is not None and m in avoid:
+                continue
             value = self.lta_at(m)
             if value > top:
                 best, top = m, value

@@ -3,9 +3,12 @@
 Mixed into :class:`~server.sessions._session.Session`. A mover is a rectangle of cells
 ``[[r0, c0], [r1, c1]]`` (corners, inclusive) with a velocity ``[dr, dc]`` in cells per
 move; every ``period`` ticks each mover moves once.  A mover bounces (that component of its
-velocity turns round) off the grid's edges and off the robot and the goals, which it never
-covers, so the robot can never be hit; the robot never steps into a mover either (mover
-cells are obstacles of the field: ``core.NeuralField.edit`` follows every move).  The
+velocity turns round) off the grid's edges and off the goals, which it never covers.  It
+does not know the robot: the robot gets out of its way (``_robot.py``: it never steps where
+a mover is or will be after the next move, and steps aside when a mover is about to move
+onto it).  Only when the robot cannot (cornered, or too slow) does a mover stop at it and
+bounce: that is a *collision*, counted in the robot's JSON (``collisions``, must stay 0).
+Mover cells are obstacles of the field: ``core.NeuralField.edit`` follows every move.  The
 session's grid (``free``) stays the map the user painted; the field runs on the grid minus
 the movers.  Viewers get ``{"type": "movers", "movers": [...], "tick"}`` after every move.
 """
@@ -88,10 +91,36 @@ class Movers:
         return [m.json() for m in self._movers]
 
     def _mover_keep(self) -> list[tuple[str, tuple]]:
+        """Cells a new mover may not cover (the goals and the robot)."""
         keep = [("goal", g) for g in self._world.goals]
         if self._robot is not None:
             keep.append(("robot", self._robot.cell))
         return keep
+
+    def _mover_forecast(self, cell, ticks: int):
+        """Where the movers will be around ``cell`` (lock held): ``(corner, blocked)`` with
+        ``blocked[j]`` the cells of a window around ``cell`` (``corner`` its top-left) that
+        movers cover after ``j`` more ticks (``j = 0``: now), ``j = 0 .. ticks``; movers
+        move as they will if nothing stops them.  None without movers."""
+        if not self._movers:
+            return None
+        shape = self._world.free.shape
+        reach = ticks + 1
+        r0, c0 = max(cell[0] - reach, 0), max(cell[1] - reach, 0)
+        r1, c1 = min(cell[0] + reach + 1, shape[0]), min(cell[1] + reach + 1, shape[1])
+        blocked = np.zeros((ticks + 1, r1 - r0, c1 - c0), dtype=bool)
+        goals = list(self._world.goals)
+        for m in self._movers:
+            ghost = dataclasses.replace(m)
+            for j in range(ticks + 1):
+                if j and (self._mover_clock + j) % self._mover_period == 0:
+                    ghost.top, ghost.left, ghost.dr, ghost.dc = _advance(ghost, shape, goals)
+                top, left = max(ghost.top, r0), max(ghost.left, c0)
+                bottom = min(ghost.top + m.height, r1)
+                right = min(ghost.left + m.width, c1)
+                if top < bottom and left < right:
+                    blocked[j, top - r0 : bottom - r0, left - c0 : right - c0] = True
+        return (r0, c0), blocked
 
     def _movers_on_edit(self, world) -> None:
         """The world changes (lock held): movers off a grid of another shape are gone."""
@@ -151,20 +180,35 @@ class Movers:
         self._mover_clock += 1
         if self._mover_clock % self._mover_period:
             return
-        h, w = self._world.free.shape
-        keep = [cell for _, cell in self._mover_keep()]
+        shape = self._world.free.shape
+        goals = list(self._world.goals)
+        robot = self._robot
         for m in self._movers:
-            for axis in (0, 1):
-                step = (m.dr, m.dc)[axis]
-                if step == 0:
-                    continue
-                top, left = (m.top + step, m.left) if axis == 0 else (m.top, m.left + step)
-                inside = top >= 0 and top + m.height <= h and left >= 0 and left + m.width <= w
-                if not inside or any(m.covers(c, top, left) for c in keep):
-                    if axis == 0:  # bounce: turn round, and stay this move
-                        m.dr = -m.dr
-                    else:
-                        m.dc = -m.dc
-                    continue
-                m.top, m.left = top, left
+            top, left, dr, dc = _advance(m, shape, goals)
+            if robot is not None and m.covers(robot.cell, top, left):
+                # the robot could not get out of the way: the mover stops at it
+                robot.collisions += 1
+                top, left, dr, dc = _advance(m, shape, [*goals, robot.cell])
+            m.top, m.left, m.dr, m.dc = top, left, dr, dc
         self._movers_moved()
+
+
+def _advance(m: Mover, shape, keep) -> tuple[int, int, int, int]:
+    """Where ``m`` is after one move (top, left, dr, dc), bouncing off the grid's edges and
+    off the cells of ``keep``: per axis, a blocked step turns that velocity round and stays."""
+    h, w = shape
+    top, left, dr, dc = m.top, m.left, m.dr, m.dc
+    for axis in (0, 1):
+        step = (dr, dc)[axis]
+        if step == 0:
+            continue
+        t, lft = (top + step, left) if axis == 0 else (top, left + step)
+        inside = t >= 0 and t + m.height <= h and lft >= 0 and lft + m.width <= w
+        if not inside or any(m.covers(c, t, lft) for c in keep):
+            if axis == 0:
+                dr = -dr
+            else:
+                dc = -dc
+            continue
+        top, left = t, lft
+    return top, left, dr, dc

@@ -9,6 +9,10 @@ refuses to paint one under it).  It waits while the field is following an edit (
 climbs the field as it is) or the wave has not reached it, and is ``blocked`` when the
 wave is over without reaching it (no way to the goal); it walks on, from where it
 stands, as soon as an edit opens a way.
+Among moving obstacles (``_movers.py``) it never steps where a mover is or will be after
+the next move (it waits for the mover to pass), and when a mover is about to move onto it
+it steps aside (``dodges``); a mover that still reaches it (cornered) stops at it and is
+counted in ``collisions``.
 Every viewer sees the same robot: the session JSON's ``robot`` and a websocket event per
 step or change, ``{"type": "robot", "cell", "state", "step", ...}``.  All of it runs
 under the session's lock in one tick's hold, so edits and steps never interleave.
@@ -29,6 +33,7 @@ MAX_SPEED = 120.0  # [cells/s]; a step a tick at the fastest ticker
 # safe (after rule 1 no neuron reads less than its distance, so every climb is a real way
 # to the goal) but may not be the shortest
 PATIENCE_SECONDS = 3.0
+LOOKAHEAD = 8  # [ticks] the least the robot looks ahead at the movers' moves
 
 
 @dataclasses.dataclass
@@ -41,6 +46,8 @@ class RobotState:
     speed: float = 5.0
     budget: float = 0.0  # steps earned and not taken yet
     waited: int = 0  # ticks it has waited for the field to settle
+    dodges: int = 0  # steps taken aside, out of a mover's way
+    collisions: int = 0  # movers' moves it could not get out of the way of
 
     def json(self) -> dict:
         return {
@@ -50,6 +57,8 @@ class RobotState:
             "replans": self.replans,
             "cost": self.cost,
             "speed": self.speed,
+            "dodges": self.dodges,
+            "collisions": self.collisions,
         }
 
 
@@ -135,11 +144,23 @@ class Robot:
         if robot is None or field is None or robot.state not in ("walking", "blocked"):
             return
         robot.budget = min(robot.budget + robot.speed / self.fps, 2.0)
+        unsafe = self._robot_unsafe(robot.cell)
+        if robot.cell in self._world.goals:
+            robot.state = "reached"
+            self._robot_event()
+            return
+        if unsafe and robot.cell in unsafe:
+            # a mover comes at it: step aside (uphill if it can) to a cell from which it can
+            # keep out of every mover's way; a step ahead of its speed if need be (one of debt)
+            aside = field.climb(robot.cell, avoid=unsafe) or field.climb(
+                robot.cell, avoid=unsafe, aside=True
+            )
+            if aside is not None and robot.budget >= 0.0:
+                robot.dodges += 1
+                robot.budget -= 1.0
+                self._robot_step(aside)
+            return
         while robot.budget >= 1.0 or robot.state == "blocked":
-            if robot.cell in self._world.goals:
-                robot.state = "reached"
-                self._robot_event()
-                return
             if not field.settled:
                 # the field is following an edit: wait for it, but among movers (edits every
                 # few ticks) only so long, then walk on the best field it has
@@ -149,7 +170,9 @@ class Robot:
                     return
             else:
                 robot.waited = 0
-            nxt = field.climb(robot.cell)
+            nxt = field.climb(robot.cell, avoid=unsafe)
+            if nxt is None and unsafe and field.climb(robot.cell) is not None:
+                return  # its way goes where a mover is about to be: wait for it to pass
             if nxt is None:
                 if field.quiet and robot.state != "blocked":
                     robot.state = "blocked"  # the wave is over and never reached it
@@ -162,12 +185,64 @@ class Robot:
                     self._robot_event()
                     return
             robot.budget -= 1.0
-            robot.cell = nxt
-            robot.steps += 1
-            cost = self._world.cost
-            robot.cost += 1.0 if cost is None else float(cost[nxt])
-            if nxt in self._world.goals:
-                robot.state = "reached"
-            self._robot_event()
+            self._robot_step(nxt)
             if robot.state == "reached":
                 return
+            unsafe = self._robot_unsafe(robot.cell)
+
+    def _robot_unsafe(self, cell) -> set:
+        """The cells of ``cell``'s neighbourhood (itself included) the robot must not be on
+        after this tick's step (lock held): from them no walk of one cell a tick (waiting
+        allowed) keeps out of the movers' way over their next moves (``LOOKAHEAD`` ticks,
+        two of their periods at least; a space-time search backwards over the movers'
+        forecast).  When no cell there can (cornered), the longest horizon, halved, that
+        some cell survives.  Empty without movers."""
+        ticks = min(max(2 * self._mover_period, LOOKAHEAD), 4 * LOOKAHEAD)
+        forecast = self._mover_forecast(cell, ticks)
+        if forecast is None:
+            return set()
+        (r0, c0), blocked = forecast
+        free = self._world.free[r0 : r0 + blocked.shape[1], c0 : c0 + blocked.shape[2]]
+        r, c = cell[0] - r0, cell[1] - c0
+        rows = slice(max(r - 1, 0), r + 2)
+        cols = slice(max(c - 1, 0), c + 2)
+        horizon = ticks
+        while True:
+            alive = _survivors(free, blocked[: horizon + 1])
+            if alive[rows, cols].any() or horizon == 1:
+                break
+            horizon //= 2
+        return {
+            (r0 + i, c0 + k)
+            for i in range(rows.start, min(rows.stop, alive.shape[0]))
+            for k in range(cols.start, min(cols.stop, alive.shape[1]))
+            if not alive[i, k]
+        }
+
+    def _robot_step(self, cell) -> None:
+        """Move the robot one cell (lock held) and tell the viewers."""
+        robot = self._robot
+        robot.cell = cell
+        robot.steps += 1
+        cost = self._world.cost
+        robot.cost += 1.0 if cost is None else float(cost[cell])
+        if cell in self._world.goals:
+            robot.state = "reached"
+        self._robot_event()
+
+
+def _survivors(free: np.ndarray, blocked: np.ndarray) -> np.ndarray:
+    """Cells where a walker may stand after its step now so that a walk of one cell a tick
+    (or a wait) keeps it off ``blocked[j]`` (movers after ``j`` more ticks) through the last
+    ``j``: backwards over ``j``, a cell survives tick ``j`` when it is free, not covered at
+    ``j`` nor by the move after, and next to (or is) a survivor of ``j + 1``."""
+    last = len(blocked) - 1
+    alive = free & ~blocked[last]
+    for j in range(last - 1, -1, -1):
+        grown = np.pad(alive, 1)
+        near = np.zeros_like(alive)
+        for dr in (0, 1, 2):
+            for dc in (0, 1, 2):
+                near |= grown[dr : dr + alive.shape[0], dc : dc + alive.shape[1]]
+        alive = free & ~blocked[j] & ~blocked[j + 1] & near
+    return alive

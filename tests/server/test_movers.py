@@ -1,5 +1,6 @@
-"""Moving obstacles on a session: rectangles bouncing off the edges, the robot and the
-goal; the field follows every move and the robot never shares a cell with a mover."""
+"""Moving obstacles on a session: rectangles bouncing off the edges and the goal; the
+field follows every move, the robot gets out of their way and never shares a cell with a
+mover; a mover stops at the robot (a counted collision) only when it is cornered."""
 
 from __future__ import annotations
 
@@ -69,6 +70,33 @@ def test_the_robot_never_collides_with_a_mover_and_reaches_the_goal(seed):
     assert len(moved) > len(movers), "the movers never moved"
     shortest = core.exact_distance(free, goal)[start]
     assert s.robot_json()["cost"] >= shortest
+    assert s.robot_json()["collisions"] == 0
+
+
+def test_the_robot_steps_aside_from_a_mover_coming_at_it():
+    # an open 7x9 room; the robot walks down the middle column to the goal, a mover comes
+    # up that column at it: the mover does not know the robot, the robot dodges
+    free = np.ones((9, 7), dtype=bool)
+    s = SessionManager().create(free, start=(0, 3), goal=(8, 3))
+    s.set_movers([{"cells": [[5, 3], [5, 3]], "velocity": [-1, 0]}], period=1)
+    trace = walk(s, (0, 3), 100)
+    assert trace[-1][0] == (8, 3)
+    for cell, now in trace:
+        assert not covered(cell, now)
+    robot = s.robot_json()
+    assert robot["collisions"] == 0 and robot["dodges"] >= 1
+
+
+def test_a_cornered_robot_is_a_counted_collision_and_the_mover_stops_at_it():
+    # a corridor: the mover comes from the goal's side, the robot backs off to the dead end
+    free = np.ones((1, 8), dtype=bool)
+    s = SessionManager().create(free, start=(0, 2), goal=(0, 7))
+    s.set_movers([{"cells": [[0, 5], [0, 5]], "velocity": [0, -1]}], period=1)
+    trace = walk(s, (0, 2), 12)
+    for cell, now in trace:
+        assert not covered(cell, now)
+    assert min(c for (_, c), _ in trace) == 0  # it backed off to the end
+    assert s.robot_json()["collisions"] >= 1
 
 
 def test_movers_bounce_off_the_edges_and_the_field_follows_them():
