@@ -14,15 +14,17 @@ from server.sessions import SessionManager
 from server.settings import Settings
 
 
-def get_app_settings(request: Request) -> Settings:
+# async on purpose: FastAPI calls an async dependency on the loop, a plain one in a worker
+# thread (one more thread hop per request, as costly as a small request's own work).
+async def get_app_settings(request: Request) -> Settings:
     return request.app.state.settings
 
 
-def get_sessions(request: Request) -> SessionManager:
+async def get_sessions(request: Request) -> SessionManager:
     return request.app.state.sessions
 
 
-def get_library(request: Request) -> MapLibrary:
+async def get_library(request: Request) -> MapLibrary:
     return request.app.state.library
 
 

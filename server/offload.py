@@ -10,11 +10,11 @@
 from __future__ import annotations
 
 import asyncio
-import json
 import threading
 from functools import partial
 
 import anyio
+import orjson
 from fastapi import Request, Response
 
 DISCONNECT_POLL_SECONDS = 0.25
@@ -50,7 +50,10 @@ def json_bytes(data, model=None) -> bytes:
     (the route's ``response_model``: its defaults filled in) when given."""
     if model is not None:
         return model.model_validate(data).model_dump_json().encode()
-    return json.dumps(data, separators=(",", ":")).encode()
+    # orjson: compact like json.dumps(separators=(",", ":")), numpy scalars and arrays as
+    # numbers, ~10x faster on a plan's path; non-finite floats (which plain JSON cannot
+    # carry) become null
+    return orjson.dumps(data, option=orjson.OPT_SERIALIZE_NUMPY)
 
 
 def json_response(body: bytes, *, status_code: int = 200) -> Response:
