@@ -33,6 +33,7 @@ from pathlib import Path
 
 import numpy as np
 
+from benchmarks._table import best_time, print_table
 from core import (
     MOVES,
     NeuralField,
@@ -44,17 +45,6 @@ from core import (
 )
 
 MOVINGAI = Path(__file__).resolve().parents[1] / "tests" / "data" / "movingai"
-
-
-def best_time(fn, repeat):
-    """Best wall time of ``repeat`` calls after one warm-up call; returns (seconds, result)."""
-    out = fn()
-    best = math.inf
-    for _ in range(repeat):
-        t = time.perf_counter()
-        out = fn()
-        best = min(best, time.perf_counter() - t)
-    return best, out
 
 
 def random_case(n, seed):
@@ -270,13 +260,6 @@ def bench_memory(n, rows):
         [sys.executable, "-c", MEMORY_PROBE, str(n)], capture_output=True, text=True, check=True
     )
     rows.append((f"{n}²", "field peak RSS growth bytes per cell", float(out.stdout), "", None))
-
-
-def print_table(rows):
-    print(f"{'map':<12} {'measure':<58} {'ratio':>9} {'target':>9} {'ours [ms]':>10}")
-    for name, what, ratio, target, ours in rows:
-        ms = "" if ours is None else f"{ours * 1e3:.1f}"
-        print(f"{name:<12} {what:<58} {ratio:>9.2f} {target:>9} {ms:>10}")
 
 
 def main(argv=None) -> int:

@@ -36,20 +36,10 @@ import time
 
 import numpy as np
 
+from benchmarks._table import best_time, print_table
 from core import NeuralField, exact_distance, far_apart_pair, moves, plan, plan_many, random_map
 
 SQRT2 = math.sqrt(2.0)
-
-
-def best_time(fn, repeat):
-    """Best wall time of ``repeat`` calls after one warm-up call; returns (seconds, result)."""
-    out = fn()
-    best = math.inf
-    for _ in range(repeat):
-        t = time.perf_counter()
-        out = fn()
-        best = min(best, time.perf_counter() - t)
-    return best, out
 
 
 def make_case(n: int, seed: int):
@@ -192,13 +182,6 @@ def bench_many(name, case, n_starts, repeat, rows):
     )
 
 
-def print_table(rows):
-    print(f"{'map':<16} {'measure':<62} {'ratio':>9} {'target':>7} {'ours [ms]':>10}")
-    for name, what, ratio, target, ours in rows:
-        ms = "" if ours is None else f"{ours * 1e3:.1f}"
-        print(f"{name:<16} {what:<62} {ratio:>9.2f} {target:>7} {ms:>10}")
-
-
 def main(argv=None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--quick", action="store_true", help="256² only, 1 repeat")
@@ -214,7 +197,7 @@ def main(argv=None) -> int:
     bench_field(name, case, repeat, rows)
     bench_many(name, case, args.starts, repeat, rows)
     print(f"numpy {np.__version__}; costs 1-9 on every cell, 25 % obstacles")
-    print_table(rows)
+    print_table(rows, name=16, what=62, target=7)
     return 0
 
 

@@ -23,13 +23,12 @@ Prints one table of ratios (peer time / our time, > 1 means we are faster).
 from __future__ import annotations
 
 import argparse
-import math
 import subprocess
 import sys
-import time
 
 import numpy as np
 
+from benchmarks._table import best_time, print_table
 from core import (
     NeuralField,
     exact_distance,
@@ -39,17 +38,6 @@ from core import (
     random_building,
     random_map,
 )
-
-
-def best_time(fn, repeat):
-    """Best wall time of ``repeat`` calls after one warm-up call; returns (seconds, result)."""
-    out = fn()
-    best = math.inf
-    for _ in range(repeat):
-        t = time.perf_counter()
-        out = fn()
-        best = min(best, time.perf_counter() - t)
-    return best, out
 
 
 def far_case(free, periodic=False):
@@ -176,13 +164,6 @@ def bench_memory(n, rows):
     )
 
 
-def print_table(rows):
-    print(f"{'map':<16} {'measure':<58} {'ratio':>9} {'target':>9} {'ours [ms]':>10}")
-    for name, what, ratio, target, ours in rows:
-        ms = "" if ours is None else f"{ours * 1e3:.1f}"
-        print(f"{name:<16} {what:<58} {ratio:>9.2f} {target:>9} {ms:>10}")
-
-
 def main(argv=None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--quick", action="store_true", help="64³ maps only, 1 repeat")
@@ -200,7 +181,7 @@ def main(argv=None) -> int:
         bench_field(name, case, repeat, rows)
     bench_memory(64 if args.quick else 128, rows)
     print(f"numpy {np.__version__}")
-    print_table(rows)
+    print_table(rows, name=16)
     return 0
 
 
