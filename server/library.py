@@ -1,5 +1,5 @@
-"""The map library: named grids of any ndim (with optional start, goal and metadata)
-kept in SQLite.
+"""The map library: named grids of any ndim (with optional start, goal(s), cost layer and
+metadata) kept in SQLite.
 
 Built-in maps (``BUILTIN_MAPS``: ``paper-demo``, the 3-D ``building-3d`` and the periodic
 ``torus-demo``) are built from ``core`` on every read, never stored, and are read-only:
@@ -7,7 +7,8 @@ saving over or deleting one raises ``Conflict``.
 
 A map's ``shape`` is stored as JSON; ``height`` and ``width`` are its last two axes (the
 plane a page shows; a 1-D map is 1 x n). Libraries written before N-D maps have no
-``shape`` column: opening one adds it and fills it from ``height`` and ``width``.
+``shape`` column: opening one adds it and fills it from ``height`` and ``width``; those
+from before cost layers get the ``goals`` and ``cost`` columns (empty: one goal, no costs).
 """
 
 from __future__ import annotations
@@ -84,10 +85,17 @@ CREATE TABLE IF NOT EXISTS maps (
     meta    TEXT NOT NULL,      -- JSON object
     created REAL NOT NULL,      -- unix time [s]
     updated REAL NOT NULL,
-    shape   TEXT                -- JSON [d0, d1, ...] (NULL only before the migration)
+    shape   TEXT,               -- JSON [d0, d1, ...] (NULL only before the migration)
+    goals   TEXT,               -- JSON list of cells when there are several goals, else NULL
+    cost    BLOB                -- the cost layer as little-endian float32, C order (inf =
+                                -- blocked), or NULL: every cost 1
 )
 """
 _ADD_SHAPE = "ALTER TABLE maps ADD COLUMN shape TEXT"
+_ADD_LATER = {
+    "goals": "ALTER TABLE maps ADD COLUMN goals TEXT",
+    "cost": "ALTER TABLE maps ADD COLUMN cost BLOB",
+}
 _FILL_SHAPE = "UPDATE maps SET shape = json_array(height, width) WHERE shape IS NULL"
 
 
@@ -139,6 +147,9 @@ class MapLibrary:
             columns = {row[1] for row in conn.execute("PRAGMA table_info(maps)")}
             if "shape" not in columns:  # a library from before N-D maps
                 conn.execute(_ADD_SHAPE)
+            for column, add in _ADD_LATER.items():  # ... from before cost layers
+                if column not in columns:
+                    conn.execute(add)
             conn.execute(_FILL_SHAPE)
         self._move_stored_builtins()
 
@@ -201,6 +212,8 @@ class MapLibrary:
             "free": free,
             "start": tuple(start),
             "goal": tuple(goal),
+            "goals": (tuple(goal),),
+            "cost": None,
             "meta": copy.deepcopy(meta),
             "created": 0.0,
             "updated": 0.0,
@@ -230,8 +243,12 @@ class MapLibrary:
         meta: dict | None = None,
         *,
         overwrite: bool = True,
+        goals=(),
+        cost=None,
     ) -> dict:
-        """Store ``free`` (bool, any ndim, True = free) under ``name``.
+        """Store ``free`` (bool, any ndim, True = free) under ``name``, with its ``start``,
+        ``goal`` (the first goal) and further ``goals`` (cells), and its ``cost`` layer (an
+        array of ``free``'s shape, or None).
 
         An existing user map is replaced when ``overwrite`` (else ``Conflict``); a built-in
         map is never replaced (``Conflict``).
@@ -241,6 +258,14 @@ class MapLibrary:
         free = np.asarray(free, dtype=bool)
         if free.ndim < 1 or free.size == 0:
             raise ValueError(f"free must be a non-empty array, got shape {free.shape}")
+        if cost is not None:
+            cost = np.asarray(cost)
+            if cost.shape != free.shape:
+                raise ValueError(f"cost: expected the grid's shape {free.shape}, got {cost.shape}")
+            cost = np.ascontiguousarray(cost, dtype="<f4").tobytes()
+        every = list(
+            dict.fromkeys(tuple(int(v) for v in g) for g in ([goal] if goal else []) + list(goals))
+        )
         meta = dict(meta or {})
         blob = np.packbits(free.ravel(), bitorder="little").tobytes()
         now = time.time()
@@ -256,10 +281,12 @@ class MapLibrary:
             json.dumps(meta),
             now,
             now,
+            json.dumps([list(g) for g in every]) if len(every) > 1 else None,
+            cost,
         )
         insert = (
             "INSERT INTO maps (name, height, width, shape, free, start, goal, meta, created,"
-            " updated) VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?)"
+            " updated, goals, cost) VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?)"
         )
         with self.db.connection() as conn:
             if overwrite:
@@ -267,7 +294,8 @@ class MapLibrary:
                     insert + " ON CONFLICT(name) DO UPDATE SET height=excluded.height,"
                     " width=excluded.width, shape=excluded.shape, free=excluded.free,"
                     " start=excluded.start,"
-                    " goal=excluded.goal, meta=excluded.meta, updated=excluded.updated",
+                    " goal=excluded.goal, meta=excluded.meta, updated=excluded.updated,"
+                    " goals=excluded.goals, cost=excluded.cost",
                     values,
                 )
             elif conn.execute(insert + " ON CONFLICT(name) DO NOTHING", values).rowcount == 0:
@@ -296,13 +324,20 @@ class MapLibrary:
         return _info(*self._row(name, "name, shape, updated"))
 
     def _stored(self, name: str) -> dict[str, Any]:
-        n, shape, blob, start, goal, meta, created, updated = self._row(
-            name, "name, shape, free, start, goal, meta, created, updated"
+        n, shape, blob, start, goal, meta, created, updated, goals, cost = self._row(
+            name, "name, shape, free, start, goal, meta, created, updated, goals, cost"
         )
         shape = tuple(json.loads(shape))
         cells = int(np.prod(shape))
         bits = np.unpackbits(np.frombuffer(blob, dtype=np.uint8), count=cells, bitorder="little")
         h, w = plane(shape)
+        goal = None if goal is None else tuple(json.loads(goal))
+        if goals is not None:
+            goals = tuple(tuple(g) for g in json.loads(goals))
+        else:
+            goals = () if goal is None else (goal,)
+        if cost is not None:
+            cost = np.frombuffer(cost, dtype="<f4").astype(np.float64).reshape(shape)
         return {
             "name": n,
             "shape": list(shape),
@@ -310,7 +345,9 @@ class MapLibrary:
             "width": w,
             "free": bits.astype(bool).reshape(shape),
             "start": None if start is None else tuple(json.loads(start)),
-            "goal": None if goal is None else tuple(json.loads(goal)),
+            "goal": goal,
+            "goals": goals,
+            "cost": cost,
             "meta": json.loads(meta),
             "created": created,
             "updated": updated,
@@ -318,8 +355,9 @@ class MapLibrary:
         }
 
     def get(self, name: str) -> dict[str, Any]:
-        """``{"name", "free", "start", "goal", "meta", "shape", "height", "width",
-        "created", "updated", "builtin"}`` (KeyError if unknown)."""
+        """``{"name", "free", "start", "goal", "goals", "cost", "meta", "shape", "height",
+        "width", "created", "updated", "builtin"}`` (KeyError if unknown): ``goals`` every
+        goal (the first is ``goal``), ``cost`` the float64 cost layer or None."""
         check_name(name)
         if name in BUILTIN_MAPS:
             return self._builtin(name)

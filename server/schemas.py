@@ -361,7 +361,7 @@ class SessionParams(PlanOptions):
 class SessionCreate(_Body):
     """A new session on ``grid`` or on the library map ``map`` (exactly one of them).
 
-    Start and goal default to the library map's when ``map`` is given.
+    Start, goal(s) and cost layer default to the library map's when ``map`` is given.
     """
 
     grid: Grid | None = None
@@ -814,7 +814,8 @@ class MapPut(_Body):
 
     grid: Grid
     start: Cell | None = None
-    goal: Cell | None = None
+    goal: Goal | None = None
+    cost: CostLayer | None = Field(None, description="per-cell costs (default: none, all 1)")
     meta: dict[str, Any] = Field(
         default_factory=dict,
         description=f"free-form JSON object (at most {MAX_META_DEPTH} levels deep and "
@@ -870,7 +871,11 @@ class ImportedMap(BaseModel):
 class MapOut(MapInfo):
     grid: Grid
     start: list[int] | None
-    goal: list[int] | None
+    goal: list[int] | None = Field(description="the first goal")
+    goals: list[list[int]] = Field(description="every goal (the first is `goal`)")
+    cost: CostPacked | None = Field(
+        None, description="the cost layer as float32 (inf = blocked); null: every cost 1"
+    )
     meta: dict[str, Any]
     created: float
 

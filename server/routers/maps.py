@@ -8,7 +8,7 @@ from fastapi import APIRouter, Path, Query, Request, Response
 from fastapi.responses import StreamingResponse
 from starlette.concurrency import run_in_threadpool
 
-from server import grids
+from server import costs, grids
 from server.bodies import openapi_body, read_body
 from server.deps import LibraryDep, SettingsDep, grid_to_free
 from server.errors import NotFound, error_responses
@@ -42,6 +42,12 @@ def _out(stored: dict, form: str | None = None, later: list | None = None) -> di
         grid = {"rows": list(grids.ROWS_LATER)}  # before meta: with_rows takes the first
     else:
         grid = grids.grid_json(stored["free"], form)
+    cost = stored["cost"]
+    if cost is not None and later is not None and cost.size > grids.STREAM_CELLS:
+        later.append(("cost", cost))
+        cost = costs.cost_placeholder(cost)
+    else:
+        cost = costs.cost_json(cost)
     return {
         "name": stored["name"],
         "shape": stored["shape"],
@@ -50,6 +56,8 @@ def _out(stored: dict, form: str | None = None, later: list | None = None) -> di
         "grid": grid,
         "start": None if stored["start"] is None else list(stored["start"]),
         "goal": None if stored["goal"] is None else list(stored["goal"]),
+        "goals": [list(g) for g in stored["goals"]],
+        "cost": cost,
         "meta": stored["meta"],
         "created": stored["created"],
         "updated": stored["updated"],
@@ -85,8 +93,17 @@ async def put_map(name: Name, request: Request, library: LibraryDep, settings: S
 def _put(library, name: str, body: MapPut, settings) -> dict:
     free = grid_to_free(body.grid, settings)
     start = grids.check_cell("start", body.start, free)
-    goal = grids.check_cell("goal", body.goal, free)
-    return library.save(name, free, start=start, goal=goal, meta=body.meta)
+    goals = () if body.goal is None else costs.check_goals(body.goal, free)
+    cost = costs.cost_from_json(body.cost, free.shape)
+    return library.save(
+        name,
+        free,
+        start=start,
+        goal=goals[0] if goals else None,
+        goals=goals[1:],
+        cost=cost,
+        meta=body.meta,
+    )
 
 
 @router.get("/{name}", response_model=MapOut, responses=error_responses(404, 422))

@@ -66,7 +66,7 @@ async def create_session(
 def _create_session(body: SessionCreate, sessions, library, settings) -> Response:
     if (body.grid is None) == (body.map is None):
         raise ValueError("grid: give exactly one of `grid` and `map`")
-    start, goal = body.start, body.goal
+    start, goal, cost = body.start, body.goal, body.cost
     periodic = False if body.periodic is None else body.periodic
     if body.grid is not None:
         free = grid_to_free(body.grid, settings)
@@ -79,12 +79,16 @@ def _create_session(body: SessionCreate, sessions, library, settings) -> Respons
         if "start" not in body.model_fields_set:
             start = stored["start"]
         if "goal" not in body.model_fields_set:
-            goal = stored["goal"]
+            goal = (
+                [list(g) for g in stored["goals"]] if len(stored["goals"]) > 1 else stored["goal"]
+            )
+        if "cost" not in body.model_fields_set:
+            cost = stored["cost"]
         if body.periodic is None:  # a map may say how it wraps (the torus demo does)
             periodic = stored["meta"].get("periodic", False)
     params = None if body.params is None else body.params.model_dump(exclude_unset=True)
     session = sessions.create(
-        free, start=start, goal=goal, params=params, periodic=periodic, cost=body.cost
+        free, start=start, goal=goal, params=params, periodic=periodic, cost=cost
     )
     return session_answer(session, status=201)
 

@@ -5,7 +5,7 @@
 import { api, ApiError } from "./api.js";
 import { askConfirm } from "./confirm.js";
 import { Grid, randomGrid } from "./grid.js";
-import { packBits } from "./session.js";
+import { packBits, packCost } from "./session.js";
 
 const $ = (id) => document.getElementById(id);
 const words = (names) => names.join(" and ");
@@ -185,10 +185,13 @@ export class Library {
     }
     await m.flushPaint();
     const v = m.volume; // a 3-D session saves its whole volume, packed
+    // the whole session: grid, start, every goal, the cost layer (2-D)
+    const goals = v ? m.goals3 : m.goals;
     await api.putMap(name, {
       grid: v ? { shape: [v.depth, v.height, v.width], packed: packBits(v.free) } : { rows: m.grid.toRows() },
       start: v ? m.start3 : m.start,
-      goal: v ? m.goal3 : m.goal,
+      goal: goals?.length > 1 ? goals : v ? m.goal3 : m.goal,
+      cost: !v && m.cost ? packCost(m.cost, [m.grid.height, m.grid.width]) : null,
       meta: { source: "page" },
     });
     await this.refreshList(name);
@@ -214,7 +217,8 @@ export class Library {
     }
     // a map may say how it wraps (the torus demo does); a map that does not, wraps nowhere
     const periodic = map.meta?.periodic ?? false;
-    await this.model.setGrid(Grid.fromRows(map.grid.rows), { start: map.start, goal: map.goal, periodic });
+    const goal = map.goals?.length > 1 ? map.goals : map.goal;
+    await this.model.setGrid(Grid.fromRows(map.grid.rows), { start: map.start, goal, cost: map.cost ?? null, periodic });
     $("map-name").value = name;
   }
 

@@ -41,11 +41,21 @@ export function unpackBits(b64, n) {
 export function packBits(free) {
   const bytes = new Uint8Array(Math.ceil(free.length / 8));
   for (let k = 0; k < free.length; k++) if (free[k]) bytes[k >> 3] |= 1 << (k & 7);
+  return base64(bytes);
+}
+
+function base64(bytes) {
   let bin = "";
   for (let i = 0; i < bytes.length; i += 0x8000) {
     bin += String.fromCharCode(...bytes.subarray(i, i + 0x8000));
   }
   return btoa(bin);
+}
+
+// A cost layer (Float32Array, Infinity = blocked) as the API's packed float32 cost.
+export function packCost(cost, shape) {
+  const le = new Float32Array(cost); // a copy; typed arrays are little-endian on every browser host we target
+  return { shape, dtype: "float32", data: base64(new Uint8Array(le.buffer)) };
 }
 
 // The 2-D frame of slice z of an STA3 frame.

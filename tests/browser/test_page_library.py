@@ -132,3 +132,46 @@ def test_builtin_maps_are_read_only_in_the_page(browser, live_server):
     )
     assert page.errors == []
     page.context.close()
+
+
+def test_save_and_load_keep_the_cost_layer_and_every_goal(browser, live_server):
+    rows = blank_rows(6, 8)
+    cost = [[1] * 8 for _ in range(6)]
+    cost[2][3] = cost[3][3] = 9
+    body = {
+        "grid": {"rows": rows},
+        "start": [0, 0],
+        "goal": [[5, 7], [0, 7]],
+        "cost": cost,
+    }
+    r = httpx.post(f"{live_server.url}/api/sessions", json=body, timeout=30)
+    assert r.status_code == 201, r.text
+    session_id = r.json()["id"]
+    page = open_page(browser, live_server, session_id=session_id, viewport=LAPTOP)
+    page.wait_for_function("window.neurofield.state().cost !== null")
+    page.get_by_label("Name").fill("costed-room")
+    page.get_by_role("button", name="Save map").click()
+    page.wait_for_function(
+        "[...document.querySelectorAll('#messages .message')].some(m =>"
+        " m.innerText.includes('Saved \"costed-room\"'))"
+    )
+    stored = httpx.get(f"{live_server.url}/api/maps/costed-room", timeout=30).json()
+    assert stored["goals"] == [[5, 7], [0, 7]] and stored["start"] == [0, 0]
+    assert stored["cost"]["shape"] == [6, 8]
+
+    # the session loses both (through the API); loading the map brings them back
+    patch = {"cost": None, "goal": [3, 0]}
+    r = httpx.patch(f"{live_server.url}/api/sessions/{session_id}", json=patch, timeout=30)
+    assert r.status_code == 200, r.text
+    page.wait_for_function("window.neurofield.state().cost === null")
+    page.select_option("#map-list", "costed-room")
+    page.get_by_role("button", name="Load map").click()
+    page.wait_for_function("window.neurofield.state().cost !== null")
+    got = state(page)
+    assert got["goals"] == [[5, 7], [0, 7]]
+    flat = [v for row in cost for v in row]
+    assert got["cost"] == flat
+    session = httpx.get(f"{live_server.url}/api/sessions/{session_id}", timeout=30).json()
+    assert session["has_cost"] and session["goals"] == [[5, 7], [0, 7]]
+    assert page.errors == []
+    page.context.close()

@@ -1,8 +1,9 @@
 """The map library beyond 2-D: N-D maps stored and answered packed, old files migrated,
-the read-only 3-D and torus built-ins."""
+the read-only 3-D and torus built-ins, cost layers and goals kept with a map."""
 
 from __future__ import annotations
 
+import base64
 import sqlite3
 
 import numpy as np
@@ -94,3 +95,52 @@ def test_the_3d_and_torus_builtins_are_read_only_and_built_from_core(client):
         assert r.status_code == 409 and "is a built-in map" in r.json()["detail"]
         assert client.delete(f"/api/maps/{name}").status_code == 409
     assert client.get("/api/maps/building-3d").json() == building
+
+
+def test_a_map_keeps_its_cost_layer_and_every_goal(client):
+    # DESIGN §10 cost layers: a saved map is the whole session, not only its grid
+    rows = ["....", "..#.", "...."]
+    cost = [[1, 2, 3, 4], [5, 9, None, 1], [1, 1, 7, 1]]
+    body = {"grid": {"rows": rows}, "start": [0, 0], "goal": [[2, 3], [0, 3]], "cost": cost}
+    assert client.put("/api/maps/costly", json=body).status_code == 200
+    got = client.get("/api/maps/costly").json()
+    assert got["goal"] == [2, 3] and got["goals"] == [[2, 3], [0, 3]]
+    layer = np.frombuffer(base64.b64decode(got["cost"]["data"]), dtype="<f4").reshape(3, 4)
+    want = np.array([[1, 2, 3, 4], [5, 9, np.inf, 1], [1, 1, 7, 1]], dtype=np.float32)
+    assert got["cost"]["shape"] == [3, 4] and np.array_equal(layer, want)
+    # a session made from it has them, unless the request says otherwise
+    s = client.post("/api/sessions", json={"map": "costly"}).json()
+    assert s["has_cost"] is True and s["goals"] == [[2, 3], [0, 3]]
+    assert s["cost"] == got["cost"]
+    plain = client.post("/api/sessions", json={"map": "costly", "cost": None, "goal": [2, 0]})
+    assert plain.json()["has_cost"] is False and plain.json()["goals"] == [[2, 0]]
+    # a map without them answers none
+    client.put("/api/maps/plain", json={"grid": {"rows": rows}, "goal": [0, 3]})
+    got = client.get("/api/maps/plain").json()
+    assert got["cost"] is None and got["goals"] == [[0, 3]]
+    r = client.put("/api/maps/bad", json={"grid": {"rows": rows}, "cost": [[1, 2]]})
+    assert r.status_code == 422 and r.json()["detail"].startswith("cost")
+    r = client.put("/api/maps/bad", json={"grid": {"rows": rows}, "goal": [[0, 0], [1, 2]]})
+    assert r.status_code == 422 and "goal[1]" in r.json()["detail"]
+
+
+def test_a_library_from_before_cost_layers_gains_them_and_keeps_its_maps(tmp_path):
+    free = np.array([[1, 0, 1], [1, 1, 1]], dtype=bool)
+    db = Database(tmp_path / "old" / "neurofield.sqlite3")
+    with db.connection() as conn:
+        conn.execute(OLD_SCHEMA)
+        conn.execute("ALTER TABLE maps ADD COLUMN shape TEXT")
+        conn.execute(
+            "INSERT INTO maps VALUES ('room', 2, 3, ?, '[0, 0]', '[1, 2]', '{}', 1.0, 2.0,"
+            " '[2,3]')",
+            (np.packbits(free.ravel(), bitorder="little").tobytes(),),
+        )
+    db.close()
+    settings = app_settings(data_dir=tmp_path / "old", scene=False, demo=False)
+    with TestClient(create_app(settings)) as c:
+        room = c.get("/api/maps/room").json()
+        assert room["grid"] == {"rows": [".#.", "..."]} and room["goals"] == [[1, 2]]
+        assert room["cost"] is None and room["updated"] == 2.0
+        body = {"grid": {"rows": ["..."]}, "cost": [[1, 2, 3]]}
+        assert c.put("/api/maps/line", json=body).status_code == 200
+        assert c.get("/api/maps/line").json()["cost"]["shape"] == [1, 3]
