@@ -196,6 +196,7 @@ class BinaryState:
         self._counts = None
         self._packed = 0
         self.edited = False  # an edit changes rho anywhere: the planes no longer apply
+        self._heights = {}  # lta_block_max's block minima by factor (core._block_heights)
 
     def _args(self):
         lat = self.lat
@@ -270,6 +271,8 @@ class BinaryState:
         )
         self.living = True
         self.calm = 0
+        for heights in self._heights.values():
+            heights.note_edit(self, changed)
 
     def _live(self, stop: int, ticks: int) -> int:
         from ._field_living import living_ticks
@@ -352,7 +355,16 @@ class BinaryState:
         return closed_form_lta(self.rho, self.tick, self.lat)
 
     def lta_block_max(self, factor: int) -> np.ndarray:
-        return closed_form_block_max_lta(self.rho, self.tick, self.lat, factor)
+        """The largest LTA of each block (2-D): kept up to date from what changed since
+        the last read (``core._block_heights``) for unit delays, else one pass over rho."""
+        if type(self) is not BinaryState:  # the delays' subclass keeps no activation order
+            return closed_form_block_max_lta(self.rho, self.tick, self.lat, factor)
+        heights = self._heights.get(factor)
+        if heights is None:
+            from ._block_heights import BlockHeights
+
+            heights = self._heights[factor] = BlockHeights(self, factor)
+        return heights.heights(self)
 
     def lta_padded(self) -> np.ndarray:
         """The LTA on the padded flat layout (ghost values meaningless)."""

@@ -85,6 +85,12 @@ def _field_calls():
         field.run(3)
         field.step()
         _ = (field.active, field.sta, field.lta, field.reached, field.active_packed())
+        field.lta_block_max(2)  # the 3-D scene's heights, before and after a paint
+        painted = free.copy()
+        painted[3, 3] = False
+        field.edit(free=painted)
+        field.step()
+        field.lta_block_max(2)
 
 
 _CALLS = {"plan": _plan_calls, "more": _more_calls, "field": _field_calls}
