@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import argparse
 import multiprocessing as mp
+import os
 import time
 
 FPS = 30.0
@@ -82,10 +83,13 @@ def measure(side: int, seconds: float = SECONDS) -> dict:
 def main() -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--quick", action="store_true", help="small sizes, 3 s each")
+    parser.add_argument("--sizes", type=int, nargs="+", help="grid sides (default 100 .. 4096)")
     args = parser.parse_args()
     sides = (256, 1024) if args.quick else (100, 1024, 2048, 4096)
+    sides = tuple(args.sizes) if args.sizes else sides
     seconds = 3.0 if args.quick else SECONDS
     print(f"session playing at {FPS:.0f} ticks/s; goal: >= 10 wavefront updates/s")
+    print(f"load average {os.getloadavg()[0]:.1f} at the start")
     print(
         f"{'grid':>11} {'block':>5} {'ticks/s':>8} {'wave/s':>7} {'height/s':>8} "
         f"{'wave/tick':>9} goal"

@@ -29,6 +29,9 @@ CUBE_VERTICES = np.array(
     ],
     dtype=np.float32,
 )
+# The same cube standing on z = 0: a block's height is its z scale alone, so a height
+# update sends the scales (and colours), never the positions.
+COLUMN_VERTICES = CUBE_VERTICES + np.array([0.0, 0.0, 0.5], dtype=np.float32)
 CUBE_FACES = np.array(
     [
         [0, 2, 1],
@@ -124,7 +127,7 @@ class FieldNodes:
         wxyzs = np.tile(np.array([1.0, 0.0, 0.0, 0.0], dtype=np.float32), (n, 1))
         field = scene.add_batched_meshes_simple(
             "/neurofield/field",
-            CUBE_VERTICES,
+            COLUMN_VERTICES,
             CUBE_FACES,
             wxyzs,
             positions,
@@ -194,12 +197,9 @@ class FieldNodes:
         if field is None:
             return
         tops = _surface.block_tops(self._lta, self._obstacle, self.layout.factor)
-        positions = np.array(field.batched_positions, dtype=np.float32)
         scales = np.array(field.batched_scales, dtype=np.float32)
-        positions[:, 2] = tops.ravel() / 2.0
         scales[:, 2] = tops.ravel()
         with self.client.atomic():
-            field.batched_positions = positions
             field.batched_scales = scales
             self.push_colours()
         self.geometry = (self.layout, tops)

@@ -36,7 +36,7 @@ log = logging.getLogger("neurofield.scene")
 
 LOOP_SECONDS = 1.0 / 50.0  # worker wake-up period while something animates
 COLOUR_SECONDS = 1.0 / 25.0  # at most 25 wavefront updates per second
-SURFACE_SECONDS = 0.2  # at least this between two height updates
+SURFACE_SECONDS = 0.08  # at least this between two height updates (12.5 a second)
 INFO_SECONDS = 0.25
 PARAMS_QUIET_SECONDS = 0.75  # panel follows outside param changes this long after a local one
 
@@ -254,10 +254,11 @@ class ClientView:
             todo.surface = False
             started = time.monotonic()
             self.field.read_lta(self.session)
-            self.field.push_heights(self.session.start, self.session.goals)
             self.arm.show_lta(self.session)  # an arm session's torus
-            # Big fields: the LTA read costs; keep it to a tenth of the time.
+            # Fields read in full (cost layers, noise): keep the read to a tenth of the
+            # time; the wavefront field's block maxima cost ~16 k blocks, not its cells.
             self._last["surface"] = now + 10 * (time.monotonic() - started)
+            self.field.push_heights(self.session.start, self.session.goals)
         elif shown:
             self.field.push_colours()
 
