@@ -165,7 +165,8 @@ def check_cost(cost, free: np.ndarray, name: str = "cost") -> np.ndarray | None:
         bad = np.argwhere(free & ~(arr >= 1.0))[0]
         where = tuple(int(v) for v in bad)
         raise ValueError(
-            f"{name} must be >= 1 (or inf = blocked) on free cells, got {arr[where]!r} at {where}"
+            f"{name} must be >= 1 (or inf = blocked) on free cells, "
+            f"got {float(arr[where]):g} at {where}"
         )
     return arr
 

@@ -2,7 +2,9 @@
 
 Cells are comma-separated integers, one per axis (``R,C`` in 2-D, ``Z,R,C`` for a 3-D
 building, ``X,Y,Z`` for a MovingAI ``.3dmap``). ``--periodic`` wraps every axis; ``--periodic
-1,0`` one flag per axis.
+1,0`` one flag per axis. ``--cost FILE`` adds a cost layer of the map's shape: a numpy
+``.npy``, or text (2-D: one row of numbers a line, separated by commas or spaces; ``inf``,
+``x`` or ``#`` = blocked); a move into a cell costs the metric's move cost times its cost.
 
 Exit status: 0 when the robot reached the goal, 1 when it did not, 2 on bad input
 (unreadable map, start on an obstacle, ...), with a message naming the problem.
@@ -86,6 +88,12 @@ def configure(parser: argparse.ArgumentParser) -> None:
         "--unknown-free",
         action="store_true",
         help="ROS maps: treat unknown cells as free (default: blocked)",
+    )
+    parser.add_argument(
+        "--cost",
+        metavar="FILE",
+        help="cost layer of the map's shape: .npy, or text rows of numbers (2-D; "
+        "inf / x / # = blocked); every value >= 1",
     )
     parser.add_argument("--seed", type=int, default=None, help="seed for noisy engines")
     parser.add_argument("--png", metavar="OUT.png", help="also draw the map and the path")
@@ -185,10 +193,12 @@ def run(args: argparse.Namespace) -> int:
         if args.goal_xy
         else parse_cell(args.goal, "--goal", ndim)
     )
+    cost = None if args.cost is None else read_cost(args.cost, data.free.shape)
     result = plan(
         data.free,
         start,
         goal,
+        cost=cost,
         periodic=periodic,
         metric=args.metric,
         engine=args.engine,
@@ -223,6 +233,44 @@ def run(args: argparse.Namespace) -> int:
     else:
         _print_text(out, sys.stdout)
     return 0 if result.reached else 1
+
+
+_BLOCKED_WORDS = {"inf", "+inf", "infinity", "x", "#"}
+
+
+def read_cost(path: str, shape: tuple[int, ...]):
+    """The cost layer in ``path`` (``.npy``, or text rows of numbers) for a map of
+    ``shape``; ValueError naming ``--cost`` and what is wrong."""
+    import numpy as np
+
+    try:
+        if path.endswith(".npy"):
+            cost = np.load(path, allow_pickle=False)
+        else:
+            with open(path, encoding="utf-8") as f:
+                lines = [line.replace(",", " ").split() for line in f if line.strip()]
+            rows = []
+            for i, words in enumerate(lines, start=1):
+                try:
+                    rows.append(
+                        [np.inf if w.lower() in _BLOCKED_WORDS else float(w) for w in words]
+                    )
+                except ValueError:
+                    raise ValueError(f"--cost: line {i} of {path!r} is not numbers") from None
+            if len({len(r) for r in rows}) > 1:
+                raise ValueError(f"--cost: the rows of {path!r} have different lengths")
+            cost = np.array(rows, dtype=np.float64)
+    except OSError as exc:
+        raise ValueError(f"--cost: cannot read {path!r} ({exc.strerror or exc})") from None
+    except (EOFError, UnicodeDecodeError) as exc:
+        raise ValueError(f"--cost: {path!r} is not a cost file ({exc})") from None
+    if cost.dtype.kind not in "iuf":
+        raise ValueError(f"--cost: expected numbers, got {cost.dtype} in {path!r}")
+    if cost.shape != tuple(shape):
+        raise ValueError(
+            f"--cost: the layer's shape {list(cost.shape)} is not the map's {list(shape)}"
+        )
+    return cost.astype(np.float64)
 
 
 def _print_text(out: dict, stream) -> None:

@@ -243,3 +243,45 @@ def test_a_reader_that_leaves_early_gets_no_broken_pipe_traceback():
     proc.stderr.close()
     assert proc.wait(timeout=120) == 1
     assert "Traceback" not in err and "BrokenPipeError" not in err, err
+
+
+def test_plan_with_a_cost_layer_from_text_or_npy(tmp_path, capsys):
+    (tmp_path / "m.txt").write_text("......\n......\n......\n")
+    # a costly band across the middle row: the way goes round it by the bottom row
+    (tmp_path / "c.txt").write_text("1 1 1 1 1 1\n1 9 9 9 9 1\n1,1,1,1,1,1\n")
+    code, out, err = _run(
+        capsys, tmp_path / "m.txt", "--start", "1,0", "--goal", "1,5", "--cost", tmp_path / "c.txt"
+    )
+    assert code == 0, err
+    assert "cost: 5" in out.splitlines()
+    path = next(line for line in out.splitlines() if line.startswith("path: "))
+    cells = [tuple(map(int, p.split(","))) for p in path.removeprefix("path: ").split()]
+    assert all(r != 1 for r, _ in cells[1:-1])
+    cost = np.ones((3, 6))
+    cost[:, 2] = np.inf  # a wall of blocked costs: no way
+    np.save(tmp_path / "c.npy", cost)
+    code, out, _ = _run(
+        capsys, tmp_path / "m.txt", "--start", "1,0", "--goal", "1,5", "--cost", tmp_path / "c.npy"
+    )
+    assert code == 1 and "reached: no" in out
+
+
+@pytest.mark.parametrize(
+    ("text", "message"),
+    [
+        ("1 1\n", "--cost: the layer's shape [1, 2] is not the map's [3, 6]"),
+        ("1 1 a 1 1 1\n" * 3, "--cost: line 1 of"),
+        ("1 1 1 1 1 1\n1 1\n1 1 1 1 1 1\n", "have different lengths"),
+        (
+            "1 1 1 1 1 1\n1 0 1 1 1 1\n1 1 1 1 1 1\n",
+            "cost must be >= 1 (or inf = blocked) on free cells, got 0 at (1, 1)",
+        ),
+    ],
+)
+def test_plan_names_what_is_wrong_with_a_cost_file(tmp_path, capsys, text, message):
+    (tmp_path / "m.txt").write_text("......\n......\n......\n")
+    (tmp_path / "c.txt").write_text(text)
+    code, _, err = _run(
+        capsys, tmp_path / "m.txt", "--start", "1,0", "--goal", "1,5", "--cost", tmp_path / "c.txt"
+    )
+    assert code == 2 and message in err
