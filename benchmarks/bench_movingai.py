@@ -6,18 +6,22 @@ For every scenario of every ``NAME.map.scen`` in DIR (default: the maps in
 tests/data/movingai), one after the other in the same loop so that load swings hit all
 of them alike:
 
-1. MovingAI's rule (octile, no corner cutting): ``core.plan(engine="astar")`` (jump point
-   search) against ``core.exact_distance`` to the scenario's goal (one Dijkstra field, what
-   ``engine="exact"`` computes); both lengths must equal the published one;
+1. MovingAI's rule (octile, no corner cutting): ``core.exact_distance`` to the scenario's
+   goal (one Dijkstra field, what ``engine="exact"`` computes) against A* two ways:
+   ``core.PathFinder`` (the map prepared once, jump point search with jump tables and,
+   once queries have searched the map a few times, landmarks; the time to build the
+   finder and its landmarks is in its total) and a one-off ``core.plan(engine="astar")``
+   per query (checks and pads the grid every call, jump point search without tables).
+   Every length must equal the published one;
 2. chebyshev with corner cutting (every move 1), the metric of pyastar2d's
-   ``astar_path(allow_diagonal=True)``: ``core.plan(engine="astar")`` against it;
+   ``astar_path(allow_diagonal=True)``: a ``PathFinder`` of that metric against it;
 3. octile with corner cutting, the metric of libtcod's ``tcod.path.AStar(cost, diagonal=
-   sqrt 2)``: ``core.plan(engine="astar")`` against it.
+   sqrt 2)``: a ``PathFinder`` of that metric against it.
 
-Each peer must find our length (within 1e-6 relative: libtcod sums float32 costs).  Our
-times include everything ``plan`` does per call (checks, the padded lattice, the path
-array); the peers' include only their search (their grids are built once per map).
-Prints per map the mean and p99 time per query and total-time ratios (> 1 = we are faster).
+Neither peer offers MovingAI's rule (no corner cutting), hence 2 and 3.  Each peer must
+find our length (within 1e-6 relative: libtcod sums float32 costs).  The peers' times
+include only their search (their grids are built once per map, as our finders).  Prints
+per map the mean and p99 time per query and total-time ratios (> 1 = astar is faster).
 """
 
 from __future__ import annotations
@@ -31,7 +35,7 @@ from pathlib import Path
 
 import numpy as np
 
-from core import exact_distance, plan
+from core import PathFinder, exact_distance, plan
 from core.maps import length_matches, read_movingai_map, read_movingai_scen, sample_evenly
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -67,6 +71,7 @@ def bench_map(scen_path: Path, limit: int | None, peers: dict) -> dict:
     scenarios = read_movingai_scen(scen_path)
     chosen = [scenarios[i] for i in sample_evenly(len(scenarios), limit)]
     times: dict[str, list[float]] = {}
+    builds: dict[str, float] = {}
     weights = np.where(free, 1.0, np.inf).astype(np.float32)
     astar_tcod = None
     if "tcod" in peers:
@@ -75,21 +80,35 @@ def bench_map(scen_path: Path, limit: int | None, peers: dict) -> dict:
     def add(name, seconds):
         times.setdefault(name, []).append(seconds)
 
+    def finder(name, **kw):
+        t, out = _timed(lambda: PathFinder(free, **kw))
+        builds[name] = t
+        return out
+
+    movingai = finder("astar", metric="octile", corner_cutting=False)
+    chebyshev = finder("astar chebyshev", metric="chebyshev", corner_cutting=True)
+    octile_cut = finder("astar octile cut", metric="octile", corner_cutting=True)
     for s in chosen:
         t, dist = _timed(
             lambda s=s: exact_distance(free, s.goal, metric="octile", corner_cutting=False)
         )
         add("exact", t)
-        t, r = _timed(
+        landmarks = movingai.landmarks
+        t, r = _timed(lambda s=s: movingai.plan(s.start, s.goal))
+        if movingai.landmarks != landmarks:  # this query built them: count that apart
+            builds["landmarks"] = t
+        add("astar", t)
+        assert r.reached and length_matches(r.cost, s), (s.start, s.goal, r.cost)
+        assert length_matches(dist[s.start], s) and abs(r.cost - dist[s.start]) < 1e-9
+        t, one = _timed(
             lambda s=s: plan(
                 free, s.start, s.goal, metric="octile", corner_cutting=False, engine="astar"
             )
         )
-        add("astar", t)
-        assert r.reached and length_matches(r.cost, s), (s.start, s.goal, r.cost)
-        assert length_matches(dist[s.start], s) and abs(r.cost - dist[s.start]) < 1e-9
+        add("plan astar", t)
+        assert one.cost == r.cost or abs(one.cost - r.cost) < 1e-9, (s, one.cost, r.cost)
         if "pyastar2d" in peers:
-            t, ours = _timed(lambda s=s: plan(free, s.start, s.goal, engine="astar"))
+            t, ours = _timed(lambda s=s: chebyshev.plan(s.start, s.goal))
             add("astar chebyshev", t)
             t, path = _timed(
                 lambda s=s: peers["pyastar2d"].astar_path(
@@ -99,9 +118,7 @@ def bench_map(scen_path: Path, limit: int | None, peers: dict) -> dict:
             add("pyastar2d", t)
             assert len(path) - 1 == ours.cost, (s.start, s.goal, len(path) - 1, ours.cost)
         if astar_tcod is not None:
-            t, ours = _timed(
-                lambda s=s: plan(free, s.start, s.goal, metric="octile", engine="astar")
-            )
+            t, ours = _timed(lambda s=s: octile_cut.plan(s.start, s.goal))
             add("astar octile cut", t)
             t, path = _timed(lambda s=s: astar_tcod.get_path(*s.start, *s.goal))
             add("tcod", t)
@@ -109,7 +126,13 @@ def bench_map(scen_path: Path, limit: int | None, peers: dict) -> dict:
             steps = np.abs(np.diff(cells, axis=0)).sum(axis=1)
             length = float(np.where(steps == 2, SQRT2, 1.0).sum())
             assert abs(length - ours.cost) <= 1e-6 * max(1.0, ours.cost), (s, length, ours.cost)
-    return {"map": scen_path.name.removesuffix(".scen"), "queries": len(chosen), "times": times}
+    return {
+        "map": scen_path.name.removesuffix(".scen"),
+        "queries": len(chosen),
+        "times": times,
+        "builds": builds,
+        "landmarks": movingai.landmarks,
+    }
 
 
 def _stats(seconds: list[float]) -> tuple[float, float, float]:
@@ -118,10 +141,36 @@ def _stats(seconds: list[float]) -> tuple[float, float, float]:
 
 
 PAIRS = (
-    ("exact", "astar", "MovingAI rule: exact (Dijkstra field) vs astar"),
-    ("pyastar2d", "astar chebyshev", "chebyshev + corner cutting: pyastar2d vs astar"),
-    ("tcod", "astar octile cut", "octile + corner cutting: libtcod AStar vs astar"),
+    ("exact", "astar", "MovingAI rule: exact (Dijkstra field) vs astar (PathFinder)"),
+    ("exact", "plan astar", "MovingAI rule: exact vs one-off plan(engine='astar') per query"),
+    ("pyastar2d", "astar chebyshev", "chebyshev + corner cutting: pyastar2d vs astar (PathFinder)"),
+    ("tcod", "astar octile cut", "octile + corner cutting: libtcod AStar vs astar (PathFinder)"),
 )
+
+
+def _table(results: list[dict], peer: str, ours: str, title: str) -> None:
+    """Per map: the peer's and our mean/p99 per query and the total ratio (our total with
+    the finder's build time, and the landmarks' if a query built them)."""
+    print(f"\n{title}")
+    head = (
+        f"{'map':22} {'queries':>7} {peer + ' mean/p99 [ms]':>26} "
+        f"{ours + ' mean/p99 [ms]':>30} {'build [ms]':>10} {'total ratio':>12}"
+    )
+    print(head)
+    print("-" * len(head))
+    totals = [0.0, 0.0]
+    for r in results:
+        pm, pp, ps = _stats(r["times"][peer])
+        om, op, os_ = _stats(r["times"][ours])
+        build = 1e3 * r["builds"].get(ours, 0.0)
+        os_ += build  # the landmarks' build is inside the query that made it
+        totals[0] += ps
+        totals[1] += os_
+        print(
+            f"{r['map']:22} {r['queries']:>7} {pm:>14.3f} / {pp:<9.3f} "
+            f"{om:>18.3f} / {op:<9.3f} {build:>10.1f} {ps / os_:>12.1f}"
+        )
+    print(f"{'all maps':22} {'':>7} {'':>26} {'':>30} {'':>10} {totals[0] / totals[1]:>12.1f}")
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -135,6 +184,7 @@ def main(argv: list[str] | None = None) -> int:
     exact_distance(warm, (0, 0), metric="octile", corner_cutting=False)
     for metric, cut in (("octile", False), ("chebyshev", True), ("octile", True)):
         plan(warm, (0, 0), (3, 3), metric=metric, corner_cutting=cut, engine="astar")
+        PathFinder(warm, metric=metric, corner_cutting=cut, landmarks=1).plan((0, 0), (3, 3))
     scen_paths = sorted(Path(args.dir).glob("*.map.scen"), key=lambda p: p.name.lower())
     print(
         f"cpu count {os.cpu_count()}, load average {os.getloadavg()[0]:.1f}, "
@@ -142,26 +192,12 @@ def main(argv: list[str] | None = None) -> int:
     )
     results = [bench_map(p, args.limit, peers) for p in scen_paths]
     for peer, ours, title in PAIRS:
-        if not all(peer in r["times"] for r in results):
-            continue
-        print(f"\n{title}")
-        head = (
-            f"{'map':22} {'queries':>7} {peer + ' mean/p99 [ms]':>26} "
-            f"{'astar mean/p99 [ms]':>22} {'total ratio':>12}"
-        )
-        print(head)
-        print("-" * len(head))
-        totals = [0.0, 0.0]
-        for r in results:
-            pm, pp, ps = _stats(r["times"][peer])
-            om, op, os_ = _stats(r["times"][ours])
-            totals[0] += ps
-            totals[1] += os_
-            print(
-                f"{r['map']:22} {r['queries']:>7} {pm:>14.3f} / {pp:<9.3f} "
-                f"{om:>10.3f} / {op:<9.3f} {ps / os_:>12.1f}"
-            )
-        print(f"{'all maps':22} {'':>7} {'':>26} {'':>22} {totals[0] / totals[1]:>12.1f}")
+        if all(peer in r["times"] for r in results):
+            _table(results, peer, ours, title)
+    print("\nlandmarks built (PathFinder, MovingAI rule), the query that built them [ms]:")
+    for r in results:
+        print(f"  {r['map']:22} {r['landmarks']}  {1e3 * r['builds'].get('landmarks', 0.0):.1f}")
+    print(f"load average at the end {os.getloadavg()[0]:.1f}")
     return 0
 
 

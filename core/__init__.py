@@ -31,6 +31,7 @@ _EXPORTS = {
     "period_two_holds": "_field",
     "reference_step": "_field",
     "PlanResult": "_result",
+    "PathFinder": "_pathfinder",
     "plan": "_plan",
     "plan_many": "_many",
     "relaxation_fixpoint": "_relax",
@@ -51,6 +52,7 @@ __all__ = [
     "SELECTIONS",
     "IncrementalDistance",
     "NeuralField",
+    "PathFinder",
     "PlanResult",
     "count_spurious_maxima",
     "coupling_masks",
@@ -103,6 +105,7 @@ if TYPE_CHECKING:  # pragma: no cover - for type checkers and IDEs only
     from ._many import plan_many
     from ._maps_gen import far_apart_pair, paper_setup, random_building, random_map
     from ._metrics import MOVES, metric_kernel
+    from ._pathfinder import PathFinder
     from ._plan import plan
     from ._relax import relaxation_fixpoint
     from ._repair import IncrementalDistance

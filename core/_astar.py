@@ -31,6 +31,7 @@ open 100 x 100 grid closed 2550 cells for a 100-cell path, now 100).
 from __future__ import annotations
 
 import threading
+from dataclasses import dataclass
 
 import numba
 import numpy as np
@@ -441,6 +442,7 @@ def quantum(unit: float, cells: int, dearest: float) -> float:
     return max(HEURISTIC_SLACK * unit, max(cells, 1) * dearest / 2.0**60)
 
 
+STAMP_MAX = int(np.iinfo(np.uint32).max)
 SCRATCH_MAX_CELLS = 1 << 20  # padded cells; bigger grids get fresh scratch each search
 _local = threading.local()
 
@@ -464,7 +466,7 @@ class _Scratch:
         return self._parent
 
     def next_gen(self) -> int:
-        if self.gen + 3 >= np.iinfo(np.uint32).max:
+        if self.gen + 3 >= STAMP_MAX:
             self.stamp[:] = 0
             self.gen = 0
         self.gen += 2
@@ -478,6 +480,88 @@ def _scratch(n: int) -> _Scratch:
     if kept is None or kept.stamp.size < n:
         kept = _local.scratch = _Scratch(max(n, 1 << 12))
     return kept
+
+
+@dataclass(frozen=True)
+class Setup:
+    """What :func:`astar_run` needs beyond the lattice, prepared once per map and metric."""
+
+    off: np.ndarray
+    side_start: np.ndarray
+    side_off: np.ndarray
+    costs: np.ndarray  # the allowed moves' costs, aligned with off
+    flat_cost: np.ndarray  # empty, or the padded cost of entering each cell
+    weights: np.ndarray
+    scale: float
+    slack: float
+    inv_quantum: float
+    ring: int
+
+
+def astar_setup(lat: Lattice, costs: np.ndarray, cell_cost: np.ndarray | None = None) -> Setup:
+    """The move tables, heuristic and queue choice of :func:`astar_path` (see there)."""
+    allowed = np.isfinite(costs)
+    off, side_start, side_off = lat.table(allowed)
+    scale = 1.0
+    top = 1.0  # the dearest cell to enter
+    flat_cost = np.zeros(0)
+    if cell_cost is not None:
+        cell_cost = np.asarray(cell_cost, dtype=np.float64)
+        entered = cell_cost[lat.view(lat.pfree) & np.isfinite(cell_cost)]
+        if entered.size:
+            scale *= float(entered.min())
+            top = float(entered.max())
+        flat_cost = lat.pad(cell_cost, fill=np.inf)
+        if lat.wrap:
+            flat_cost = flat_cost[lat.canon]
+    unit = scale * float(costs[allowed].min())  # the cheapest step anywhere
+    weights = heuristic_weights(costs, lat.ndim)
+    return Setup(
+        off=off,
+        side_start=side_start,
+        side_off=side_off,
+        costs=costs[allowed],
+        flat_cost=flat_cost,
+        weights=weights,
+        scale=scale,
+        slack=HEURISTIC_SLACK * unit,
+        inv_quantum=1.0 / quantum(unit, lat.n_free, float(costs[allowed].max()) * top),
+        ring=_ring(costs[allowed], weights, scale, top, cell_cost),
+    )
+
+
+def astar_run(
+    lat: Lattice, setup: Setup, start: int, goals: np.ndarray, goal_cells: np.ndarray
+) -> tuple[np.ndarray, np.ndarray]:
+    """A* from padded ``start`` to the nearest of the padded ``goals`` (``goal_cells``:
+    the same as ``(k, ndim)`` int64 cells): padded path indices and g along them, both
+    empty when no goal is reachable."""
+    scratch = _scratch(lat.size)
+    return astar_search(
+        lat.pfree,
+        lat.canon,
+        lat.wrap,
+        setup.off,
+        setup.side_start,
+        setup.side_off,
+        setup.costs,
+        setup.flat_cost,
+        lat.pshape_array,
+        lat.strides,
+        lat.periodic_array,
+        goals,
+        goal_cells,
+        setup.weights,
+        setup.scale,
+        setup.slack,
+        setup.inv_quantum,
+        start,
+        scratch.stamp,
+        scratch.next_gen(),
+        scratch.g,
+        scratch.move,
+        setup.ring,
+    )
 
 
 def astar_path(
@@ -516,50 +600,9 @@ def astar_path(
     >>> path.tolist(), cost.tolist()
     ([[0, 0], [0, 1], [0, 2], [1, 2], [2, 2], [2, 1], [2, 0]], [0.0, 1.0, 2.0, 3.0, 4.0, 5.0, 6.0])
     """
-    allowed = np.isfinite(costs)
-    off, side_start, side_off = lat.table(allowed)
-    scale = 1.0
-    top = 1.0  # the dearest cell to enter
-    flat_cost = np.zeros(0)
-    if cell_cost is not None:
-        cell_cost = np.asarray(cell_cost, dtype=np.float64)
-        entered = cell_cost[lat.view(lat.pfree) & np.isfinite(cell_cost)]
-        if entered.size:
-            scale *= float(entered.min())
-            top = float(entered.max())
-        flat_cost = lat.pad(cell_cost, fill=np.inf)
-        if lat.wrap:
-            flat_cost = flat_cost[lat.canon]
     goal_cells = np.asarray(goals, dtype=np.int64).reshape(-1, lat.ndim)
-    unit = scale * float(costs[allowed].min())  # the cheapest step anywhere
-    weights = heuristic_weights(costs, lat.ndim)
-    ring = _ring(costs[allowed], weights, scale, top, cell_cost)
-    scratch = _scratch(lat.size)
-    path, cost = astar_search(
-        lat.pfree,
-        lat.canon,
-        lat.wrap,
-        off,
-        side_start,
-        side_off,
-        costs[allowed],
-        flat_cost,
-        lat.pshape_array,
-        lat.strides,
-        lat.periodic_array,
-        lat.indices(goals),
-        goal_cells,
-        weights,
-        scale,
-        HEURISTIC_SLACK * unit,
-        1.0 / quantum(unit, lat.n_free, float(costs[allowed].max()) * top),
-        lat.index(start),
-        scratch.stamp,
-        scratch.next_gen(),
-        scratch.g,
-        scratch.move,
-        ring,
-    )
+    setup = astar_setup(lat, costs, cell_cost)
+    path, cost = astar_run(lat, setup, lat.index(start), lat.indices(goals), goal_cells)
     if path.size == 0:
         return None, None
     return lat.cells(path), cost

@@ -199,8 +199,13 @@ class Lattice:
 
     def cells(self, indices: np.ndarray) -> np.ndarray:
         """``(k, ndim)`` int64 cells of flat padded indices of real cells."""
-        coords = np.unravel_index(np.asarray(indices, dtype=np.int64), self.pshape)
-        return np.stack(coords, axis=-1).astype(np.int64).reshape(-1, self.ndim) - 1
+        rest = np.asarray(indices, dtype=np.int64).reshape(-1)
+        out = np.empty((rest.size, self.ndim), dtype=np.int64)
+        for a, stride in enumerate(self._strides[:-1]):  # divmod: quicker than unravel_index
+            out[:, a], rest = np.divmod(rest, stride)
+        out[:, -1] = rest
+        out -= 1
+        return out
 
     def view(self, flat: np.ndarray) -> np.ndarray:
         """The real cells of a flat padded array, as a (strided) view of ``shape``."""

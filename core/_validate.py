@@ -49,7 +49,10 @@ def check_cell(
         raise ValueError(f"{name} must be {kind}, got {cell!r}")
     out = []
     for v in cell:
-        if isinstance(v, bool | np.bool_) or not isinstance(v, numbers.Integral):
+        # a plain int skips the (slow) abstract-class check; bools are never plain ints
+        if type(v) is not int and (
+            isinstance(v, bool | np.bool_) or not isinstance(v, numbers.Integral)
+        ):
             what = "a (row, col) pair of integers" if ndim == 2 else kind
             raise ValueError(f"{name} must be {what}, got {cell!r}")
         out.append(int(v))
@@ -174,10 +177,13 @@ def check_cost(cost, free: np.ndarray, name: str = "cost") -> np.ndarray | None:
 def check_goals(goal, free: np.ndarray, name: str = "goal", *, allow_blocked: bool = False):
     """``goal`` as a tuple of cells: one cell, or a non-empty list of cells (duplicates
     dropped, order kept).  ``allow_blocked`` lets goals sit on obstacles (in bounds)."""
-    try:
-        depth = np.asarray(goal, dtype=object).ndim
-    except (TypeError, ValueError):
-        depth = 2  # ragged: a list of cells of different lengths, checked one by one
+    if isinstance(goal, tuple) and all(type(v) is int for v in goal):
+        depth = 1  # one cell of plain ints (the common case, without building an array)
+    else:
+        try:
+            depth = np.asarray(goal, dtype=object).ndim
+        except (TypeError, ValueError):
+            depth = 2  # ragged: a list of cells of different lengths, checked one by one
     if depth <= 1:
         cells = [goal]
     else:

@@ -40,8 +40,9 @@ def configure(parser: argparse.ArgumentParser) -> None:
         default="exact",
         choices=("exact", "astar", "relaxation"),
         help="exact: one Dijkstra field per distinct goal; astar: A* (jump point search for "
-        "MovingAI's rule) via core.plan, one search per scenario; relaxation: the paper's "
-        "section-4 network via core.plan, one run per scenario (default: exact)",
+        "MovingAI's rule) via one core.PathFinder per map, one search per scenario; "
+        "relaxation: the paper's section-4 network via core.plan, one run per scenario "
+        "(default: exact)",
     )
     p.add_argument(
         "--scheduler",
@@ -180,12 +181,14 @@ def _warm_up(options: dict) -> None:
     """Compile the engines' kernels once so the first map's times are not JIT time."""
     import numpy as np
 
-    from core import exact_distance, plan
+    from core import PathFinder, exact_distance, plan
 
     free = np.ones((3, 3), dtype=bool)
     metric, cut = options["metric"], options["corner_cutting"]
     exact_distance(free, (0, 0), metric=metric, corner_cutting=cut)
-    if options["engine"] != "exact":
+    if options["engine"] == "astar":
+        PathFinder(free, metric=metric, corner_cutting=cut, landmarks=1).plan((2, 2), (0, 0))
+    elif options["engine"] != "exact":
         plan(free, (2, 2), (0, 0), metric=metric, engine=options["engine"], corner_cutting=cut)
 
 

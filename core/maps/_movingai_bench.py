@@ -41,7 +41,9 @@ def bench_movingai_scen(
     """Run one ``NAME.map.scen`` against the ``NAME.map`` beside it.
 
     ``engine="exact"`` computes one distance field per distinct goal (its time shared by
-    that goal's queries); else ``core.plan`` runs once per scenario. ``limit`` samples that
+    that goal's queries); ``engine="astar"`` prepares one ``core.PathFinder`` for the map
+    (its time shared by all queries) and asks it once per scenario; else ``core.plan``
+    runs once per scenario. ``limit`` samples that
     many scenarios evenly (`sample_evenly`); ``progress.update(n)`` is called as they go.
 
     Returns
@@ -49,7 +51,7 @@ def bench_movingai_scen(
     dict with ``map``, ``scenarios`` (run), ``of`` (in the file), ``matches``, ``mean_ms``
     and ``p99_ms`` per query, and ``mismatches`` (line, start, goal, ours, printed).
     """
-    from core import exact_distance, plan  # the engines measured (core's front door)
+    from core import PathFinder, exact_distance, plan  # the engines measured (core's front door)
 
     map_path = _map_for(scen_path)
     free = read_movingai_map(map_path)
@@ -85,12 +87,25 @@ def bench_movingai_scen(
             if progress is not None:
                 progress.update(len(ks))
     else:
+        finder = None
+        if engine == "astar":
+            t0 = time.perf_counter()
+            finder = PathFinder(free, metric=metric, corner_cutting=corner_cutting)
+            times += (time.perf_counter() - t0) / max(len(chosen), 1)
         for k, (_, s) in enumerate(chosen):
             t0 = time.perf_counter()
-            result = plan(
-                free, s.start, s.goal, metric=metric, engine=engine, corner_cutting=corner_cutting
-            )
-            times[k] = time.perf_counter() - t0
+            if finder is not None:
+                result = finder.plan(s.start, s.goal)
+            else:
+                result = plan(
+                    free,
+                    s.start,
+                    s.goal,
+                    metric=metric,
+                    engine=engine,
+                    corner_cutting=corner_cutting,
+                )
+            times[k] += time.perf_counter() - t0
             lengths[k] = result.cost if result.reached else np.inf
             if progress is not None:
                 progress.update(1)

@@ -17,6 +17,8 @@ MODULES = [
     "core._relax",
     "core._controller",
     "core._plan",
+    "core._astar",
+    "core._pathfinder",
     "core._maps_gen",
     "core._spurious",
     "core.maps._text",
