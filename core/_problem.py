@@ -10,6 +10,7 @@ from ._constants import LTA_NOISE_MODELS, SELECTIONS, STATE_LTA_NOISE_MODELS
 from ._lattice import Lattice, check_lattice_args
 from ._metrics import is_chebyshev, metric_kernel, move_costs
 from ._validate import (
+    LazyRng,
     check_bits,
     check_bool,
     check_cell,
@@ -22,7 +23,6 @@ from ._validate import (
     check_int,
     check_not_blocked,
     check_real,
-    make_rng,
 )
 
 
@@ -52,13 +52,18 @@ class Problem:
     max_steps: int
     inhibition: float
     disturbance: float
-    rng: np.random.Generator
+    rng_source: LazyRng  # the plan's random numbers, made on first use (see ``rng``)
     chebyshev: bool  # every move costs 1 under the metric (the paper's field)
     sources: np.ndarray  # padded flat indices of the goals on free cells
     cost: np.ndarray | None = None
     pcost: np.ndarray | None = None
     goal_tolerance: float = 0.0  # the walk ends within this Euclidean distance of a goal
     nearest_reachable: bool = False
+
+    @property
+    def rng(self) -> np.random.Generator:
+        """The generator every noise source of this plan draws from."""
+        return self.rng_source.get()
 
     @property
     def state_noise(self) -> bool:
@@ -123,7 +128,7 @@ def make_problem(free, start, goal, **options) -> Problem:
         else check_int(max_steps, "max_steps", minimum=0),
         inhibition=check_inhibition(options["inhibition"], free.ndim),
         disturbance=check_disturbance(options["disturbance"]),
-        rng=make_rng(options["seed"]),
+        rng_source=LazyRng(options["seed"]),
         chebyshev=is_chebyshev(kernel),
         sources=lat.indices([g for g in goals if free[g]]),
         cost=None if pcost is None else cost,

@@ -131,13 +131,33 @@ def check_bool(value, name: str) -> bool:
     return bool(value)
 
 
-def make_rng(seed, name: str = "seed") -> np.random.Generator:
-    """A numpy ``Generator`` from ``None``, an int or an existing ``Generator``."""
+def check_seed(seed, name: str = "seed"):
+    """``seed`` as ``None``, an int ``>= 0`` or a numpy ``Generator``, or raise."""
     if seed is None or isinstance(seed, np.random.Generator):
-        return np.random.default_rng(seed)
+        return seed
     if isinstance(seed, bool | np.bool_) or not isinstance(seed, numbers.Integral) or seed < 0:
         raise ValueError(f"{name} must be None, a non-negative integer or a numpy Generator")
-    return np.random.default_rng(int(seed))
+    return int(seed)
+
+
+def make_rng(seed, name: str = "seed") -> np.random.Generator:
+    """A numpy ``Generator`` from ``None``, an int or an existing ``Generator``."""
+    return np.random.default_rng(check_seed(seed, name))
+
+
+class LazyRng:
+    """A numpy ``Generator`` made on first use from a checked seed: ``default_rng(None)``
+    reads OS entropy, which costs more than a short A* search, and a noise-free plan
+    never draws a number.  Copies of a problem share one (one stream, as before)."""
+
+    def __init__(self, seed) -> None:
+        self._seed = check_seed(seed)
+        self._rng: np.random.Generator | None = None
+
+    def get(self) -> np.random.Generator:
+        if self._rng is None:
+            self._rng = np.random.default_rng(self._seed)
+        return self._rng
 
 
 def check_cost(cost, free: np.ndarray, name: str = "cost") -> np.ndarray | None:
