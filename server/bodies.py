@@ -33,7 +33,10 @@ from server.errors import Cancelled, json_error_reason
 from server.offload import heavy
 from server.schemas import Grid, MapPut, PaintRequest, PlanRequest, SessionCreate, SessionPatch
 
-SMALL_BYTES = 64 * 1024  # below this a body is parsed on the loop, the ordinary way
+SMALL_BYTES = 64 * 1024  # below this a body is parsed on the loop
+#: Below this a body is parsed by pydantic's JSON parser in one call (which holds the GIL
+#: throughout: ~1 ms at 1 MiB), at and above it the big array by numpy, in pieces.
+NUMPY_BYTES = 1 << 20
 CHUNK = 1 << 18  # bytes of a big array numpy takes in one pass
 ROWS_PLACEHOLDER = "\x00rows parsed by server.bodies\x00"
 RAW_BODY_MODELS = (PaintRequest, PlanRequest, SessionCreate, SessionPatch, MapPut)
@@ -53,6 +56,7 @@ _CLASS[ord("0") : ord("9") + 1] = _DIGIT
 _CLASS[ord("[")], _CLASS[ord("]")], _CLASS[ord(",")] = _OPEN, _CLOSE, _COMMA
 _CLASS[ord('"')] = _QUOTE
 _CLASS[[ord(c) for c in ".#@"]] = _CELL
+_DOT, _HASH, _AT, _QUOTE_BYTE = (ord(c) for c in '.#@"')
 
 
 def add_body_schemas(schema: dict) -> dict:
@@ -106,7 +110,15 @@ def parse(model: type[BaseModel], raw: bytes):
         raise RequestValidationError(
             [{"type": "missing", "loc": ("body",), "msg": "Field required", "input": None}]
         )
-    if len(raw) >= SMALL_BYTES:
+    if len(raw) < NUMPY_BYTES:
+        try:
+            # pydantic's own JSON parser, straight to the model: a 256² grid as rows in
+            # ~40 us (json.loads and the model take ~10x that); any problem goes the
+            # ordinary way below, which names it as FastAPI would
+            return model.model_validate_json(raw)
+        except ValidationError:
+            pass
+    else:
         fast = _parse_fast(model, raw)
         if fast is not None:
             return fast
@@ -267,6 +279,9 @@ def _rows(raw: bytes, start: int) -> tuple[int, np.ndarray | None]:
     end = raw.find(b"]", start)  # rows hold no brackets
     if end < 0:
         return 0, None
+    free = _even_rows(raw, start + 1, end)
+    if free is not None:
+        return end + 1, free
     parts: list[np.ndarray] = []
     width = None
     for a, b in _pieces(raw, start + 1, end, b","):
@@ -278,6 +293,66 @@ def _rows(raw: bytes, start: int) -> tuple[int, np.ndarray | None]:
     if not parts:
         return 0, None
     return end + 1, np.concatenate(parts)
+
+
+_WS_BYTES = b" \t\n\r"
+
+
+def _even_rows(raw: bytes, a: int, b: int) -> np.ndarray | None:
+    """The cells of ``"..#", "#..", ...`` in ``raw[a:b]`` when every row is as wide and every
+    separator the same bytes (as a JSON writer lays out a list, compact or indented), or None.
+
+    A few strided passes per block of rows over the text itself (no copy of it): each row
+    starts and ends with a quote, each separator equals the first one (a comma in white
+    space), every cell is one of ``.#@``.
+    """
+    first = raw.find(b'"', a, b)
+    if first < 0 or raw[a:first].strip(_WS_BYTES):
+        return None
+    close = raw.find(b'"', first + 1, b)
+    last = raw.rfind(b'"', first + 1, b)  # the last row's closing quote
+    if close < 0 or raw[last + 1 : b].strip(_WS_BYTES):
+        return None
+    width, span = close - first - 1, last + 1 - first
+    following = raw.find(b'"', close + 1, b)
+    sep = b"" if following < 0 else raw[close + 1 : following]
+    if width < 1 or (following >= 0 and sep.strip(_WS_BYTES) != b","):
+        return None
+    stride = width + 2 + len(sep)
+    height, extra = divmod(span + len(sep), stride)
+    if extra or (following < 0 and height != 1):
+        return None
+    text = np.frombuffer(raw, dtype=np.uint8, count=span, offset=first)
+    rows = np.lib.stride_tricks.as_strided(
+        text, shape=(height, width + 2), strides=(stride, 1), writeable=False
+    )
+    gaps = np.lib.stride_tricks.as_strided(
+        text[width + 2 :] if height > 1 else text,
+        shape=(height - 1, len(sep)),
+        strides=(stride, 1),
+        writeable=False,
+    )
+    want_gap = np.frombuffer(sep, dtype=np.uint8)
+    free = np.empty((height, width), dtype=bool)
+    step = max(1, CHUNK // stride)  # rows per pass: no single call holds the GIL for long
+    for top in range(0, height, step):
+        block = rows[top : top + step]
+        cells = block[:, 1 : width + 1]
+        out = free[top : top + step]
+        np.equal(cells, _DOT, out=out)
+        known = (
+            np.count_nonzero(out)
+            + np.count_nonzero(cells == _HASH)
+            + np.count_nonzero(cells == _AT)
+        )
+        if (
+            known != cells.size
+            or not (block[:, 0] == _QUOTE_BYTE).all()
+            or not (block[:, width + 1] == _QUOTE_BYTE).all()
+            or not (gaps[top : top + step] == want_gap).all()
+        ):
+            return None
+    return free
 
 
 def _row_piece(buf: np.ndarray, *, trailing_comma: bool) -> np.ndarray | None:

@@ -82,7 +82,10 @@ class BodyLimit:
                 return await receive()
             wait = min(self.idle_seconds, deadline - time.monotonic())
             try:
-                message = await asyncio.wait_for(receive(), timeout=max(wait, 0.0))
+                # a timeout on this task, not wait_for's new task per message (an extra loop
+                # turn per request); a body already in returns at once
+                async with asyncio.timeout(max(wait, 0.0)):
+                    message = await receive()
             except TimeoutError:
                 slow = wait < self.idle_seconds
                 return await refuse(

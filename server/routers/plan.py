@@ -16,6 +16,7 @@ from server.offload import json_bytes, json_response
 from server.schemas import PlanRequest, PlanResponse
 
 router = APIRouter(prefix="/api", tags=["plan"])
+_PARAM_KEYS = frozenset(planning.DEFAULT_PARAMS) & frozenset(PlanRequest.model_fields)
 
 
 def _plan_json(raw: bytes, settings) -> bytes:
@@ -25,7 +26,13 @@ def _plan_json(raw: bytes, settings) -> bytes:
     goals = costs.check_goals(body.goal, free)
     cost = costs.cost_from_json(body.cost, free.shape)
     periodic = grids.check_periodic(body.periodic, free.shape)
-    params = planning.merge_params(None, body.model_dump(include=set(planning.DEFAULT_PARAMS)))
+    # the dump has every key the request has, defaults filled in (noise whole): a shallow
+    # merge over the defaults is merge_params without its deep copies
+    params = {
+        **planning.DEFAULT_PARAMS,
+        "noise": dict(planning.DEFAULT_NOISE),
+        **body.model_dump(include=_PARAM_KEYS),
+    }
     planning.check_params(params, ndim=free.ndim)
     kwargs = planning.plan_kwargs(params)
     goal = goals[0] if len(goals) == 1 else list(goals)

@@ -11,7 +11,7 @@ from fastapi.exceptions import RequestValidationError
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from core.maps import parse_rows
+from core.maps import format_rows, parse_rows
 from server import bodies
 from server.errors import validation_detail
 from server.schemas import PaintRequest, PlanRequest, SessionPatch
@@ -80,7 +80,7 @@ def plan_bodies(draw) -> bytes:
 
 
 def fast(model, raw: bytes, monkeypatch, chunk: int = 8):
-    monkeypatch.setattr(bodies, "SMALL_BYTES", 0)  # every body takes the numpy path
+    monkeypatch.setattr(bodies, "NUMPY_BYTES", 0)  # every body takes the numpy path
     monkeypatch.setattr(bodies, "CHUNK", chunk)  # in many small pieces
     return bodies.parse(model, raw)
 
@@ -121,6 +121,48 @@ def test_grid_bodies_parse_alike_on_both_paths(raw, chunk):
         assert got.grid.rows == want.grid.rows
 
 
+@settings(max_examples=400, deadline=None)
+@given(st.one_of(plan_bodies(), paint_bodies()), st.booleans())
+def test_pydantics_json_parser_gives_the_ordinary_model_or_defers_to_it(raw, twice):
+    # bodies under NUMPY_BYTES go through model_validate_json; a key seen twice as well
+    if twice:
+        raw = raw[:-1] + b', "start": [1, 0]}'
+    model = PaintRequest if b'"cells"' in raw else PlanRequest
+    got = outcome(lambda: bodies.parse(model, raw))
+    want = outcome(lambda: ordinary(model, raw))
+    if want == "malformed":
+        assert isinstance(got, tuple) and got[1].startswith("body: malformed JSON")
+    elif isinstance(want, tuple):
+        assert got == want
+    else:
+        assert got.model_dump() == want.model_dump()
+        assert getattr(got, "_free", None) is None and getattr(got, "_cells", None) is None
+
+
+@pytest.mark.parametrize("indent", [None, 0, 2, "\t"])
+@pytest.mark.parametrize("separators", [(",", ":"), (", ", ": "), (" ,  ", ":")])
+def test_evenly_laid_out_rows_take_the_strided_numpy_path(indent, separators, monkeypatch):
+    free = np.random.default_rng(2).random((37, 53)) < 0.6
+    free[0, :3] = [True, False, False]  # "." "#" and "@" below
+    rows = ["".join("." if v else "#" for v in row) for row in free]
+    rows[0] = ".#@" + rows[0][3:]
+    raw = json.dumps(
+        {"grid": {"rows": rows}, "start": [0, 0], "goal": [0, 0]},
+        indent=indent,
+        separators=separators if indent is None else (separators[0].rstrip(), separators[1]),
+    ).encode()
+    start = raw.index(b"[", raw.index(b'"rows"'))
+    end = raw.index(b"]", start)
+    monkeypatch.setattr(bodies, "CHUNK", 200)  # several blocks of rows
+    np.testing.assert_array_equal(bodies._even_rows(raw, start + 1, end), free)
+    body = fast(PlanRequest, raw, monkeypatch, chunk=200)
+    np.testing.assert_array_equal(body.grid._free, free)
+    # one separator unlike the others: not even, the piecewise path still reads it
+    uneven = raw.replace(b'",', b'" ,', 1) if b'" ,' not in raw else raw.replace(b'" ,', b'",', 1)
+    assert bodies._even_rows(uneven, start + 1, uneven.index(b"]", start)) is None
+    np.testing.assert_array_equal(fast(PlanRequest, uneven, monkeypatch, 200).grid._free, free)
+
+
 def test_a_big_paint_takes_the_numpy_path_and_keeps_every_cell():
     rng = np.random.default_rng(0)
     cells = rng.integers(0, 65536, size=(200_000, 2))
@@ -131,9 +173,11 @@ def test_a_big_paint_takes_the_numpy_path_and_keeps_every_cell():
 
 
 def test_a_big_grid_takes_the_numpy_path_and_a_key_seen_twice_does_not():
-    free = np.random.default_rng(1).random((300, 400)) < 0.7
-    rows = ["".join("." if v else "#" for v in row) for row in free]
-    body = bodies.parse(SessionPatch, json.dumps({"grid": {"rows": rows}}).encode())
+    free = np.random.default_rng(1).random((1100, 1000)) < 0.7
+    rows = format_rows(free)
+    raw = json.dumps({"grid": {"rows": rows}}).encode()
+    assert len(raw) >= bodies.NUMPY_BYTES
+    body = bodies.parse(SessionPatch, raw)
     np.testing.assert_array_equal(body.grid._free, free)
     raw = json.dumps({"grid": {"rows": rows}, "params": {"noise": {"seed": 1}}, "rows": 1})
     with pytest.raises(RequestValidationError) as info:
