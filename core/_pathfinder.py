@@ -156,7 +156,7 @@ class PathFinder:
             out.reason = UNREACHABLE
             out.ticks = None
             return build_result(out, "astar")
-        out.runs.append(path[1:])
+        out.add(path)
         out.cost = float(along[-1])
         out.ticks = round(out.cost) + 1 if self._hops else None
         out.reached = True

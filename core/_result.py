@@ -94,10 +94,13 @@ class Walk:
     warnings: list[str] = field(default_factory=list)
     reached: bool = False
     runs: list = field(default_factory=list)  # (k, ndim) arrays or lists of cells
+    first: np.ndarray | None = None  # the first run as added, start included
 
     def add(self, cells) -> None:
         """Append one run's cells (its first cell is where the walk stands)."""
-        self.runs.append(np.asarray(cells, dtype=np.int64).reshape(-1, len(self.start))[1:])
+        arr = np.asarray(cells, dtype=np.int64).reshape(-1, len(self.start))
+        self.first = arr if not self.runs else None  # a one-run walk is that run
+        self.runs.append(arr[1:])
 
     def here(self) -> tuple[int, ...]:
         """The cell the robot stands on."""
@@ -108,6 +111,8 @@ class Walk:
 
     def cells(self) -> np.ndarray:
         """Every visited cell, start first, as a ``(k, ndim)`` int64 array."""
+        if len(self.runs) == 1 and self.first is not None:
+            return self.first
         first = np.array([self.start], dtype=np.int64)
         return np.concatenate([first, *self.runs]) if self.runs else first
 
@@ -122,7 +127,7 @@ def build_result(walk: Walk, engine: str) -> PlanResult:
         ticks=walk.ticks,
         engine=engine,
         replans=walk.replans,
-        stop=tuple(int(v) for v in path[-1]),
+        stop=tuple(path[-1].tolist()),
         reason=walk.reason,
         lta=walk.lta,
         early_stops=list(walk.early_stops),
