@@ -246,6 +246,8 @@ class NeuralField:
             self._history = OutputHistory(self.shape, self.max_delay) if self._delayed else None
             self._delays_cache = None
         self._lta_noisy = None  # binary path with state LTA noise: float LTA kept per tick
+        # after an edit of a noisy field: the noise part of the LTA (lta = clean + this)
+        self._noise_part = None
 
     def _choose(self, implementation) -> str:
         """The implementation to run, and ``warnings`` when the theorem's ``A`` is missing."""
@@ -315,6 +317,11 @@ class NeuralField:
 
     # -- state ---------------------------------------------------------------------------
     @property
+    def _noisy(self) -> bool:
+        """The compiled field carries state LTA noise (its LTA is not the closed form)."""
+        return self._lta_noisy is not None or self._noise_part is not None
+
+    @property
     def sta(self) -> np.ndarray:
         """Short-term activity x (float64 of the grid's shape, a copy)."""
         return self._bin.sta() if self._bin is not None else self._sta.copy()
@@ -332,6 +339,8 @@ class NeuralField:
             return self._lta.copy()
         if self._lta_noisy is not None:
             return self._lta_noisy.copy()
+        if self._noise_part is not None:
+            return self._bin.lta() + self._noise_part
         return self._bin.lta()
 
     def active_packed(self) -> tuple[np.ndarray, int]:
@@ -357,7 +366,7 @@ class NeuralField:
         factor = int(factor)
         if factor < 1:
             raise ValueError(f"factor: must be >= 1, got {factor}")
-        if self._bin is not None and self._lta_noisy is None:
+        if self._bin is not None and not self._noisy:
             return self._bin.lta_block_max(factor)
         lta = np.maximum(self.lta, 0.0)
         h, w = lta.shape
@@ -395,6 +404,9 @@ class NeuralField:
         if self._bin is not None:
             if lta_noise is None:
                 self._bin.step()
+            elif self._noise_part is not None:  # edited: the clean field plus its noise
+                self._bin.step()
+                self._noise_part += self._lam() * lta_noise
             else:  # same float operations, in the same order, as reference_step
                 if self._lta_noisy is None:
                     self._lta_noisy = np.zeros(self.shape)
@@ -477,17 +489,19 @@ class NeuralField:
     @property
     def quiet(self) -> bool:
         """Whether the wave can bring nothing new: settled, no wavefront left (so a neuron
-        that has not fired never will).  Only the compiled unit-delay field knows; any
-        other field answers False."""
-        if self._bin is None or self._delayed or self.tick == 0:
+        that has not fired never will).  Only the compiled field knows; the reference
+        implementation answers False."""
+        if self._bin is None or self.tick == 0:
             return False
         b = self._bin
+        if self._delayed:
+            return not b.living and int(b.queued[0]) == 0
         return not b.living and b.span[0] == b.span[1]
 
     def lta_at(self, cell) -> float:
         """The LTA of one neuron (cheap: no copy of the field)."""
         cell = tuple(cell)
-        if self._bin is not None and self._lta_noisy is None:
+        if self._bin is not None and not self._noisy:
             r = int(self._bin.rho[self._lat.index(cell)])
             return float(self.tick - r) if 0 <= r < self.tick else 0.0
         return float(self.lta[cell] if self._bin is not None else self._lta[cell])
@@ -527,17 +541,23 @@ class NeuralField:
                 best, top = m, value
         return best
 
-    def edit(self, *, free=None, goal=None) -> bool:
-        """Change the map (``free``, the whole grid, same shape) and/or the goal(s) while the
-        field runs, without restarting it; returns whether it follows the change in place.
+    def edit(self, *, free=None, goal=None, cost=None) -> bool:
+        """Change the map (``free``, the whole grid, same shape), the goal(s) and/or the cost
+        layer (``cost``, the whole layer; ``None`` keeps the current one, an array of ones
+        is plain ground) while the field runs, without restarting it; returns whether it
+        follows the change in place.
 
-        The compiled unit-delay field (``implementation="binary"``, the chebyshev metric
-        without costs, no LTA noise) follows it with the two local rules of
+        The compiled field (``implementation="binary"``: any integer metric, conduction
+        delays, cost layers, state LTA noise) follows it with the two local rules of
         ``core._field_living``: neurons whose wave lost its way are re-initialised, and
-        the relaxation of Eq. 6 refills them in phase with the goal; ticks go on and
-        :attr:`settled` turns True once the field is the new map's field at the current
-        tick.  Any other field restarts from tick 0 on the new map (returns False).
-        Nothing changes when an argument is rejected.
+        the relaxation of Eq. 6 (with the delays, at their speed) refills them in phase
+        with the goal; ticks go on and :attr:`settled` turns True once the field is the new
+        map's field at the current tick.  With state LTA noise the noise keeps being added
+        at every tick and a re-initialised neuron's noise starts again from 0 (its
+        ``w = 0``), so settled means the clean part is the new map's.  The reference
+        implementation (STA noise, or ``A`` below the period-2 bound, where the wave has no
+        closed form) restarts from tick 0 on the new map and returns False.  Nothing
+        changes when an argument is rejected.
 
         >>> free = np.ones((1, 5), dtype=bool)
         >>> field = NeuralField(free, goal=(0, 0))
@@ -548,33 +568,66 @@ class NeuralField:
         >>> field.run(3)
         >>> field.settled, field.tick, field.lta.tolist()
         (True, 9, [[9.0, 8.0, 0.0, 0.0, 0.0]])
+        >>> field.edit(free=np.ones((1, 5), dtype=bool), cost=[[1, 3, 1, 1, 1]])
+        True
+        >>> field.run(6)
+        >>> field.settled, field.lta.tolist()
+        (True, [[15.0, 14.0, 11.0, 10.0, 9.0]])
         """
         obstacles = self._obstacles if free is None else check_free(free)
         if obstacles.shape != self.shape:
             raise ValueError(f"free must have shape {self.shape}, got {obstacles.shape}")
-        cost = self.cost
+        cost = self.cost if cost is None else check_cost(cost, obstacles)
         new_free = obstacles if cost is None else obstacles & np.isfinite(cost)
         goals = self.goals if goal is None else check_goals(goal, obstacles)
         for i, g in enumerate(goals):
             check_not_blocked(g, new_free, "goal" if len(goals) == 1 else f"goal[{i}]")
+        longest = max_delay(self.kernel, cost, new_free)  # refuses what it cannot realise
         new_free = new_free.copy()
         new_free.flags.writeable = False
         self._obstacles = obstacles.copy()
+        self.cost = cost
         self.free = new_free
         self.goals = goals
         self.goal = goals[0]
+        self.max_delay = longest
         self._lat = Lattice(self.free, self.periodic, self.corner_cutting)
         self._masks_cache = None
         self._lam_cache = None
-        if self._bin is not None and self._lta_noisy is None and not self._delayed:
+        delayed = not (is_chebyshev(self.kernel) and longest == 1)
+        if self._bin is None or self.tick == 0:  # at tick 0 the new map's field is at rest
+            self._delayed = delayed
+            self._start()
+            return self.tick == 0 and self._bin is not None
+        if self._lta_noisy is not None:  # from now on: the clean field plus its noise
+            self._noise_part = self._lta_noisy - self._bin.lta()
+            self._lta_noisy = None
+        from ._field_cost import CostState
+
+        if type(self._bin) is not CostState and not delayed:
             self._bin.edit(self._lat, list(goals))
-            return True
-        self._start()
-        return False
+        else:
+            pcost = self._lat.pad(
+                np.ones(self.shape) if cost is None else np.where(self.free, cost, 1.0), fill=1.0
+            )
+            pending = None
+            if type(self._bin) is not CostState:  # the first delay longer than one tick
+                base = move_costs(self.kernel)[self._allowed]
+                self._bin, pending = CostState.from_unit(self._bin, base, self._allowed, longest)
+            self._bin.edit(self._lat, list(goals), pcost, longest, pending)
+            self._delayed = True
+        if self._noise_part is not None:  # re-initialised neurons: w = 0, noise and all
+            lat = self._lat
+            inverse = np.full(lat.size, -1, dtype=np.int64)
+            inverse[lat.view(np.arange(lat.size)).ravel()] = np.arange(self.free.size)
+            flat = self._noise_part.reshape(-1)
+            flat[inverse[self._bin.last_purged]] = 0.0
+            self._noise_part[~self.free] = 0.0
+        return True
 
     def lta_padded(self):
         """``(lattice, flat padded LTA)`` for the engines (the binary path avoids a copy)."""
-        if self._bin is not None and self._lta_noisy is None:
+        if self._bin is not None and not self._noisy:
             return self._lat, self._bin.lta_padded()
         flat = np.zeros(self._lat.size)
         flat.reshape(self._lat.pshape)[self._lat.interior] = self.lta

@@ -259,10 +259,12 @@ class BinaryState:
             edited, lat.pfree, lat.offsets, lat.canon, lat.wrap, self._mark, self._dirty
         )
         args = (lat.pfree, lat.canon, lat.wrap, lat.offsets, lat.side_start, lat.side_offsets)
-        self.purged = purge(
-            *args, self.rho, self.isgoal, self._dirty[:n].copy(), self._queue, self._mark, self._new
-        )
-        seeds = [edited, self._new[: self.purged].copy(), pending]
+        # the cells an earlier edit is still refilling may have lost their support to a
+        # neighbour that fell last tick (they fall next tick): rule 1 looks at them too
+        seeds = np.concatenate([self._dirty[:n], pending]).astype(self._dirty.dtype)
+        self.purged = purge(*args, self.rho, self.isgoal, seeds, self._queue, self._mark, self._new)
+        self.last_purged = self._new[: self.purged].copy()
+        seeds = [edited, self.last_purged, pending]
         self.lat = lat
         self.sources = sources
         cells = sorted_unique(np.concatenate(seeds), lat.size)

@@ -223,6 +223,9 @@ class CostState(BinaryState):
         self.prv = np.full(lat.size, -1, dtype=np.int64)
         self.queued = np.zeros(1, dtype=np.int64)
         self.order = None  # the unit kernel's activation order is not used here
+        self.allowed = np.asarray(allowed, dtype=np.bool_)
+        self.since = None  # after an edit: the tick each value was last set (the rules' clock)
+        self.fast = None
 
     def _cost_args(self):
         off, side_start, side_off = self.table
@@ -231,9 +234,140 @@ class CostState(BinaryState):
 
     def run_until(self, stop: int, ticks: int) -> int:
         """Tick until padded cell ``stop`` is active (-1: never), at most ``ticks`` times."""
+        total = 0
+        if self.living:
+            total = self._live(stop, ticks)
+            if self.living or total == ticks or (stop >= 0 and self.is_active(stop)):
+                return total
         queue = (self.rho, self.tent, self.head, self.nxt, self.prv, self.queued)
-        done = _run(*self._cost_args(), *queue, self.sources, self.tick, ticks, stop)
+        done = _run(*self._cost_args(), *queue, self.sources, self.tick, ticks - total, stop)
         self.tick += done
+        return total + done
+
+    # -- edits (core._field_living, the rules with delays) --------------------------------
+    @property
+    def settled(self) -> bool:
+        """Whether the field is the exact field of its map again: no fast signal is due."""
+        return not self.living or int(self.fast[0]) < self.tick
+
+    @classmethod
+    def from_unit(cls, unit: BinaryState, base, allowed, max_delay) -> tuple[CostState, np.ndarray]:
+        """The delayed state of a unit-delay field (every delay 1 so far), and the cells its
+        rules would look at next (its wavefront, or the cells of an edit being followed)."""
+        lat = unit.lat
+        state = cls(lat, [], unit.y, base, allowed, np.ones(lat.size), max_delay)
+        state.sources = unit.sources
+        state.isgoal = unit.isgoal.copy()
+        state.rho = unit.rho.astype(np.int64)
+        state.tick = unit.tick
+        if unit.living:
+            pending = unit._dirty[: unit.ndirty].astype(np.int64)
+        else:
+            pending = unit.order[unit.span[0] : unit.span[1]].astype(np.int64)
+        return state, pending
+
+    def edit(self, lat: Lattice, goals, pcost=None, max_delay=None, pending=None) -> None:
+        """Take the new map ``lat`` (same shape), goals and flat padded costs ``pcost``
+        (default: unchanged); the weighted rules follow the change from the next tick on.
+        ``pending``: more cells to look at (see :meth:`from_unit`)."""
+        from ._field_binary import sorted_unique
+        from ._field_living import neighbourhoods, purge_delayed, queued_cells, wake_all
+
+        n = self.tick
+        self.edited = True
+        self._planes = None
+        if pcost is None:
+            pcost = self.pcost
+        if self.since is None:  # so far every value came with the plain wave, at its tick
+            self.since = self.rho.copy()
+            self.fast = np.full(1, -1, dtype=np.int64)
+            self._popped = np.empty(lat.size, dtype=np.int64)
+            self._newv = np.empty(lat.size, dtype=np.int64)
+            self._later = np.empty(lat.size, dtype=np.int64)
+            self._mark = np.zeros(lat.size, dtype=np.bool_)
+            self._queue = np.empty(lat.size, dtype=np.int64)
+            self._cells = np.empty(lat.size, dtype=np.int64)
+            # the plain wave leaves its last tentative tick on fired cells: keep the queue's
+            count = queued_cells(self.head, self.nxt, self._cells)
+            keys = self.tent[self._cells[:count]]
+            self.tent[:] = NONE
+            self.tent[self._cells[:count]] = keys
+        if max_delay is not None and int(max_delay) + 1 > self.head.size:
+            self._grow(int(max_delay) + 1)
+        old = self.lat
+        real = old.view(np.arange(old.size))
+        moved = real[old.view(old.pfree) != lat.view(lat.pfree)]
+        recosted = real[old.view(self.pcost) != lat.view(pcost)]
+        self.rho[moved] = np.where(lat.pfree[moved], -1, -2)
+        sources = lat.indices(goals)
+        self.isgoal[self.sources] = False
+        self.isgoal[sources] = True
+        lit = sources[self.rho[sources] != 0]
+        self.rho[lit] = 0  # a new goal fires with the goal's count, as if lit last tick
+        self.since[lit] = n - 1
+        edited = sorted_unique(
+            np.concatenate([moved, recosted, self.sources, sources]).astype(np.int64), lat.size
+        )
+        self.lat = lat
+        self.sources = sources
+        self.pcost = pcost
+        self.table = lat.table(self.allowed)
+        args = self._cost_args()
+        nq = queued_cells(self.head, self.nxt, self._cells)
+        extra = [] if pending is None else [np.asarray(pending, dtype=np.int64)]
+        look = sorted_unique(np.concatenate([edited, *extra]), lat.size)
+        k = neighbourhoods(
+            look, lat.pfree, lat.offsets, lat.canon, lat.wrap, self._mark, self._queue
+        )
+        seeds = np.concatenate([self._queue[:k], self._cells[:nq]])
+        self.purged = purge_delayed(
+            *args, self.rho, self.isgoal, seeds, self._queue, self._mark, self._popped
+        )
+        self.last_purged = self._popped[: self.purged].copy()
+        look = sorted_unique(np.concatenate([look, self.last_purged]), lat.size)
+        k = neighbourhoods(
+            look, lat.pfree, lat.offsets, lat.canon, lat.wrap, self._mark, self._queue
+        )
+        wake_all(self._queue[:k], n, self.tent, self.head, self.nxt, self.prv, self.queued)
+        self.fast[0] = max(int(self.fast[0]), n)
+        self.living = True
+
+    def _grow(self, size: int) -> None:
+        """A ring of ``size`` buckets (a longer delay than any so far), same queue."""
+        from ._field_living import queued_cells, wake_all
+
+        cells = np.empty(self.lat.size, dtype=np.int64)
+        count = queued_cells(self.head, self.nxt, cells)
+        cells = cells[:count]
+        keys = self.tent[cells].copy()
+        self.head = np.full(size, -1, dtype=np.int64)
+        self.tent[cells] = NONE
+        self.queued[0] = 0
+        for t in np.unique(keys):
+            wake_all(
+                cells[keys == t], int(t), self.tent, self.head, self.nxt, self.prv, self.queued
+            )
+
+    def _live(self, stop: int, ticks: int) -> int:
+        from ._field_living import living_ticks_delayed
+
+        queue = (self.tent, self.head, self.nxt, self.prv, self.queued, self.fast)
+        done = living_ticks_delayed(
+            *self._cost_args(),
+            self.rho,
+            self.since,
+            self.isgoal,
+            *queue,
+            self._popped,
+            self._newv,
+            self._later,
+            self.tick,
+            ticks,
+            stop,
+        )
+        self.tick += done
+        if self.queued[0] == 0:  # nothing left to follow and nothing to fire: a plain field
+            self.living = False
         return done
 
     def sta(self) -> np.ndarray:

@@ -41,8 +41,50 @@ the stale value of a neighbour not reset yet and the region counts to infinity, 
 distance-vector problem); a goal re-emitting waves periodically (no faster than restarting:
 a cell's reading is right only once the latest wave has passed it).
 
-This module is the compiled form of both rules on the wavefront kernel's state (``rho`` on
-the padded lattice, ``core._field_binary``), for the unit-delay field.
+**Conduction delays** (integer metrics, custom kernels, per-cell costs: ``core._delays``,
+``docs/cost_field.md``).  There ``m``'s output reaches a neighbour ``k`` that hears it
+``delay(k, m) = base(m - k) * cost[m]`` ticks later, and a neuron first fires at
+``1 + D``, ``D_k = min_m D_m + delay(k, m)``; the state is again ``E`` (``rho`` of the
+bucket-queue kernel, ``core._field_cost``).  The two rules with weights:
+
+1. **support** — ``k`` is explained by a neighbour ``m`` it hears when ``E_m + delay(k, m)
+   = E_k``; an unexplained reached neuron is re-initialised, and so are, in turn, the
+   neurons it explained.  Delays are ``>= 1``, so support is still acyclic (a supporter is
+   strictly closer) and it leaves every remaining ``E`` the cost of a walk of the new map
+   down to a goal, ``E >= D``.  The delays checked are the new map's: painting a cost on
+   ``m`` breaks the support of every neighbour that heard ``m`` through it.
+2. **relaxation at the delays' speed** — Eq. 6 again, but a neuron hears a neighbour's
+   value only as the delay line brings it: ``m``'s value set at tick ``s`` reaches ``k`` at
+   ``s + delay(k, m)``, and then ``E_k = min(E_k, E_m + delay)``.  Since ``E_m <= s``, an
+   offer heard at tick ``n`` is ``<= n``: the neuron fires in phase with the goal, and the
+   unit rule's ``E <= n`` gate holds by itself.  Without an edit the value set at ``s`` is
+   ``E_m = s`` and this is the wave of delays, one bucket a tick.  The kernel is
+   event-driven: a change at ``s`` wakes each neighbour that hears it at ``s + delay``
+   (Dial's ring of ``max_delay + 1`` buckets); a neuron that wakes before a better offer
+   has arrived wakes again when it arrives.
+
+A change with ``E < n`` (below the plain wave) is a *fast* signal; the field is
+``settled`` once none is due any more.  Then ``E = D`` wherever ``D < n``, by induction
+along a shortest way: the goal is right; if ``m`` (``E_m = D_m``, set at ``s``) is ``k``'s
+predecessor, it woke ``k`` at ``s + delay``, which is ``D_k < n`` (``s = D_m``: the plain
+wave, done) or a fast wake-up (``s > D_m``: done too, none is due), and ``k`` took
+``D_m + delay = D_k``.  Rule 2 never goes below ``D`` (``E_m + delay >= D_m + delay >= D_k``),
+so the field is the new map's at tick ``n`` and from then on fires as its wave does.  A
+first cost paint on a unit-delay field hands its state to the delayed kernel (every value
+set so far came over delays of one tick) and goes on there.
+
+**State LTA noise** (``lta_noise_model`` ``state``/``state_positive``: ``w`` gets noise at
+every tick) changes nothing in the phase, so the rules are the same; the noise keeps being
+added at every tick, and a re-initialised neuron (``x = w = 0``), like a blocked one
+(``lambda = 0``), starts its noise again from 0.  So a settled noisy field is the new
+map's clean field plus, on each neuron, the noise gathered since it was last
+re-initialised (the whole run, for every neuron the edit did not touch).  The numpy
+reference (STA noise, or ``A`` below the period-2 bound, where no phase is defined) has
+no such state and restarts.
+
+This module is the compiled form of both rules on the wavefront kernels' state (``rho`` on
+the padded lattice): ``purge``/``living_ticks`` for the unit-delay field
+(``core._field_binary``), ``purge_delayed``/``living_ticks_delayed`` for delays.
 """
 
 from __future__ import annotations
@@ -223,3 +265,240 @@ def living_ticks(
             if s >= 0 and (n - s) % 2 == 0:  # active at n + 1
                 break
     return done, ndirty, calm
+
+
+# -- conduction delays (core._field_cost): the same two rules, weighted -------------------
+# ``NONE`` (no wake-up tick) is core._field_cost.NONE; repeated to keep this module free of
+# a cycle with it.
+_NONE = np.iinfo(np.int64).max
+
+
+@numba.njit(cache=True, nogil=True)
+def _delay(base, pcost, j, m):
+    return np.int64(base[j] * pcost[m] + 0.5)
+
+
+@numba.njit(cache=True, nogil=True)
+def _wake(k, t, tent, head, nxt, prv, queued):
+    """Queue ``k`` to look at its neighbours at tick ``t`` (each cell is queued once, at its
+    earliest wake-up; a later one is found again when it looks, see ``living_ticks_delayed``)."""
+    old = tent[k]
+    if t >= old:
+        return
+    size = head.size
+    if old != _NONE:  # unlink from its bucket
+        a = prv[k]
+        z = nxt[k]
+        if a >= 0:
+            nxt[a] = z
+        else:
+            head[old % size] = z
+        if z >= 0:
+            prv[z] = a
+    else:
+        queued[0] += 1
+    tent[k] = t
+    b = t % size
+    first = head[b]
+    nxt[k] = first
+    prv[k] = -1
+    if first >= 0:
+        prv[first] = k
+    head[b] = k
+
+
+@numba.njit(cache=True, nogil=True)
+def wake_all(cells, t, tent, head, nxt, prv, queued):
+    for k in cells:
+        _wake(k, t, tent, head, nxt, prv, queued)
+
+
+@numba.njit(cache=True, nogil=True)
+def queued_cells(head, nxt, out):
+    """The cells waiting in the buckets, into ``out``; returns how many."""
+    n = 0
+    for b in range(head.size):
+        v = head[b]
+        while v >= 0:
+            out[n] = v
+            n += 1
+            v = nxt[v]
+    return n
+
+
+@numba.njit(cache=True, nogil=True)
+def purge_delayed(
+    pfree, canon, wrap, off, side_start, side_off, base, pcost, rho, isgoal, seeds, queue, inq, out
+):
+    """Rule 1 with delays: a reached neuron ``k`` is supported when some neighbour ``m`` it
+    hears has ``D_m + delay(k, m) = D_k``; re-initialise the unsupported ones, then look
+    again at the neurons that heard them.  Writes the re-initialised into ``out``."""
+    head = 0
+    tail = 0
+    size = queue.size
+    for k in seeds:
+        if not inq[k]:
+            inq[k] = True
+            queue[tail % size] = k
+            tail += 1
+    count = 0
+    nm = off.size
+    corner = side_off.size > 0
+    while head < tail:
+        k = queue[head % size]
+        head += 1
+        inq[k] = False
+        r = rho[k]
+        if r < 0 or not pfree[k] or isgoal[k]:
+            continue
+        supported = False
+        for j in range(nm):
+            if corner and not _sides_free(pfree, k, 1, j, side_start, side_off):
+                continue
+            m = k + off[j]
+            if wrap:
+                m = canon[m]
+            rm = rho[m]
+            if rm >= 0 and rm + _delay(base, pcost, j, m) == r:
+                supported = True
+                break
+        if supported:
+            continue
+        rho[k] = -1
+        out[count] = k
+        count += 1
+        for j in range(nm):  # the neurons that hear k (they move into k with the move j)
+            if corner and not _sides_free(pfree, k, -1, j, side_start, side_off):
+                continue
+            h = k - off[j]
+            if wrap:
+                h = canon[h]
+            if rho[h] == r + _delay(base, pcost, j, k) and not inq[h]:
+                inq[h] = True
+                queue[tail % size] = h
+                tail += 1
+    return count
+
+
+@numba.njit(cache=True, nogil=True)
+def living_ticks_delayed(
+    pfree,
+    canon,
+    wrap,
+    off,
+    side_start,
+    side_off,
+    base,
+    pcost,
+    rho,
+    since,
+    isgoal,
+    tent,
+    head,
+    nxt,
+    prv,
+    queued,
+    fast,
+    popped,
+    new,
+    later,
+    tick,
+    ticks,
+    stop,
+):
+    """Up to ``ticks`` ticks of rule 2 with conduction delays from ``tick``: each tick the
+    neurons due to wake up look at what they hear (``m``'s value is heard by ``k`` from
+    ``since[m] + delay(k, m)`` on) and take the best offer ``D_m + delay`` if it is lower.
+    A change at tick ``n`` wakes each neighbour that hears it at ``n + delay``; a change
+    below the plain wave (``D < n``) is a *fast* signal and ``fast[0]`` is the last tick
+    one is due (settled = none left).  Stops once ``stop`` is active or nothing is queued.
+    Returns the ticks done."""
+    corner = side_off.size > 0
+    nm = off.size
+    size = head.size
+    done = 0
+    big = np.int64(1) << 60
+    while done < ticks and queued[0] > 0:
+        n = tick + done
+        b = n % size
+        cnt = 0
+        v = head[b]
+        head[b] = -1
+        while v >= 0:  # take the bucket off the queue first: look from the old values
+            after = nxt[v]
+            tent[v] = _NONE
+            queued[0] -= 1
+            popped[cnt] = v
+            cnt += 1
+            v = after
+        for i in range(cnt):
+            k = popped[i]
+            r = rho[k]
+            later[i] = _NONE
+            if not pfree[k]:
+                new[i] = r
+                continue
+            if isgoal[k]:
+                new[i] = 0
+                continue
+            best = big
+            for j in range(nm):
+                if corner and not _sides_free(pfree, k, 1, j, side_start, side_off):
+                    continue
+                m = k + off[j]
+                if wrap:
+                    m = canon[m]
+                rm = rho[m]
+                if rm < 0:
+                    continue
+                d = _delay(base, pcost, j, m)
+                if since[m] + d <= n and rm + d < best:
+                    best = rm + d
+            v = best if best < big and (r < 0 or best < r) else r
+            new[i] = v
+            top = big if v < 0 else v
+            for j in range(nm):  # offers not heard yet that would be better: wake then
+                if corner and not _sides_free(pfree, k, 1, j, side_start, side_off):
+                    continue
+                m = k + off[j]
+                if wrap:
+                    m = canon[m]
+                rm = rho[m]
+                if rm < 0:
+                    continue
+                d = _delay(base, pcost, j, m)
+                at = since[m] + d
+                if at > n and rm + d < top:
+                    if at < later[i]:
+                        later[i] = at
+                    if rm < since[m] and at > fast[0]:
+                        fast[0] = at
+        for i in range(cnt):
+            k = popped[i]
+            v = new[i]
+            if v != rho[k]:
+                rho[k] = v
+                since[k] = n
+                for j in range(nm):  # wake the neurons that hear k when they hear it
+                    if corner and not _sides_free(pfree, k, -1, j, side_start, side_off):
+                        continue
+                    h = k - off[j]
+                    if wrap:
+                        h = canon[h]
+                    rh = rho[h]
+                    if rh == -2 or isgoal[h]:
+                        continue
+                    d = _delay(base, pcost, j, k)
+                    if rh >= 0 and v + d >= rh:
+                        continue  # nothing to gain from it, now or later
+                    _wake(h, n + d, tent, head, nxt, prv, queued)
+                    if v < n and n + d > fast[0]:
+                        fast[0] = n + d
+            if later[i] != _NONE:
+                _wake(k, later[i], tent, head, nxt, prv, queued)
+        done += 1
+        if stop >= 0:
+            s = rho[stop]
+            if s >= 0 and (n - s) % 2 == 0:  # active at n + 1
+                break
+    return done
