@@ -111,8 +111,9 @@ class Running:
         return self.tick
 
     def run(self, max_ticks: int | None = None, *, cancel: threading.Event | None = None) -> bool:
-        """Tick until the start neuron fires (DESIGN §1 stop rule); False if it never does
-        within ``max_ticks`` (default: until it provably cannot)."""
+        """Tick until the start neuron fires (DESIGN §1 stop rule) — after an edit, in the
+        field that is right again (``settled``); False if it never does within
+        ``max_ticks`` (default: until it provably cannot)."""
         if max_ticks is not None:
             max_ticks = self._check_ticks("max_ticks", max_ticks)
         while True:  # the limit depends on the world: recompute it if the world changed
@@ -133,12 +134,18 @@ class Running:
         state = {"left": limit, "batch": 1, "fired": False}
 
         def work(field) -> bool:
-            if field.is_active(start):
+            if field.is_active(start) and field.settled:
                 state["fired"] = True
             elif state["left"] > 0:
                 batch = min(state["batch"], state["left"])
                 t0, tick0 = time.monotonic(), field.tick
-                state["fired"] = bool(field.run_until_active(start, max_ticks=batch))
+                if field.settled:
+                    state["fired"] = bool(field.run_until_active(start, max_ticks=batch))
+                else:  # following an edit: on until it is the new map's field again
+                    for _ in range(batch):
+                        field.step()
+                        if field.settled:
+                            break
                 state["left"] -= field.tick - tick0
                 took = time.monotonic() - t0
                 if took < CHUNK_SECONDS / 2:

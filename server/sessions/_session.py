@@ -317,13 +317,14 @@ class Session(Running, Planning, Robot, Movers):
         return True if field is None else bool(field.settled)
 
     def _edit(self, reason: str, world: World, **extra) -> None:
-        """A new grid or goal the running field follows in place (``core.NeuralField.edit``:
-        the tick goes on, viewers get ``edit``); a field that cannot restarts (``reset``)."""
+        """A new grid, cost layer or goal the running field follows in place
+        (``core.NeuralField.edit``: the tick goes on, viewers get ``edit``); a field that
+        cannot restarts (``reset``)."""
         field = self._field
         if field is None or world.goal is None:
             self._restart(reason, world, **extra)
             return
-        if not field.edit(free=self._field_free(world), goal=world.core_goal()):
+        if not field.edit(free=self._field_free(world), goal=world.core_goal(), cost=world.cost):
             self._restart(reason, world, field, **extra)
             return
         self._robot_on_edit(world)
@@ -355,9 +356,10 @@ class Session(Running, Planning, Robot, Movers):
     def paint(self, cells: Iterable, obstacle: bool = True, *, cost: float | None = None) -> None:
         """Make ``cells`` (one index per axis: [[row, col], ...] in 2-D) obstacles (or
         free), or with ``cost`` give them that traversal cost in the cost layer (walls stay
-        walls; cost 1 is plain ground).  The running field follows obstacles painted or
-        erased (``edit`` event, the tick goes on) when it can (``core.NeuralField.edit``);
-        a cost, or a field that cannot, restarts the wave (``reset``)."""
+        walls; cost 1 is plain ground).  The running field follows obstacles and costs
+        painted or erased (``edit`` event, the tick goes on) when it can
+        (``core.NeuralField.edit``); one that cannot (STA noise, inhibition below the
+        bound: the numpy reference) restarts the wave (``reset``)."""
         with self.lock:
             self._check_open()
             world = self._world
@@ -366,9 +368,10 @@ class Session(Running, Planning, Robot, Movers):
                 layer = np.ones(world.free.shape) if world.cost is None else world.cost.copy()
                 layer[tuple(arr.T)] = float(cost)
                 layer = costs.cost_from_json(layer, world.free.shape)
-                new = dataclasses.replace(world, cost=layer)
-                field = self._new_field(new)  # core refuses costs the field cannot realise
-                self._restart("paint", new, field, cells=arr, cost=float(cost))
+                # the running field follows it (core refuses costs it cannot realise)
+                self._edit(
+                    "paint", dataclasses.replace(world, cost=layer), cells=arr, cost=float(cost)
+                )
                 return
             if obstacle:
                 named = [("start", world.start)] + [("goal", g) for g in world.goals]

@@ -118,7 +118,8 @@ $("view-mode").addEventListener("change", () => {
 });
 
 // Plan & walk runs the wave first when it has not reached the start yet (as the 3-D scene
-// does), so the map shows the LTA the robot climbs before it walks.
+// does), or, paused, when the field is still following an edit, so the map shows the LTA
+// the robot climbs before it walks.
 async function planAndWalk() {
   const missing = [!model.startCell && "a start", !model.goalCells.length && "a goal"].filter(Boolean);
   if (missing.length) {
@@ -127,7 +128,7 @@ async function planAndWalk() {
     return;
   }
   try {
-    if (model.reachedTick == null) {
+    if (model.reachedTick == null || (model.settled === false && !model.playing)) {
       if (model.playing) model.pause();
       const s = await model.run();
       if (s && s.reached_tick == null) {

@@ -103,6 +103,7 @@ export class SessionModel extends EventTarget {
     this.activeCount = 0;
     this.startActive = false;
     this.reachedTick = null; // tick the start neuron first fired (null: not yet)
+    this.settled = true; // false while the field follows an edit (session JSON `settled`)
     this.playing = false;
     this.fps = 15;
     this.viewers = null;
@@ -312,6 +313,7 @@ export class SessionModel extends EventTarget {
     if (typeof s.active_count === "number") this.activeCount = s.active_count;
     if ("start_active" in s) this.startActive = !!s.start_active;
     if ("reached_tick" in s) this.reachedTick = s.reached_tick;
+    if ("settled" in s) this.settled = !!s.settled; // false while the field follows an edit
     if ("playing" in s) this.playing = !!s.playing;
     if (typeof s.fps === "number") this.fps = s.fps;
     if ("viewers" in s) this.viewers = s.viewers;

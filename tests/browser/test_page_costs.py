@@ -8,6 +8,7 @@ import base64
 import itertools
 import json
 
+import httpx
 import numpy as np
 import pytest
 
@@ -90,8 +91,14 @@ def test_painting_costs_bends_the_path_as_the_exact_planner_says(browser, live_s
     assert plan["reached"] and plan["cost"] == D[start] == 20
     assert [3, 12] in plan["path"]  # the robot takes the cheap pass
     assert path_cost(plan["path"], cost) == D[start]
-    # the field ran on the costs first: the start fired one tick after its cost
-    assert state(page)["reachedTick"] == D[start] + 1
+    # the running field followed the cost paints (no restart: the tick went on) and, once
+    # settled, holds the new costs: LTA = tick - D
+    session = get_session(live_server, sid)
+    assert session["settled"] and session["tick"] > plain["cost"] + 1
+    r = httpx.get(f"{live_server.url}/api/sessions/{sid}/lta", timeout=30)
+    assert r.status_code == 200, r.text
+    lta = np.array(r.json()["lta"])
+    assert lta[start] == r.json()["tick"] - D[start]
     assert page.errors == []
     page.context.close()
 

@@ -184,7 +184,7 @@ def test_a_session_keeps_a_cost_layer(live_server):
             status, _ = http("POST", f"{url}/paint", {"cells": band, "cost": 50})
             assert status == 200
             event = None
-            while event is None or event.get("type") != "reset":
+            while event is None or event.get("type") != "edit":  # followed, not restarted
                 msg = ws.recv(timeout=10)
                 event = json.loads(msg) if isinstance(msg, str) else None
         assert event["cost"] == 50 and "obstacle" not in event and event["cells"] == band

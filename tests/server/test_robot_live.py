@@ -13,7 +13,10 @@ import pytest
 from test_live import create_session, http
 from websockets.sync.client import connect
 
+import core
 from core import exact_distance
+from core.maps import format_rows
+from server import wire
 
 pytestmark = pytest.mark.slow
 
@@ -145,3 +148,78 @@ def test_a_goal_moved_while_it_walks_is_followed(live_server):
     shortest = exact_distance(free, (1, 2))[tuple(at["cell"])]
     status, s = http("GET", f"{live_server.url}/api/sessions/{sid}")
     assert status == 200 and s["robot"]["cost"] <= at["cost"] + shortest
+
+
+def test_walls_and_costs_painted_mid_wave_in_an_octile_session_with_a_cost_layer(live_server):
+    """The field with a cost layer (conduction delays) follows a wall and a cost band painted
+    while its wave runs and while the robot walks: `edit` events, never `reset`, the tick
+    never goes back; the robot reaches the goal and never stands on the wall; once settled
+    the LTA is the fresh field's on the final map at the same tick."""
+    free = np.ones((20, 40), dtype=bool)
+    cost = np.ones(free.shape)
+    cost[:, 20:22] = 3.0
+    start, goal = (10, 2), (10, 37)
+    body = {
+        "grid": {"rows": format_rows(free)},
+        "start": list(start),
+        "goal": list(goal),
+        "cost": cost.tolist(),
+        "params": {"metric": "octile"},
+    }
+    status, made = http("POST", f"{live_server.url}/api/sessions", body)
+    assert status == 201, made
+    sid = made["id"]
+    base = f"{live_server.url}/api/sessions/{sid}"
+    wall = [[r, 30] for r in range(0, 17)]  # a gap at rows 17-19
+    band = [[r, c] for r in range(20) for c in (12, 13)]
+    seen, ticks = [], []
+    with connect(f"{live_server.ws_url}/api/sessions/{sid}/stream") as ws:
+        robot(live_server, sid, action="walk", speed=15)
+
+        def watch(until, timeout=60.0):
+            deadline = time.monotonic() + timeout
+            while time.monotonic() < deadline:
+                msg = ws.recv(timeout=deadline - time.monotonic())
+                if isinstance(msg, bytes):
+                    ticks.append(wire.decode_frame(msg)[0])
+                    event = {"type": "frame", "tick": ticks[-1]}
+                else:
+                    event = json.loads(msg)
+                    seen.append(event)
+                if until(event):
+                    return event
+            raise AssertionError(f"timed out; events so far: {[e['type'] for e in seen[-8:]]}")
+
+        watch(lambda e: e["type"] == "frame" and e["tick"] >= 4)
+        out = paint(live_server, sid, wall)  # mid-wave: the start has not fired yet
+        assert out["tick"] >= 4 and not out["start_active"], out
+        edit = watch(lambda e: e["type"] == "edit")
+        assert edit["reason"] == "paint" and edit["obstacle"] is True
+        status, out = http("POST", f"{base}/paint", {"cells": band, "cost": 4})
+        assert status == 200 and out["tick"] > 0, out
+        edit = watch(lambda e: e["type"] == "edit")
+        assert edit["cost"] == 4.0 and edit["cells"] == band
+        watch(lambda e: e["type"] == "robot" and e["step"] >= 3)
+        more = [[r, 31] for r in range(17, 19)]  # narrow the gap while it walks
+        paint(live_server, sid, more)
+        watch(lambda e: e["type"] == "robot" and e["state"] == "reached", timeout=90)
+    assert not [e for e in seen if e["type"] == "reset"], "an edit restarted the wave"
+    assert ticks == sorted(ticks), "the tick went back"
+    free[tuple(np.array(wall + more).T)] = False
+    cost[tuple(np.array(band).T)] = 4.0
+    walked = [tuple(e["cell"]) for e in seen if e["type"] == "robot"]
+    assert all(free[c] for c in walked), "it stood on the wall"
+    status, s = http("GET", base)
+    assert s["robot"]["state"] == "reached" and s["robot"]["cell"] == list(goal)
+    http("POST", f"{base}/pause", {})
+    status, s = http("GET", base)
+    deadline = time.monotonic() + 10
+    while not s["settled"] and time.monotonic() < deadline:
+        http("POST", f"{base}/step", {"ticks": 10})
+        status, s = http("GET", base)
+    status, lta = http("GET", f"{base}/lta")
+    assert status == 200 and s["settled"]
+    fresh = core.NeuralField(free, goal, cost=cost)
+    fresh.run(lta["tick"])
+    np.testing.assert_array_equal(np.array(lta["lta"]), fresh.lta)
+    http("DELETE", base)

@@ -69,9 +69,39 @@ def test_paint_sends_edit_with_cells_and_the_field_goes_on():
     np.testing.assert_array_equal(s.lta, fresh.lta)
 
 
-def test_a_paint_the_field_cannot_follow_restarts_it():
+def test_a_cost_paint_is_followed_and_settles_on_the_new_layer():
+    manager = SessionManager()
+    s = manager.create(grid(), start=(0, 0), goal=(5, 5))
+    s.step(4)
+    events = []
+    s.add_listener(events.append)
+    s.paint([[3, 3], [3, 4], [4, 3]], cost=3)
+    edit = events[0]
+    assert edit["type"] == "edit" and edit["reason"] == "paint" and edit["cost"] == 3.0
+    assert s.tick == 4 and s.cost[3, 3] == 3.0
+    s.paint([[2, 2]], obstacle=True)  # a wall on the delayed field too
+    assert events[-2]["type"] == "edit" and s.tick == 4
+    s.step(30)
+    assert s.settled
+    fresh = core.NeuralField(s.free, (5, 5), cost=s.cost)
+    fresh.run(34)
+    np.testing.assert_array_equal(s.lta, fresh.lta)
+    np.testing.assert_array_equal(s.active, fresh.active)
+
+
+def test_a_paint_on_a_noisy_field_is_followed():
     manager = SessionManager()
     s = manager.create(grid(), start=(0, 0), goal=(5, 5), params={"noise": {"lta_bits": 8}})
+    s.step(3)
+    events = []
+    s.add_listener(events.append)
+    s.paint([[2, 2]], obstacle=True)
+    assert events[0]["type"] == "edit" and s.tick == 3
+
+
+def test_a_paint_the_field_cannot_follow_restarts_it():
+    manager = SessionManager()
+    s = manager.create(grid(), start=(0, 0), goal=(5, 5), params={"noise": {"sta_bits": 4}})
     s.step(3)
     events = []
     s.add_listener(events.append)
