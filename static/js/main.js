@@ -269,6 +269,7 @@ window.neurofield = {
       planCount: model.planCount,
       ltaTick: model.ltaTick,
       pendingPaint: model.paintSync.pending,
+      pendingPatches: model.patchesPending ?? 0,
       view: { ...renderer.view },
       walking: !!renderer.walk && !renderer.walkPosition()?.done,
       // frames received on the websocket and their bytes as sent (deltas are small)

@@ -304,7 +304,7 @@ export class SessionModel extends EventTarget {
       this.cost = null;
       this.emit("cost");
     }
-    if (s.params) {
+    if (s.params && !this.patchesPending) {
       const defaults = config().defaults;
       this.params = { ...clone(defaults), ...s.params,
         noise: { ...defaults.noise, ...s.params.noise } };
@@ -637,18 +637,34 @@ export class SessionModel extends EventTarget {
     return this.paintSync.flush();
   }
 
-  async patch(body) {
-    await this.flushPaint();
-    try {
-      const s = await api.patchSession(this.id, body);
-      if (s && typeof s === "object") this.applySummary(s, { full: true });
+  // Changes go to the server one after another (two PATCHes in flight could be applied in
+  // either order). While changes wait, the page keeps showing its own newest params: an older
+  // change's answer, or the viewers' event it caused, would flash the older choice over them.
+  patch(body) {
+    const seq = (this.patchSeq = (this.patchSeq ?? 0) + 1);
+    this.patchesPending = (this.patchesPending ?? 0) + 1;
+    const run = async () => {
+      let s = null;
+      let failed = null;
+      try {
+        await this.flushPaint();
+        s = await api.patchSession(this.id, body);
+      } catch (err) {
+        failed = err;
+      }
+      this.patchesPending--;
+      if (failed) {
+        this.onError(failed.message);
+        // The server keeps its old state; make the page show it again.
+        if (seq === this.patchSeq) await this.refresh().catch(() => {});
+        return null;
+      }
+      if (s && typeof s === "object" && seq === this.patchSeq) this.applySummary(s, { full: true });
       return s;
-    } catch (err) {
-      this.onError(err.message);
-      // The server keeps its old state; make the page show it again.
-      await this.refresh().catch(() => {});
-      return null;
-    }
+    };
+    const done = (this.patchChain ?? Promise.resolve()).then(run);
+    this.patchChain = done.catch(() => {});
+    return done;
   }
 
   setStart(cell) {

@@ -129,3 +129,36 @@ def test_the_kernel_editors_preset_costs_are_cores_kernels(browser, live_server)
             else:
                 assert float(text) == pytest.approx(value, abs=1e-4), (name, r, c, text)
     page.context.close()
+
+
+def test_quick_metric_choices_reach_the_server_in_order_and_the_last_one_stays(
+    browser, live_server
+):
+    session_id = make_session(live_server, blank_rows(512, 512), start=[0, 0], goal=[511, 511])
+    page = open_page(browser, live_server, session_id=session_id, viewport=LAPTOP)
+    # record every value the metric select shows, each animation frame
+    page.evaluate(
+        "window.__metrics = [];"
+        "(function look() { window.__metrics.push(document.getElementById('metric').value);"
+        " requestAnimationFrame(look); })();"
+    )
+    choices = ["octile", "manhattan", "euclidean", "octile", "manhattan"]
+    page.evaluate(
+        "(choices) => { const s = document.getElementById('metric');"
+        " for (const c of choices) { s.value = c; s.dispatchEvent(new Event('change')); } }",
+        choices,
+    )
+    page.wait_for_function(
+        f"fetch('/api/sessions/{session_id}').then(r => r.json())"
+        ".then(s => s.params.metric === 'manhattan')",
+        timeout=20_000,
+    )
+    page.wait_for_function("window.neurofield.state().pendingPatches === 0", timeout=20_000)
+    page.wait_for_timeout(300)  # and its events have come in
+    seen = page.evaluate("window.__metrics")
+    assert "manhattan" in seen, sorted(set(seen))
+    after = seen[seen.index("manhattan") :]
+    # once the last choice shows, no older choice's answer shows over it
+    assert set(after) == {"manhattan"}, after
+    assert get_session(live_server, session_id)["params"]["metric"] == "manhattan"
+    page.context.close()
