@@ -2,8 +2,9 @@
 
 ``create_app(settings)`` returns a FastAPI app whose lifespan puts on ``app.state``:
 ``settings``, ``db`` (server.db.Database), ``library`` (MapLibrary), ``sessions``
-(SessionManager), ``experiment_runs`` (experiments.ExperimentRuns), ``plan_limiter`` and
-``heavy_limiter`` (one worker per core for plans and for heavy decodes/encodes) and
+(SessionManager), ``experiment_runs`` (experiments.ExperimentRuns), ``plan_pool`` (one
+thread per core for plans, server.offload.planned), ``heavy_limiter`` (one worker per core
+for heavy decodes/encodes) and
 ``scene`` (the viser scene's handle; ``scene.port`` is None when no scene runs). Each is
 closed after the lifespan's ``yield``.
 """
@@ -23,7 +24,7 @@ from fastapi.responses import FileResponse, HTMLResponse, JSONResponse
 from fastapi.staticfiles import StaticFiles
 
 from experiments import ExperimentRuns
-from server import __version__, bodies, errors, memory
+from server import __version__, bodies, errors, memory, offload
 from server.db import Database
 from server.library import PAPER_DEMO, MapLibrary
 from server.limits import BodyLimit
@@ -137,7 +138,7 @@ def create_app(
         # As many plans (and heavy decodes/encodes) at once as there are cores: more
         # threads only fight over the GIL and the caches; the rest queue in arrival order.
         cores = os.cpu_count() or 1
-        app.state.plan_limiter = anyio.CapacityLimiter(cores)
+        app.state.plan_pool = offload.plan_pool()
         app.state.heavy_limiter = anyio.CapacityLimiter(cores)
         # Long steps and runs wait for their chunks' turn: their own pool, one per session.
         app.state.long_limiter = anyio.CapacityLimiter(settings.max_sessions)
@@ -165,6 +166,7 @@ def create_app(
             try:
                 scene.stop()
             finally:
+                app.state.plan_pool.shutdown(wait=False, cancel_futures=True)
                 app.state.experiment_runs.close()
                 manager.close()
                 db.close()

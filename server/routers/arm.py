@@ -9,12 +9,9 @@ rebuilds the C-space and restarts the wave.
 
 from __future__ import annotations
 
-from functools import partial
-
-import anyio
 from fastapi import APIRouter, Request
 
-from server import arms, planning
+from server import arms, offload, planning
 from server.deps import SessionsDep, SettingsDep
 from server.errors import error_responses
 from server.schemas import (
@@ -53,9 +50,7 @@ async def plan(body: ArmPlanRequest, settings: SettingsDep, request: Request) ->
     so moving linearly between consecutive poses of ``path`` never collides. An unreachable
     goal is not an error: ``reached`` is false and ``reason`` says why.
     """
-    return await anyio.to_thread.run_sync(
-        partial(_plan, body, settings), limiter=request.app.state.plan_limiter
-    )
+    return await offload.planned(request, _plan, body, settings)
 
 
 def _arm_session(sessions, session_id: str) -> ArmSession:

@@ -2,9 +2,6 @@
 
 from __future__ import annotations
 
-from functools import partial
-
-import anyio
 from fastapi import APIRouter, Request, Response
 
 import core
@@ -12,7 +9,7 @@ from server import costs, grids, planning
 from server.bodies import openapi_body, parse, read_raw
 from server.deps import SettingsDep, grid_to_free
 from server.errors import error_responses
-from server.offload import json_bytes, json_response
+from server.offload import json_bytes, json_response, planned
 from server.schemas import PlanRequest, PlanResponse
 
 router = APIRouter(prefix="/api", tags=["plan"])
@@ -63,7 +60,5 @@ async def plan(request: Request, settings: SettingsDep) -> Response:
     An unreachable goal is not an error: ``reached`` is false and ``reason`` says why.
     """
     raw = await read_raw(request)
-    data = await anyio.to_thread.run_sync(
-        partial(_plan_json, raw, settings), limiter=request.app.state.plan_limiter
-    )
+    data = await planned(request, _plan_json, raw, settings)
     return json_response(data)
