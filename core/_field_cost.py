@@ -224,8 +224,7 @@ class CostState(BinaryState):
         self.queued = np.zeros(1, dtype=np.int64)
         self.order = None  # the unit kernel's activation order is not used here
         self.allowed = np.asarray(allowed, dtype=np.bool_)
-        self.since = None  # after an edit: the tick each value was last set (the rules' clock)
-        self.fast = None
+        self.fast = None  # after an edit: the last tick a fast signal is due
 
     def _cost_args(self):
         off, side_start, side_off = self.table
@@ -278,8 +277,7 @@ class CostState(BinaryState):
         self._planes = None
         if pcost is None:
             pcost = self.pcost
-        if self.since is None:  # so far every value came with the plain wave, at its tick
-            self.since = self.rho.copy()
+        if self.fast is None:  # the first edit: the scratch of the rules
             self.fast = np.full(1, -1, dtype=np.int64)
             self._popped = np.empty(lat.size, dtype=np.int64)
             self._newv = np.empty(lat.size, dtype=np.int64)
@@ -303,8 +301,7 @@ class CostState(BinaryState):
         self.isgoal[self.sources] = False
         self.isgoal[sources] = True
         lit = sources[self.rho[sources] != 0]
-        self.rho[lit] = 0  # a new goal fires with the goal's count, as if lit last tick
-        self.since[lit] = n - 1
+        self.rho[lit] = 0  # a new goal fires with the goal's count
         edited = sorted_unique(
             np.concatenate([moved, recosted, self.sources, sources]).astype(np.int64), lat.size
         )
@@ -355,7 +352,6 @@ class CostState(BinaryState):
         done = living_ticks_delayed(
             *self._cost_args(),
             self.rho,
-            self.since,
             self.isgoal,
             *queue,
             self._popped,

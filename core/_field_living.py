@@ -53,25 +53,26 @@ bucket-queue kernel, ``core._field_cost``).  The two rules with weights:
    strictly closer) and it leaves every remaining ``E`` the cost of a walk of the new map
    down to a goal, ``E >= D``.  The delays checked are the new map's: painting a cost on
    ``m`` breaks the support of every neighbour that heard ``m`` through it.
-2. **relaxation at the delays' speed** — Eq. 6 again, but a neuron hears a neighbour's
-   value only as the delay line brings it: ``m``'s value set at tick ``s`` reaches ``k`` at
-   ``s + delay(k, m)``, and then ``E_k = min(E_k, E_m + delay)``.  Since ``E_m <= s``, an
-   offer heard at tick ``n`` is ``<= n``: the neuron fires in phase with the goal, and the
-   unit rule's ``E <= n`` gate holds by itself.  Without an edit the value set at ``s`` is
-   ``E_m = s`` and this is the wave of delays, one bucket a tick.  The kernel is
-   event-driven: a change at ``s`` wakes each neighbour that hears it at ``s + delay``
-   (Dial's ring of ``max_delay + 1`` buckets); a neuron that wakes before a better offer
-   has arrived wakes again when it arrives.
+2. **relaxation** — Eq. 6 again, weighted: ``E_k = min(E_k, min_m E_m + delay(k, m))``,
+   an offer taken only once the wave could have brought it (``<= n``: the neuron fires in
+   phase with the goal).  Without an edit the minimising neighbour of a neuron with
+   ``D_k = n`` was set at tick ``D_m = n - delay``, so the offer ``n`` is taken at ``n``
+   and none earlier: this is the wave of delays, one bucket a tick.  The kernel is
+   event-driven: a change to ``v`` at tick ``n`` wakes each neighbour that hears ``k``
+   when the offer ``v + delay`` can be taken, ``max(n + 1, v + delay)`` (Dial's ring of
+   ``max_delay + 1`` buckets); a neuron that wakes before a better offer can be taken
+   wakes again then.  Like the unit rule (and Eq. 6) the relaxation runs one coupling a
+   tick, not at the delays' speed: it carries the correction of a phase, not a wave.
 
-A change with ``E < n`` (below the plain wave) is a *fast* signal; the field is
-``settled`` once none is due any more.  Then ``E = D`` wherever ``D < n``, by induction
-along a shortest way: the goal is right; if ``m`` (``E_m = D_m``, set at ``s``) is ``k``'s
-predecessor, it woke ``k`` at ``s + delay``, which is ``D_k < n`` (``s = D_m``: the plain
-wave, done) or a fast wake-up (``s > D_m``: done too, none is due), and ``k`` took
-``D_m + delay = D_k``.  Rule 2 never goes below ``D`` (``E_m + delay >= D_m + delay >= D_k``),
-so the field is the new map's at tick ``n`` and from then on fires as its wave does.  A
-first cost paint on a unit-delay field hands its state to the delayed kernel (every value
-set so far came over delays of one tick) and goes on there.
+A change with ``v < n`` (below the plain wave) wakes its neighbours at ``n + 1`` with
+offers below the plain wave: a *fast* signal; the field is ``settled`` once none is due
+(a tick passed without one).  Then ``E = D`` wherever ``D < n``, by induction along a
+shortest way: the goal is right; if ``m`` (``E_m = D_m``, last set at ``s``) is ``k``'s
+predecessor, it woke ``k`` at ``max(s + 1, D_k)``: before ``n`` (and ``k`` took ``D_m +
+delay = D_k``, then allowed), or at ``n`` with ``s = n - 1 > D_m``, a fast signal still
+due.  Rule 2 never goes below ``D`` (``E_m + delay >= D_m + delay >= D_k``), so the field
+is the new map's at tick ``n`` and from then on fires as its wave does.  A first cost
+paint on a unit-delay field hands its state to the delayed kernel and goes on there.
 
 **State LTA noise** (``lta_noise_model`` ``state``/``state_positive``: ``w`` gets noise at
 every tick) changes nothing in the phase, so the rules are the same; the noise keeps being
@@ -391,7 +392,6 @@ def living_ticks_delayed(
     base,
     pcost,
     rho,
-    since,
     isgoal,
     tent,
     head,
@@ -407,12 +407,13 @@ def living_ticks_delayed(
     stop,
 ):
     """Up to ``ticks`` ticks of rule 2 with conduction delays from ``tick``: each tick the
-    neurons due to wake up look at what they hear (``m``'s value is heard by ``k`` from
-    ``since[m] + delay(k, m)`` on) and take the best offer ``D_m + delay`` if it is lower.
-    A change at tick ``n`` wakes each neighbour that hears it at ``n + delay``; a change
-    below the plain wave (``D < n``) is a *fast* signal and ``fast[0]`` is the last tick
-    one is due (settled = none left).  Stops once ``stop`` is active or nothing is queued.
-    Returns the ticks done."""
+    neurons due to wake up take the best offer ``E_m + delay(k, m)`` of their reached
+    neighbours that is ``<= n`` (the wave could have brought it), if it is lower than
+    their own, and wake again when a better offer becomes possible.  A change to ``v`` at
+    tick ``n`` wakes each neighbour that hears it at ``max(n + 1, v + delay)``; a change
+    below the plain wave (``v < n``) can wake one at ``n + 1`` with an offer below the
+    plain wave: a *fast* signal, ``fast[0]`` the last tick one is due (settled = none
+    left).  Stops once ``stop`` is active or nothing is queued.  Returns the ticks done."""
     corner = side_off.size > 0
     nm = off.size
     size = head.size
@@ -442,6 +443,7 @@ def living_ticks_delayed(
                 new[i] = 0
                 continue
             best = big
+            soon = big  # the best offer the wave cannot have brought yet
             for j in range(nm):
                 if corner and not _sides_free(pfree, k, 1, j, side_start, side_off):
                     continue
@@ -451,35 +453,22 @@ def living_ticks_delayed(
                 rm = rho[m]
                 if rm < 0:
                     continue
-                d = _delay(base, pcost, j, m)
-                if since[m] + d <= n and rm + d < best:
-                    best = rm + d
+                offer = rm + _delay(base, pcost, j, m)
+                if offer <= n:
+                    if offer < best:
+                        best = offer
+                elif offer < soon:
+                    soon = offer
             v = best if best < big and (r < 0 or best < r) else r
             new[i] = v
-            top = big if v < 0 else v
-            for j in range(nm):  # offers not heard yet that would be better: wake then
-                if corner and not _sides_free(pfree, k, 1, j, side_start, side_off):
-                    continue
-                m = k + off[j]
-                if wrap:
-                    m = canon[m]
-                rm = rho[m]
-                if rm < 0:
-                    continue
-                d = _delay(base, pcost, j, m)
-                at = since[m] + d
-                if at > n and rm + d < top:
-                    if at < later[i]:
-                        later[i] = at
-                    if rm < since[m] and at > fast[0]:
-                        fast[0] = at
+            if soon < big and (v < 0 or soon < v):
+                later[i] = soon  # it fires in phase then: wake at that tick
         for i in range(cnt):
             k = popped[i]
             v = new[i]
             if v != rho[k]:
                 rho[k] = v
-                since[k] = n
-                for j in range(nm):  # wake the neurons that hear k when they hear it
+                for j in range(nm):  # wake the neurons that hear k
                     if corner and not _sides_free(pfree, k, -1, j, side_start, side_off):
                         continue
                     h = k - off[j]
@@ -488,12 +477,15 @@ def living_ticks_delayed(
                     rh = rho[h]
                     if rh == -2 or isgoal[h]:
                         continue
-                    d = _delay(base, pcost, j, k)
-                    if rh >= 0 and v + d >= rh:
+                    offer = v + _delay(base, pcost, j, k)
+                    if rh >= 0 and offer >= rh:
                         continue  # nothing to gain from it, now or later
-                    _wake(h, n + d, tent, head, nxt, prv, queued)
-                    if v < n and n + d > fast[0]:
-                        fast[0] = n + d
+                    if offer <= n:  # below the plain wave: a fast signal, due next tick
+                        _wake(h, n + 1, tent, head, nxt, prv, queued)
+                        if n + 1 > fast[0]:
+                            fast[0] = n + 1
+                    else:
+                        _wake(h, offer, tent, head, nxt, prv, queued)
             if later[i] != _NONE:
                 _wake(k, later[i], tent, head, nxt, prv, queued)
         done += 1

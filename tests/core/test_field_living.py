@@ -248,6 +248,21 @@ def test_a_cost_painted_behind_the_wave_is_followed_at_the_delays_speed():
     check_right(field, free, (0, 0), metric="diagonal", cost=cost)
 
 
+def test_a_cost_longer_than_any_delay_so_far_is_followed():
+    rng = np.random.default_rng(4)
+    free = rng.random((12, 12)) > 0.2
+    free[0, 0] = True
+    field = NeuralField(free, (0, 0), metric="manhattan")
+    field.run(9)  # mid-wave, every delay one tick
+    cost = rng.integers(1, 12, size=free.shape).astype(float)
+    assert field.edit(cost=cost) and field.max_delay == 11
+    field.run(7)
+    cost = rng.integers(1, 30, size=free.shape).astype(float)
+    assert field.edit(cost=cost) and field.max_delay == 29
+    settle(field, 8 * free.size * 29)
+    check_right(field, free, (0, 0), metric="manhattan", cost=cost)
+
+
 def noise_suffixes(seed, bits, shape, ticks, positive=False):
     """The state LTA noise the field draws, one array a tick, summed over every suffix of
     ticks: ``out[t0]`` = the noise a neuron gathers from tick ``t0`` to ``ticks``."""
