@@ -31,7 +31,15 @@ from starlette.requests import ClientDisconnect
 
 from server.errors import Cancelled, json_error_reason
 from server.offload import heavy
-from server.schemas import Grid, MapPut, PaintRequest, PlanRequest, SessionCreate, SessionPatch
+from server.schemas import (
+    Grid,
+    MapPut,
+    PaintRequest,
+    PlanManyRequest,
+    PlanRequest,
+    SessionCreate,
+    SessionPatch,
+)
 
 SMALL_BYTES = 64 * 1024  # below this a body is parsed on the loop
 #: Below this a body is parsed by pydantic's JSON parser in one call (which holds the GIL
@@ -39,7 +47,7 @@ SMALL_BYTES = 64 * 1024  # below this a body is parsed on the loop
 NUMPY_BYTES = 1 << 20
 CHUNK = 1 << 18  # bytes of a big array numpy takes in one pass
 ROWS_PLACEHOLDER = "\x00rows parsed by server.bodies\x00"
-RAW_BODY_MODELS = (PaintRequest, PlanRequest, SessionCreate, SessionPatch, MapPut)
+RAW_BODY_MODELS = (PaintRequest, PlanRequest, PlanManyRequest, SessionCreate, SessionPatch, MapPut)
 _NOT_AN_OBJECT = {
     "type": "model_attributes_type",
     "loc": ("body",),

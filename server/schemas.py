@@ -335,6 +335,44 @@ class PlanResponse(BaseModel):
     model_config = ConfigDict(extra="allow")
 
 
+MAX_STARTS = 4096
+
+
+class PlanManyRequest(PlanOptions):
+    """Many robots, one goal: a path from each of ``starts`` on one grid with one wave
+    (``core.plan_many``: the engine runs once, every robot climbs the same LTA)."""
+
+    grid: Grid
+    starts: list[Cell] = Field(
+        min_length=1, max_length=MAX_STARTS, description="one cell per robot"
+    )
+    goal: Goal
+    cost: CostLayer | None = None
+    periodic: Periodic = False
+    include_lta: bool = Field(False, description="add the shared LTA map (as /api/plan does)")
+    lta_encoding: Literal["json", "base64"] = "json"
+    model_config = ConfigDict(
+        extra="forbid",
+        json_schema_extra={
+            "examples": [
+                {"grid": {"rows": EXAMPLE_ROWS}, "starts": [[0, 0], [3, 0]], "goal": [3, 3]}
+            ]
+        },
+    )
+
+
+class PlanManyResponse(BaseModel):
+    """One plan per start, in order, and the shared wave's engine (and LTA if asked)."""
+
+    results: list[PlanResponse]
+    engine: str
+    engine_reason: str
+    ticks: int | None = Field(description="the shared wave's ticks (null: no field)")
+    lta: list[Any] | str | None = None
+    lta_encoding: Literal["base64"] | None = None
+    lta_dtype: Literal["<f4"] | None = None
+
+
 class SessionParams(PlanOptions):
     """Parameters of a session's field and planner (PATCH may send any subset)."""
 

@@ -10,7 +10,7 @@ from server.bodies import openapi_body, parse, read_raw
 from server.deps import SettingsDep, grid_to_free
 from server.errors import error_responses
 from server.offload import json_bytes, json_response, planned
-from server.schemas import PlanRequest, PlanResponse
+from server.schemas import PlanManyRequest, PlanManyResponse, PlanRequest, PlanResponse
 
 router = APIRouter(prefix="/api", tags=["plan"])
 _PARAM_KEYS = frozenset(planning.DEFAULT_PARAMS) & frozenset(PlanRequest.model_fields)
@@ -61,4 +61,54 @@ async def plan(request: Request, settings: SettingsDep) -> Response:
     """
     raw = await read_raw(request)
     data = await planned(request, _plan_json, raw, settings)
+    return json_response(data)
+
+
+def _plan_many_json(raw: bytes, settings) -> bytes:
+    body = parse(PlanManyRequest, raw)
+    free = grid_to_free(body.grid, settings)
+    starts = [grids.check_cell(f"starts[{i}]", s, free) for i, s in enumerate(body.starts)]
+    goals = costs.check_goals(body.goal, free)
+    cost = costs.cost_from_json(body.cost, free.shape)
+    periodic = grids.check_periodic(body.periodic, free.shape)
+    params = {
+        **planning.DEFAULT_PARAMS,
+        "noise": dict(planning.DEFAULT_NOISE),
+        **body.model_dump(include=_PARAM_KEYS),
+    }
+    planning.check_params(params, ndim=free.ndim)
+    kwargs = planning.plan_kwargs(params)
+    goal = goals[0] if len(goals) == 1 else list(goals)
+    results = core.plan_many(
+        free, starts, goal, periodic=periodic, cost=cost, need_lta=body.include_lta, **kwargs
+    )
+    each = [planning.result_json(r, params) for r in results]
+    out = {
+        "results": each,
+        "engine": each[0]["engine"],
+        "engine_reason": each[0]["engine_reason"],
+        "ticks": each[0]["ticks"],
+    }
+    if body.include_lta and results[0].lta is not None:
+        shared = planning.result_json(
+            results[0], params, include_lta=True, lta_encoding=body.lta_encoding
+        )
+        for key in ("lta", "lta_encoding", "lta_dtype"):
+            if key in shared:
+                out[key] = shared[key]
+    return json_bytes(out)
+
+
+@router.post(
+    "/plan/many",
+    response_model=PlanManyResponse,
+    response_model_exclude_unset=True,
+    responses=error_responses(413, 422),
+    openapi_extra=openapi_body(PlanManyRequest),
+)
+async def plan_many(request: Request, settings: SettingsDep) -> Response:
+    """Plan from each of ``starts`` to ``goal`` on one grid with one wave (many robots, one
+    goal): the paths and costs of separate ``/api/plan`` calls, the engine run once."""
+    raw = await read_raw(request)
+    data = await planned(request, _plan_many_json, raw, settings)
     return json_response(data)
