@@ -1,5 +1,6 @@
-"""Benchmark: repairing the exact distances after an edit (LPA*, ``core.IncrementalDistance``)
-against planning them again from scratch (``core.exact_distance``), in one run.
+"""Benchmark: repairing the exact distances after an edit (``core.IncrementalDistance``,
+the two-phase support/lower repair) against planning them again from scratch
+(``core.exact_distance``), in one run.
 
 Run: ``.venv/bin/python -m benchmarks.bench_repair [--side 1024] [--repeat 3] [--quick]``
 
@@ -15,25 +16,31 @@ a fraction (1 %, 10 %, 50 %) of the map's cells, in three kinds:
 * ``scatter``: single cells anywhere, each flipped (noise in a costmap: the worst case for
   a repair, every flip touches a different neighbourhood).
 
+``box`` rows are one 4 x 4 box blocked a quarter of the way from the goal to the edge (a
+person stepping in the way: what one sensor update of a robot usually changes).
+
 How much a repair saves depends on how many *distances* the edit changes, not on how many
-cells: the table gives both (``changed``: cells whose distance changed).  A repair that
-would pop more than 1/128 (BFS metrics) or 1/32 (Dijkstra) of the free cells searches from
-scratch instead (``IncrementalDistance.repair_limit``): ``searched`` rows cost a search
-plus the repair's start.  ``box`` rows are one 4 x 4 box blocked a quarter of the way from
-the goal to the edge (a person stepping in the way).
+cells: the table gives both (``changed``: cells whose distance changed; ``popped``: the
+cells the repair visited, ``IncrementalDistance.popped``).  Every changed distance costs
+the repair a few neighbourhood scans, so 10x over a BFS needs ``changed`` well under a
+tenth of the map.  A repair visiting more than 1/8 (BFS metrics) or 3/4 (Dijkstra) of the
+free cells searches from scratch instead (``IncrementalDistance.repair_limit``):
+``searched`` rows cost a search plus the abandoned start.
 
 Timed in CPU seconds of this process (``time.process_time``: on a shared machine wall
 time mostly measures the neighbours; both sides run on one thread), best of ``--repeat``
-after one warm-up (numba compilation excluded): the repair
-``update(free=edited)`` from the field of the original map (the edit is undone, untimed,
-between repeats), and ``exact_distance(edited, goal)`` from scratch.  Every repair is
-checked equal to the search from scratch.  Target: >= 10x for the 1 % blob edit.
+after one warm-up (numba compilation excluded): the repair ``update(free=edited)`` from
+the field of the original map (the edit is undone, untimed, between repeats; the update
+includes finding the changed cells in the whole grid), and ``exact_distance(edited,
+goal)`` from scratch.  Every repair is checked equal to the search from scratch.  Target
+(issue 14): >= 10x for the 1 % edit.  The load average is printed before and after.
 """
 
 from __future__ import annotations
 
 import argparse
 import math
+import os
 import time
 
 import numpy as np
@@ -141,7 +148,8 @@ def main(argv=None) -> None:
     parser.add_argument("--quick", action="store_true", help="256², one repeat")
     args = parser.parse_args(argv)
     side, repeat = (256, 1) if args.quick else (args.side, args.repeat)
-    print(f"repair (LPA*) vs exact_distance from scratch, {side}², best of {repeat}")
+    load = " ".join(f"{v:.1f}" for v in os.getloadavg())
+    print(f"repair vs exact_distance from scratch, {side}², best of {repeat}; load {load}")
     head = (
         "map       metric     kind     edit  flipped  changed   popped  repair ms  full ms  speedup"
     )
@@ -159,6 +167,7 @@ def main(argv=None) -> None:
                         f"{r['repair_ms']:>10.2f} {r['full_ms']:>8.2f} {r['speedup']:>7.1f}x",
                         flush=True,
                     )
+    print("load average after:", " ".join(f"{v:.1f}" for v in os.getloadavg()))
 
 
 if __name__ == "__main__":

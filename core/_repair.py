@@ -1,232 +1,109 @@
-"""Incremental exact distances: LPA* (Koenig & Likhachev 2002) repairing the distance field
-after cells change, instead of planning again from scratch.
+"""Incremental exact distances: the distance field repaired in place after cells change,
+instead of planning it again from scratch.
 
 The field kept is what :func:`~core.exact_distance` answers: the cost of the cheapest path
 from every cell to the nearest goal, under the metric kernels, corner rule, wrapped axes
 and per-cell costs ``core`` uses (DESIGN.md §3, §10), on the padded flat layout of
 :class:`~core._lattice.Lattice` (one move table for every engine).
 
-LPA* keeps two values per cell: ``g`` (the distance the last search settled) and ``rhs``
-(its one-step look-ahead, ``min_m c(k, m) + g[m]`` over the moves ``k -> m``, 0 at a
-goal).  A cell is *consistent* when ``g == rhs``; when every cell is, ``g`` solves the
-Bellman equation and is the exact distance.  An edit (a cell blocked or freed, a cost or
-a goal changed) only changes the ``rhs`` of the cells whose outgoing moves changed: the
-edited cell and its Moore neighbours (a move ``k -> m`` depends on ``m``'s freedom and
-cost, and without corner cutting on the cells on the way, all neighbours of both).  Those
-become inconsistent and go on a priority queue keyed ``min(g, rhs)``; popping them in key
-order (no heuristic: every cell's distance is wanted, so this is LPA* with ``h = 0``,
-i.e. DynamicSWSF-FP) makes each cell consistent again, overconsistent ones (``g > rhs``,
-a way got cheaper) by lowering ``g``, underconsistent ones (``g < rhs``, a way got dearer
-or cut) by raising ``g`` to infinity and queueing it again.  Only the cells whose distance
-changes (and their neighbours) are ever touched.
+The repair has two phases, each touching only the cells whose distance changes and their
+neighbours (the raise/lower split of Stentz's D*, with the support rule of
+``core._field_living`` in place of D*'s back-pointers):
 
-The arithmetic is the one of :func:`~core._exact.dijkstra_heap` (``g[m] + base * cost[m]``),
-so the repaired values are the same floats as a search from scratch (the Bellman fixpoint
-with positive costs is unique); tests check every repair against ``exact_distance``.
+1. **raise** — a cell ``v`` keeps its value ``g[v]`` while some allowed move ``v -> m``
+   *supports* it: ``g[m] + c(v, m) <= g[v]`` with ``m`` free and not itself invalidated (a
+   goal supports itself).  The cells next to an edit are checked; one without support has
+   lost the way its value came by and is invalidated (``g = inf``), and the cells that
+   relied on it (``g[k] >= g[v] + c(k, v)``) are checked in turn.  Move costs are > 0, so
+   support is acyclic: every value left has a chain of supports down to a goal, i.e. it is
+   the cost of a real path on the new map, at least the new distance.  With ``<=`` (not
+   ``==``) a cell a cheaper way reaches is not invalidated; phase 2 lowers it.
+2. **lower** — Dijkstra from the values left, seeded with the new goals (0), the edited
+   cells still valid (a cost changed: they offer it to their neighbours) and the freed or
+   invalidated cells (without corner cutting also a freed cell's neighbours, which may
+   move past it now) that a valid neighbour reaches for less than they hold, at that
+   one-step look-ahead (an upper bound).  Before the edit no move improved any value;
+   after phase 1 a move can only improve one where a seed starts, so once the queue is
+   empty ``g`` solves the Bellman equation: the exact distance.
+
+Phase 2's queue: where every move costs the same (chebyshev, manhattan, no per-cell
+costs) a BFS queue, merged with the seeds sorted by value (each sorted by construction, so
+cells leave in the order of their values); else the bucket queue of
+:func:`~core._exact.dijkstra_buckets` (buckets just narrower than the cheapest move, a
+popped cell is final; here doubly linked lists, so a lowered cell moves) whenever the
+search from scratch uses one (the dearest move at most ``BUCKET_MAX_RATIO`` cheapest: every
+preset, costmaps up to 64), and the indexed binary heap of
+:func:`~core._exact.dijkstra_heap` otherwise.  The arithmetic is the search's (``g[m] +
+base * cost[m]``), and the Bellman fixpoint with positive costs is unique, so the repaired
+values are the same floats as a search from scratch; tests check every repair, on each
+queue, against ``exact_distance``.
+
+Cost: phase 1 scans each checked cell's neighbours once (the scan finds its support, or
+its dependants), phase 2 each seed's and each settled cell's; an edit changing the
+distances of a fraction ``f`` of the cells costs some ``3 f`` neighbourhood scans a cell.
+A scan costs about what a BFS visit does, a support check several (its branches do not
+predict), so an edit must change well under a tenth of the distances for a repair to beat a
+BFS by 10x; against a Dijkstra search (octile, costs) a repair wins whenever it visits fewer
+cells than the map has (``benchmarks/bench_repair.py``: the ``changed`` column).  Past
+``repair_limit`` the repair gives up and searches from scratch.  Blocked cells hold
+``-inf`` inside (so no test needs ``pfree``; :attr:`IncrementalDistance.distance` shows
+``inf``).
 """
 
 from __future__ import annotations
 
-import numba
 import numpy as np
 
-from ._exact import (
-    NO_CELL_COST,
-    _sides_free,
-    _sift_down,
-    _sift_up,
-    cost_field_padded,
-    dijkstra_heap,
-)
+from ._exact import BUCKET_MAX_RATIO, NO_CELL_COST, cost_field_padded, dijkstra_heap
 from ._lattice import _wrap_ghosts, check_lattice_args
 from ._metrics import metric_kernel, move_costs, uniform_cost
+from ._repair_kernels import (
+    _apply_cost,
+    _diff_grid,
+    _lower_buckets,
+    _lower_fifo,
+    _lower_heap,
+    _raise,
+    _seeds,
+)
 from ._validate import check_cost, check_free, check_goals, check_not_blocked
 
 __all__ = ["IncrementalDistance"]
 
 _INF = np.inf
-#: A repair popping more than this fraction of the free cells searches from scratch instead:
-#: an LPA* pop costs some 50 visits of a BFS, about 10 of a Dijkstra search (measured at
-#: 1024², benchmarks/bench_repair.py), so a repair past these can no longer win and
-#: giving up there wastes under half a search.
-REPAIR_LIMIT = {"bfs": 1 / 128, "dijkstra": 1 / 32}
-REPAIR_FLOOR = 256  # ... plus this many pops (small maps always repair)
-
-
-@numba.njit(cache=True, nogil=True)
-def _queue(k, g, rhs, heap, pos, key, size):
-    """Put ``k`` on the queue with key ``min(g, rhs)`` if inconsistent, else take it off;
-    returns the new size."""
-    if g[k] != rhs[k]:
-        key[k] = min(g[k], rhs[k])
-        if pos[k] < 0:
-            heap[size] = k
-            pos[k] = size
-            size += 1
-            _sift_up(heap, pos, key, size - 1)
-        else:
-            i = pos[k]
-            _sift_up(heap, pos, key, i)
-            _sift_down(heap, pos, key, pos[k], size)
-    elif pos[k] >= 0:
-        i = pos[k]
-        pos[k] = -1
-        size -= 1
-        if i < size:
-            last = heap[size]
-            heap[i] = last
-            pos[last] = i
-            _sift_up(heap, pos, key, i)
-            _sift_down(heap, pos, key, pos[last], size)
-    return size
-
-
-@numba.njit(cache=True, nogil=True)
-def _lookahead(k, pfree, canon, wrap, off, side_start, side_off, cost, pcost, percell, g):
-    """``min_m c(k, m) + g[m]`` over the allowed moves ``k -> m`` of a free cell ``k``."""
-    best = _INF
-    corner = side_off.size > 0
-    for j in range(off.size):
-        m = k + off[j]
-        if corner and not _sides_free(pfree, k, 1, j, side_start, side_off):
-            continue
-        if wrap:
-            m = canon[m]
-        if not pfree[m]:
-            continue
-        gm = g[m]
-        if gm == _INF:
-            continue
-        v = gm + cost[j] * (pcost[m] if percell else 1.0)
-        if v < best:
-            best = v
-    return best
-
-
-@numba.njit(cache=True, nogil=True)
-def _repair(
-    pfree,
-    canon,
-    wrap,
-    off,
-    side_start,
-    side_off,
-    cost,
-    pcost,
-    percell,
-    isgoal,
-    g,
-    rhs,
-    heap,
-    pos,
-    key,
-    touched,
-    limit,
-):
-    """Recompute ``rhs`` of the cells ``touched`` (canonical padded indices), then run
-    LPA*'s ComputeShortestPath until the queue is empty.  Returns the cells popped, or -1
-    once more than ``limit`` were (the queue is left as it is: search again from scratch)."""
-    size = 0
-    corner = side_off.size > 0
-    for k in touched:
-        if not pfree[k]:
-            rhs[k] = _INF
-        elif isgoal[k]:
-            rhs[k] = 0.0
-        else:
-            rhs[k] = _lookahead(
-                k, pfree, canon, wrap, off, side_start, side_off, cost, pcost, percell, g
-            )
-        size = _queue(k, g, rhs, heap, pos, key, size)
-    popped = 0
-    nm = off.size
-    while size > 0:
-        u = heap[0]
-        pos[u] = -1
-        size -= 1
-        if size > 0:
-            last = heap[size]
-            heap[0] = last
-            pos[last] = 0
-            _sift_down(heap, pos, key, 0, size)
-        popped += 1
-        if popped > limit:
-            return -1
-        cu = pcost[u] if percell else 1.0
-        if g[u] > rhs[u]:  # overconsistent: a cheaper way reached u
-            g[u] = rhs[u]
-            gu = g[u]
-            for j in range(nm):
-                k = u - off[j]  # k moves to u
-                if wrap:
-                    k = canon[k]
-                if not pfree[k] or isgoal[k]:
-                    continue
-                if corner and not _sides_free(pfree, u, -1, j, side_start, side_off):
-                    continue
-                v = gu + cost[j] * cu
-                if v < rhs[k]:
-                    rhs[k] = v
-                    size = _queue(k, g, rhs, heap, pos, key, size)
-        else:  # underconsistent: u's way got dearer; forget it and look again
-            old = g[u]
-            g[u] = _INF
-            for j in range(nm):
-                k = u - off[j]
-                if wrap:
-                    k = canon[k]
-                if not pfree[k] or isgoal[k]:
-                    continue
-                if corner and not _sides_free(pfree, u, -1, j, side_start, side_off):
-                    continue
-                if rhs[k] == old + cost[j] * cu:  # k's look-ahead went through u
-                    rhs[k] = _lookahead(
-                        k, pfree, canon, wrap, off, side_start, side_off, cost, pcost, percell, g
-                    )
-                    size = _queue(k, g, rhs, heap, pos, key, size)
-            size = _queue(u, g, rhs, heap, pos, key, size)
-    return popped
-
-
-@numba.njit(cache=True, nogil=True)
-def _neighbourhoods(cells, off, canon, wrap, mark):
-    """The cells and their Moore neighbours (canonical, each once; ``mark`` is scratch)."""
-    out = np.empty(cells.size * (off.size + 1), dtype=np.int64)
-    n = 0
-    for c in cells:
-        for j in range(-1, off.size):
-            k = c if j < 0 else c + off[j]
-            if wrap:
-                k = canon[k]
-            if not mark[k]:
-                mark[k] = True
-                out[n] = k
-                n += 1
-    for i in range(n):
-        mark[out[i]] = False
-    return out[:n]
+#: A repair visiting (checking or settling) more cells than this fraction of the free
+#: cells gives up and searches from scratch.  Measured at 1024² (benchmarks/bench_repair.py):
+#: a visit costs some 3-5 visits of a BFS (where every move costs the same) but less than
+#: one of a Dijkstra search, so these limits waste at most about half a search.
+REPAIR_LIMIT = {"bfs": 1 / 8, "dijkstra": 3 / 4}
+REPAIR_FLOOR = 256  # ... plus this many visits (small maps always repair)
 
 
 class IncrementalDistance:
-    """The exact distance field to ``goal``, repaired in place after edits (LPA*).
+    """The exact distance field to ``goal``, repaired in place after edits.
 
     Parameters as :func:`~core.exact_distance` (``free``, ``goal``, ``metric``,
-    ``corner_cutting``, ``periodic``, ``cost``).
+    ``corner_cutting``, ``periodic``, ``cost``).  The repair (module docstring) first
+    invalidates the cells whose way to the goal an edit cut or made dearer, then lowers
+    every value it can from the cells around them, the edited cells and the new goals.
 
     Attributes
     ----------
     distance : float64 ndarray of the grid's shape
         What ``exact_distance`` answers for the current cells, cost and goals (a copy).
     popped : int
-        Cells the last :meth:`update` took off its queue (0 for an edit changing nothing).
+        The last :meth:`update`'s work: the cells its first phase checked for support
+        plus the cells its second phase settled (0 for an edit changing nothing); the
+        free cells when it searched from scratch instead.  A search visits every
+        reachable cell once, so ``popped`` over the free cells is about the repair's cost
+        over a search's.
     searched : bool
-        Whether the last :meth:`update` gave up repairing and searched from scratch: a
-        repair popping more than ``repair_limit`` times the free cells costs more than a
-        search, so it stops there.
+        Whether the last :meth:`update` gave up repairing and searched from scratch.
     repair_limit : float
-        That fraction (default from :data:`REPAIR_LIMIT`: 1/128 where the search is a BFS,
-        1/32 where it is Dijkstra; plus ``REPAIR_FLOOR`` pops; 0 = always search, inf =
-        never).
+        A repair visiting more than this fraction of the free cells (plus
+        ``REPAIR_FLOOR``) gives up and searches from scratch (default from
+        :data:`REPAIR_LIMIT`: 1/8 where every move costs the same, 3/4 where the search is
+        Dijkstra; 0 = always search, inf = never).
 
     Examples
     --------
@@ -236,13 +113,17 @@ class IncrementalDistance:
     [[0.0, 1.0, 2.0, 3.0, 4.0]]
     >>> free[0, 2] = False
     >>> field.update(free=free)
-    3
+    2
     >>> field.distance.tolist()
     [[0.0, 1.0, inf, inf, inf]]
-    >>> field.update(goal=(0, 4))
-    4
+    >>> field.set_cells([(0, 2)], blocked=False)
+    3
     >>> field.distance.tolist()
-    [[inf, inf, inf, 1.0, 0.0]]
+    [[0.0, 1.0, 2.0, 3.0, 4.0]]
+    >>> field.update(goal=(0, 4))
+    9
+    >>> field.distance.tolist()
+    [[4.0, 3.0, 2.0, 1.0, 0.0]]
     """
 
     def __init__(
@@ -251,7 +132,8 @@ class IncrementalDistance:
         obstacles = check_free(free)
         cost = check_cost(cost, obstacles)
         self.kernel = metric_kernel(metric, obstacles.ndim)
-        self._lat = check_lattice_args(obstacles, periodic, corner_cutting)
+        cells = obstacles if cost is None else obstacles & np.isfinite(cost)
+        self._lat = check_lattice_args(cells, periodic, corner_cutting)
         lat = self._lat
         costs = move_costs(self.kernel)
         self._off, self._side_start, self._side_off = lat.table(np.isfinite(costs))
@@ -260,30 +142,52 @@ class IncrementalDistance:
         self._pcost = NO_CELL_COST.copy() if cost is None else np.ones(lat.size)
         self._obstacles = obstacles.copy()
         self._cell_cost = None if cost is None else cost.copy()
-        self._set_free(self._effective_free())
+        # the free cells as the distances see them (C order, whole words: compared a word
+        # at a time against the next grid)
+        self._grid_words = np.zeros(-(-obstacles.size // 8), dtype=np.uint64)
+        self._grid = self._grid_words.view(np.bool_)[: obstacles.size].reshape(lat.shape)
+        self._grid[...] = cells
+        self._highest = 1.0  # the dearest cost of a free cell
+        if self._percell:
+            self._write_pcost()
         self.goals = self._check_goals(goal)
         self._isgoal = np.zeros(lat.size, dtype=np.bool_)
         self._isgoal[lat.indices(self.goals)] = True
-        if self._percell:
-            self._write_pcost()
-        self._heap = np.empty(lat.size, dtype=np.int64)
-        self._pos = np.full(lat.size, -1, dtype=np.int64)
-        self._key = np.full(lat.size, _INF)
-        self._mark = np.zeros(lat.size, dtype=np.bool_)
+        idx = np.int32 if lat.size < 2**31 else np.int64
+        self._ring = np.empty(lat.size, dtype=idx)
+        self._invalid = np.empty(lat.size, dtype=idx)
+        self._changes = np.empty(lat.size, dtype=np.int64)
+        self._inq = np.zeros(lat.size, dtype=np.bool_)
+        self._seen = np.zeros(lat.size, dtype=np.int32)
+        self._stamp = 0
+        # one move cost everywhere: phase 2 is a BFS
+        unit = uniform_cost(self.kernel)
+        self._unit = unit if unit is not None and cost is None else None
         self._search()
         self.popped = 0
         self.searched = True
-        self.repair_limit = REPAIR_LIMIT["bfs" if self._bfs else "dijkstra"]
+        self.repair_limit = REPAIR_LIMIT["bfs" if self._unit is not None else "dijkstra"]
+
+    def _scratch(self, *names: str) -> tuple[np.ndarray, ...]:
+        """Phase 2's queue arrays (made when first needed; ``_pos`` all -1, ``_queued``
+        all False between repairs)."""
+        lat = self._lat
+        if not hasattr(self, names[0]):
+            for name in names:
+                if name == "_queued":
+                    setattr(self, name, np.zeros(lat.size, dtype=np.bool_))
+                else:
+                    setattr(self, name, np.full(lat.size, -1, dtype=self._ring.dtype))
+        return tuple(getattr(self, name) for name in names)
 
     def _search(self) -> None:
         """Distances from scratch, as ``exact_distance`` searches them (BFS, bucket or heap
-        Dijkstra: the sums LPA* adds), except that equal non-whole move costs are added up
-        (Dijkstra) rather than multiplied by the hops; every cell consistent, the queue
-        empty."""
+        Dijkstra: the sums the repair adds), except that equal non-whole move costs are
+        added up (Dijkstra) rather than multiplied by the hops.  Blocked cells (and the
+        ghosts of non-periodic axes) hold -inf, the repair's sentinel."""
         lat = self._lat
         sources = lat.indices(self.goals)
         unit = uniform_cost(self.kernel)
-        self._bfs = unit is not None and unit == round(unit) and not self._percell
         if unit is not None and unit != round(unit) and not self._percell:
             self._g = dijkstra_heap(
                 lat.pfree,
@@ -300,8 +204,8 @@ class IncrementalDistance:
         else:
             pcost = self._pcost if self._percell else None
             self._g = cost_field_padded(lat, sources, self.kernel, pcost)
-        self._rhs = self._g.copy()
-        self._pos.fill(-1)
+        self._g[~lat.pfree] = -_INF
+        self._inq.fill(False)
 
     # -- state ---------------------------------------------------------------------------
     @property
@@ -311,40 +215,26 @@ class IncrementalDistance:
     @property
     def free(self) -> np.ndarray:
         """The cells the distances are over (obstacles and infinite costs blocked; a copy)."""
-        return self._lat.unpad(self._lat.pfree)
+        return self._grid.copy()
 
     @property
     def distance(self) -> np.ndarray:
-        return self._lat.unpad(self._g)
+        return np.abs(self._lat.unpad(self._g))  # blocked cells: -inf inside, inf outside
 
     def distance_at(self, cell) -> float:
         """The distance of one cell (no copy of the field)."""
-        return float(self._g[self._lat.index(tuple(cell))])
-
-    def _padded(self, flat: np.ndarray) -> np.ndarray:
-        """Padded flat indices of the real cells with C-order indices ``flat``."""
-        lat = self._lat
-        coords = np.unravel_index(flat, lat.shape)
-        return sum((c.astype(np.int64) + 1) * s for c, s in zip(coords, lat.strides, strict=True))
+        return abs(float(self._g[self._lat.index(tuple(cell))]))
 
     def _effective_free(self) -> np.ndarray:
         if self._cell_cost is None:
             return self._obstacles
         return self._obstacles & np.isfinite(self._cell_cost)
 
-    def _set_free(self, free: np.ndarray) -> None:
-        lat = self._lat
-        padded = lat.pfree.reshape(lat.pshape)
-        padded[lat.interior] = free
-        if lat.wrap:
-            _wrap_ghosts(padded, lat.periodic)
-        lat.n_free = int(np.count_nonzero(free))
-
     def _write_pcost(self) -> None:
         lat = self._lat
         free = self._effective_free()
-        grid = np.where(free, self._cell_cost, 1.0)
-        self._pcost.reshape(lat.pshape)[lat.interior] = grid
+        self._pcost.reshape(lat.pshape)[lat.interior] = np.where(free, self._cell_cost, 1.0)
+        self._highest = float(self._cell_cost[free].max()) if free.any() else 1.0
 
     def _check_goals(self, goal):
         goals = check_goals(goal, self._obstacles)
@@ -358,9 +248,10 @@ class IncrementalDistance:
         """Change the cells (``free``, the whole grid), the per-cell ``cost`` (only on a
         field made with costs) and/or the ``goal``, and repair the distances.
 
-        Returns the cells the repair took off its queue (its work), or the free cells when
-        it searched from scratch instead (``searched``).  Nothing changes when an argument
-        is rejected.
+        Returns :attr:`popped`: the cells the repair visited, or the free cells when it
+        searched from scratch instead (``searched``).  Nothing changes when an argument is
+        rejected.  Finding what changed is one pass over the grid (a word at a time);
+        :meth:`set_cells` skips it.
         """
         lat = self._lat
         new_obstacles = self._obstacles if free is None else check_free(free)
@@ -368,76 +259,143 @@ class IncrementalDistance:
             raise ValueError(f"free must have shape {lat.shape}, got {new_obstacles.shape}")
         if cost is not None and not self._percell:
             raise ValueError("cost: this field was made without per-cell costs (cost=None)")
-        new_cost = self._cell_cost if cost is None else check_cost(cost, new_obstacles)
+        new_cost = self._cell_cost
+        if self._percell and (cost is not None or free is not None):
+            # freed obstacles take their cost from the grid, so it is checked again
+            new_cost = check_cost(self._cell_cost if cost is None else cost, new_obstacles)
         new_free = new_obstacles if new_cost is None else new_obstacles & np.isfinite(new_cost)
-        old_free = self._effective_free()
-        goals = self.goals
-        if goal is not None:
-            goals = check_goals(goal, new_obstacles)
+        goals = self.goals if goal is None else check_goals(goal, new_obstacles)
         for i, g in enumerate(goals):
             check_not_blocked(g, new_free, "goal" if len(goals) == 1 else f"goal[{i}]")
-        changed = new_free != old_free
-        if new_cost is not None and self._cell_cost is not None:
-            changed |= new_free & (new_cost != self._cell_cost)
-        edited = [self._padded(np.flatnonzero(changed))] if changed.any() else []
-        if goal is not None:
+        # every argument is good: change the state
+        n = 0
+        if free is not None or cost is not None:
+            n = self._take_grid(new_free)
+        if self._percell and (cost is not None or n):
+            starts, length = lat.runs()
+            n = _apply_cost(
+                self._pcost, lat.pfree, starts, length, new_cost.reshape(-1), self._changes, n
+            )
+            self._cell_cost = new_cost.copy()
+            self._highest = float(new_cost[new_free].max()) if lat.n_free else 1.0
+        if free is not None:
+            if self._percell:
+                self._obstacles = new_obstacles.copy()
+            else:
+                self._obstacles = self._grid  # the same cells; _take_grid wrote them
+        return self._repair(self._changes[:n], goals)
+
+    def _take_grid(self, new_free: np.ndarray) -> int:
+        """Make ``new_free`` the lattice's cells; the padded indices of those that changed
+        go to ``_changes``.  Returns their count."""
+        lat = self._lat
+        new8 = np.ascontiguousarray(new_free).reshape(-1).view(np.uint8)
+        words = self._grid_words.size if new8.size % 8 == 0 else new8.size // 8
+        n, delta = _diff_grid(
+            self._grid.reshape(-1).view(np.uint8),
+            new8,
+            self._grid_words[:words],
+            new8[: 8 * words].view(np.uint64),
+            *lat.runs(),
+            lat.pfree,
+            self._changes,
+        )
+        lat.n_free += delta
+        if n and lat.wrap:
+            _wrap_ghosts(lat.pfree.reshape(lat.pshape), lat.periodic)
+        return n
+
+    def set_cells(self, cells, *, blocked: bool) -> int:
+        """Block (or free) a few cells and repair: :meth:`update` without a whole grid (on
+        a field without costs at a cost independent of the grid's size)."""
+        lat = self._lat
+        arr = np.asarray(cells, dtype=np.int64).reshape(-1, lat.ndim)
+        outside = ((arr < 0) | (arr >= np.array(lat.shape))).any(axis=1)
+        if outside.any():
+            bad = tuple(int(v) for v in arr[outside][0])
+            raise ValueError(f"cells: {bad} is outside the grid {lat.shape}")
+        if self._percell:
+            free = self._obstacles.copy()
+            free[tuple(arr.T)] = not blocked
+            return self.update(free=free)
+        if blocked:
+            for i, g in enumerate(self.goals):
+                if (arr == g).all(axis=1).any():
+                    name = "goal" if len(self.goals) == 1 else f"goal[{i}]"
+                    raise ValueError(f"{name} {g!r} is on a blocked cell")
+        idx = lat.indices(arr)
+        changed = np.unique(idx[lat.pfree[idx] == blocked])
+        lat.pfree[changed] = not blocked
+        lat.n_free += -changed.size if blocked else changed.size
+        self._grid[tuple(arr.T)] = not blocked
+        if changed.size and lat.wrap:
+            _wrap_ghosts(lat.pfree.reshape(lat.pshape), lat.periodic)
+        return self._repair(changed, self.goals)
+
+    def _queue(self) -> tuple[str, float, float]:
+        """Phase 2's queue (module docstring): ``"bfs"``, ``"buckets"`` or ``"heap"``, with
+        the buckets' inverse width (0 if none; also what the seeds are sorted by) and the
+        dearest move."""
+        cmin = float(self._cost.min()) if self._cost.size else 1.0
+        cmax = float(self._cost.max()) * self._highest if self._cost.size else 1.0
+        if cmax > BUCKET_MAX_RATIO * cmin:
+            return "heap", 0.0, cmax
+        return "bfs" if self._unit is not None else "buckets", 1.0 / (cmin * (1.0 - 1e-6)), cmax
+
+    def _repair(self, changed: np.ndarray, goals) -> int:
+        """Repair after the cells ``changed`` (padded indices) changed and the goals became
+        ``goals`` (the two phases of the module docstring)."""
+        lat = self._lat
+        edited = [changed]
+        added = np.zeros(0, dtype=np.int64)
+        if goals != self.goals:
             old = lat.indices(self.goals)
             new = lat.indices(goals)
-            edited.append(np.setdiff1d(np.union1d(old, new), np.intersect1d(old, new)))
+            added = np.setdiff1d(new, old)
+            edited += [np.setdiff1d(old, new), added]
             self._isgoal[old] = False
             self._isgoal[new] = True
             self.goals = goals
-        self._obstacles = new_obstacles.copy()
-        if cost is not None:
-            self._cell_cost = new_cost.copy()
-            self._write_pcost()
-        if changed.any():
-            self._set_free(new_free)
-        self.searched = False
-        if not edited:
-            self.popped = 0
-            return 0
         cells = np.concatenate(edited).astype(np.int64)
-        if lat.wrap:
-            cells = lat.canon[cells]
+        self.searched = False
+        self.popped = 0
+        if not cells.size:
+            return 0
         limit = self.repair_limit * lat.n_free + (REPAIR_FLOOR if self.repair_limit > 0 else 0)
         limit = np.iinfo(np.int64).max if limit >= 2**62 else int(limit)
-        if cells.size > limit:  # more edited cells than the repair may pop: search at once
+        self._stamp += 1
+        if self._stamp == np.iinfo(np.int32).max:
+            self._seen.fill(0)
+            self._stamp = 1
+        common = (lat.pfree, lat.canon, lat.wrap)
+        moves = (self._off, self._side_start, self._side_off, self._cost)
+        checks, ni = _raise(
+            *common, lat.offsets, *moves, self._pcost, self._percell, self._isgoal, self._g,
+            cells, self._ring, self._inq, self._invalid, limit,
+        )  # fmt: skip
+        settled = -1
+        if checks >= 0:
+            queue, inv, cmax = self._queue()
+            seeds = _seeds(
+                *common, lat.offsets, *moves, self._pcost, self._percell, self._g, cells, added,
+                self._invalid, ni, self._seen, self._stamp, inv,
+            )  # fmt: skip
+            if queue == "bfs":
+                settled = _lower_fifo(
+                    *common, *moves[:3], self._unit, self._g, seeds, self._ring, limit - checks
+                )
+            elif queue == "buckets":
+                lists = self._scratch("_nxt", "_prv", "_queued")
+                costs = (self._pcost, self._percell, self._g, seeds, inv, cmax)
+                settled = _lower_buckets(*common, *moves, *costs, *lists, limit - checks)
+            else:
+                heap = self._scratch("_heap", "_pos")
+                costs = (self._pcost, self._percell, self._g, seeds)
+                settled = _lower_heap(*common, *moves, *costs, *heap, limit - checks)
+        if settled < 0:
             self._search()
             self.searched = True
             self.popped = lat.n_free
-            return self.popped
-        touched = _neighbourhoods(cells, self._off, lat.canon, lat.wrap, self._mark)
-        self.popped = int(
-            _repair(
-                lat.pfree,
-                lat.canon,
-                lat.wrap,
-                self._off,
-                self._side_start,
-                self._side_off,
-                self._cost,
-                self._pcost,
-                self._percell,
-                self._isgoal,
-                self._g,
-                self._rhs,
-                self._heap,
-                self._pos,
-                self._key,
-                touched,
-                limit,
-            )
-        )
-        if self.popped < 0:
-            self._search()
-            self.searched = True
-            self.popped = lat.n_free
+        else:
+            self.popped = checks + settled
         return self.popped
-
-    def set_cells(self, cells, *, blocked: bool) -> int:
-        """Block (or free) a few cells and repair: :meth:`update` without a whole grid."""
-        free = self._obstacles.copy()
-        arr = np.asarray(cells, dtype=np.int64).reshape(-1, self._lat.ndim)
-        free[tuple(arr.T)] = not blocked
-        return self.update(free=free)

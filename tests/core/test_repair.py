@@ -148,9 +148,10 @@ def test_an_edit_changing_nothing_pops_nothing():
     free = np.ones((6, 6), dtype=bool)
     field = IncrementalDistance(free, (0, 0))
     assert field.update(free=free) == 0 and field.popped == 0 and not field.searched
-    # a blocked cell nobody's shortest way needs: only its neighbourhood is looked at
+    # a blocked cell nobody's shortest way needs (the farthest corner): nothing to redo
     free[5, 5] = False
-    assert 0 < field.update(free=free) <= 9
+    assert field.update(free=free) == 0 and not field.searched
+    np.testing.assert_array_equal(field.distance, exact_distance(free, (0, 0)))
 
 
 def test_bad_edits_name_the_argument_and_change_nothing():
@@ -179,3 +180,134 @@ def test_a_repair_past_its_limit_searches_from_scratch():
     field.repair_limit = math.inf
     assert field.update(free=free) > 0.1 * 900 and not field.searched
     np.testing.assert_array_equal(field.distance, exact_distance(free, (0, 0)))
+
+
+QUEUES = {
+    # (metric, cost top, whole costs): the phase-2 queue the repair runs on
+    "bfs": ("chebyshev", None, True),
+    "buckets": ("octile", 5, False),
+    "heap": ("manhattan", 500, True),
+}
+
+
+@settings(max_examples=60, deadline=None)
+@given(
+    grid=grids(cells=3, max_side=18, max_density=0.35),
+    queue=st.sampled_from(sorted(QUEUES)),
+    corner_cutting=st.booleans(),
+    data=st.data(),
+)
+def test_every_queue_repairs_mixed_edits_exactly(grid, queue, corner_cutting, data):
+    # cells blocked and freed, costs changed and goals moved in one update: the BFS queue,
+    # the bucket queue and the heap each give what a search from scratch gives, float for float
+    free, a, b, c = grid
+    metric, top, whole = QUEUES[queue]
+    cost = None if top is None else data.draw(cell_costs(free.shape, whole=whole, top=top))
+    goal = [a]
+    if cost is not None:
+        cost[a] = cost[b] = cost[c] = 1.0
+    kw = {"metric": metric, "corner_cutting": corner_cutting}
+    field = IncrementalDistance(free, goal, cost=cost, **kw)
+    field.repair_limit = math.inf
+    for mask, blocked in data.draw(edits(free.shape, [a, b, c], count=4)):
+        free = apply(free, mask, blocked, [a, b, c])
+        goal = data.draw(st.sampled_from([[a], [b], [a, c], [c, b]]))
+        if cost is not None:
+            new = data.draw(cell_costs(free.shape, whole=whole, top=top))
+            cost = np.where(mask, new, cost)
+            cost[a] = cost[b] = cost[c] = 1.0
+        field.update(free=free, goal=goal, cost=cost)
+        assert not field.searched
+        want = exact_distance(free, goal, cost=cost, **kw)
+        same(field.distance, want, exact=True)
+    expect = "buckets" if queue == "heap" and field._highest <= 64 else queue
+    assert field._queue()[0] == expect
+
+
+def test_freeing_a_cell_next_to_the_goal_lowers_the_way_behind_it():
+    free = np.zeros((3, 7), dtype=bool)
+    free[1, :] = True
+    free[0, :] = True
+    free[1, 1] = False  # the short way along row 1 is shut next to the goal (1, 0)
+    field = IncrementalDistance(free, (1, 0), metric="manhattan")
+    assert field.distance[1].tolist() == [0.0, math.inf, 4.0, 5.0, 6.0, 7.0, 8.0]
+    free[1, 1] = True
+    assert field.set_cells([(1, 1)], blocked=False) > 0 and not field.searched
+    assert field.distance[1].tolist() == [0.0, 1.0, 2.0, 3.0, 4.0, 5.0, 6.0]
+    np.testing.assert_array_equal(field.distance, exact_distance(free, (1, 0), metric="manhattan"))
+
+
+@pytest.mark.parametrize("metric", METRIC_PRESETS)
+def test_closing_the_only_door_and_moving_the_goal_through_it(metric):
+    free = np.ones((5, 9), dtype=bool)
+    free[:, 4] = False
+    free[2, 4] = True  # the only door
+    field = IncrementalDistance(free, (2, 0), metric=metric, corner_cutting=False)
+    field.set_cells([(2, 4)], blocked=True)
+    free[2, 4] = False
+    assert np.isinf(field.distance[:, 4:]).all()
+    np.testing.assert_array_equal(
+        field.distance, exact_distance(free, (2, 0), metric=metric, corner_cutting=False)
+    )
+    # the goal moves behind the closed door: the other side becomes the reachable one
+    field.update(goal=(2, 8))
+    assert np.isinf(field.distance[:, :5]).all() and field.distance_at((2, 8)) == 0.0
+    np.testing.assert_array_equal(
+        field.distance, exact_distance(free, (2, 8), metric=metric, corner_cutting=False)
+    )
+    # the door opens and the goal comes back, in one update
+    free[2, 4] = True
+    field.update(free=free, goal=(2, 0))
+    np.testing.assert_array_equal(
+        field.distance, exact_distance(free, (2, 0), metric=metric, corner_cutting=False)
+    )
+
+
+def test_a_goal_freed_in_the_same_update_and_a_goal_dropped():
+    free = np.ones((4, 6), dtype=bool)
+    free[:, 3] = False
+    field = IncrementalDistance(free, [(0, 0), (3, 5)])
+    free[0, 3] = True  # a door in the wall, and a goal put on it
+    field.update(free=free, goal=[(0, 0), (0, 3)])
+    np.testing.assert_array_equal(field.distance, exact_distance(free, [(0, 0), (0, 3)]))
+    assert field.distance_at((0, 3)) == 0.0 and field.distance_at((3, 5)) == 3.0
+
+
+@settings(max_examples=60, deadline=None)
+@given(case=nd_cases(cells=1, ndims=(1, 2, 3), max_cells=300), data=st.data())
+def test_set_cells_repairs_as_update_does(case, data):
+    # set_cells writes only the cells it is given (ghosts of wrapped axes too)
+    free, periodic, goal = case
+    kw = {"metric": data.draw(st.sampled_from(METRIC_PRESETS)), "periodic": periodic}
+    kw["corner_cutting"] = data.draw(st.booleans())
+    field = IncrementalDistance(free, goal, **kw)
+    for mask, blocked in data.draw(edits(free.shape, [goal], count=4)):
+        cells = [c for c in np.argwhere(mask) if tuple(c) != goal]
+        field.set_cells(cells, blocked=blocked)
+        free = apply(free, mask, blocked, [goal])
+        np.testing.assert_array_equal(field.free, free)
+        same(field.distance, exact_distance(free, goal, **kw), exact=True)
+
+
+def test_set_cells_rejects_cells_off_the_grid_and_blocking_a_goal():
+    field = IncrementalDistance(np.ones((3, 3), dtype=bool), (1, 1))
+    before = field.distance
+    with pytest.raises(ValueError, match=r"cells: \(3, 0\) is outside the grid \(3, 3\)"):
+        field.set_cells([(0, 0), (3, 0)], blocked=True)
+    with pytest.raises(ValueError, match=r"goal \(1, 1\) is on a blocked cell"):
+        field.set_cells([(1, 1)], blocked=True)
+    np.testing.assert_array_equal(field.distance, before)
+    assert field.free.all()
+
+
+def test_a_repair_visits_only_around_what_changed():
+    # a 4 x 4 box dropped far from the way of most cells: the work is the cells whose
+    # distance changed and their neighbours, not the map
+    free = np.ones((200, 200), dtype=bool)
+    field = IncrementalDistance(free, (100, 100))
+    free[150:154, 100:104] = False
+    popped = field.update(free=free)
+    want = exact_distance(free, (100, 100))
+    changed = int(np.count_nonzero(want != exact_distance(np.ones_like(free), (100, 100))))
+    np.testing.assert_array_equal(field.distance, want)
+    assert 0 < popped <= 3 * changed + 9 * 16 and popped < free.size / 50
