@@ -2,11 +2,10 @@
 
 ``create_app(settings)`` returns a FastAPI app whose lifespan puts on ``app.state``:
 ``settings``, ``db`` (server.db.Database), ``library`` (MapLibrary), ``sessions``
-(SessionManager), ``experiment_runs`` (experiments.ExperimentRuns), ``plan_pool`` (one
-thread per core for plans, server.offload.planned), ``heavy_limiter`` (one worker per core
-for heavy decodes/encodes) and
-``scene`` (the viser scene's handle; ``scene.port`` is None when no scene runs). Each is
-closed after the lifespan's ``yield``.
+(SessionManager), ``experiment_runs`` (experiments.ExperimentRuns), ``plan_pool`` (a
+thread per core but one for plans, server.offload.planned), ``heavy_limiter`` (one worker
+per core for heavy decodes/encodes) and ``scene`` (the viser scene's handle; ``scene.port``
+is None when no scene runs). Each is closed after the lifespan's ``yield``.
 """
 
 from __future__ import annotations
@@ -135,8 +134,8 @@ def create_app(
         app.state.experiment_runs = ExperimentRuns(
             db, settings.data_dir / "experiments", keep_finished=settings.keep_experiments
         )
-        # As many plans (and heavy decodes/encodes) at once as there are cores: more
-        # threads only fight over the GIL and the caches; the rest queue in arrival order.
+        # Plans in a pool of a thread per core but one (server.offload.plan_pool); heavy
+        # decodes/encodes one per core: more threads only fight over the GIL and the caches.
         cores = os.cpu_count() or 1
         app.state.plan_pool = offload.plan_pool()
         app.state.heavy_limiter = anyio.CapacityLimiter(cores)

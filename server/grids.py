@@ -42,12 +42,12 @@ def check_shape(
         raise ValueError(f"{field}: must have at least one cell on every axis, got {shape}")
     if max_ndim is not None and len(shape) > max_ndim:
         raise ValueError(f"{field}: {len(shape)} axes, more than the limit of {max_ndim}")
-    text = "x".join(str(n) for n in shape)
-    cells = int(np.prod(shape, dtype=object))
+    cells = math.prod(shape)  # Python ints: exact however big
     if cells > max_cells:
+        text = _shape_text(shape)
         raise TooLarge(f"{field}: {text} = {cells} cells is over the limit of {max_cells} cells")
     if max(shape) > MAX_SIDE:
-        raise TooLarge(f"{field}: {text} has a side over {MAX_SIDE} cells")
+        raise TooLarge(f"{field}: {_shape_text(shape)} has a side over {MAX_SIDE} cells")
     return shape
 
 

@@ -1,10 +1,11 @@
 """Work that must not run on the event loop: worker threads, bounded, cancellable.
 
-- :func:`planned` runs a plan in the app's ``plan_pool`` (created in the lifespan: one
-  thread per core), a plain FIFO executor: a thread that finishes a plan takes the next one
-  queued without going to sleep, and one wake-up of the loop carries many answers, where a
-  limiter in front of the pool cost every request two thread wake-ups (on a busy machine
-  the biggest share of a small plan's CPU); a queued plan whose client left is dropped;
+- :func:`planned` runs a plan in the app's ``plan_pool`` (created in the lifespan: a
+  thread per core but one), a plain FIFO executor: a thread that finishes a plan takes the
+  next one queued without going to sleep, and one wake-up of the loop carries many
+  answers, where a limiter in front of the pool cost every request two thread wake-ups
+  (on a busy machine the biggest share of a small plan's CPU); a queued plan whose client
+  left is dropped;
 - :func:`heavy` runs a CPU-heavy function (decoding an upload, encoding a big LTA) in a
   worker thread under the app's ``heavy_limiter`` (created in the lifespan: one per core),
   so a burst of them queues instead of starving everything else of the GIL and the pool.
@@ -28,15 +29,18 @@ DISCONNECT_POLL_SECONDS = 0.25
 
 
 async def planned(request: Request, fn, /, *args, **kwargs):
-    """``fn(*args, **kwargs)`` in the plan pool, in arrival order (at most one per core)."""
+    """``fn(*args, **kwargs)`` in the plan pool, in arrival order."""
     loop = asyncio.get_running_loop()
     return await loop.run_in_executor(request.app.state.plan_pool, partial(fn, *args, **kwargs))
 
 
 def plan_pool() -> ThreadPoolExecutor:
-    """The pool of :func:`planned`: as many threads as cores (more only fight over the GIL
-    and the caches)."""
-    return ThreadPoolExecutor(max_workers=os.cpu_count() or 1, thread_name_prefix="plan")
+    """The pool of :func:`planned`: a thread per core but one, which the event loop keeps
+    (reading requests, writing answers): on 2 cores under 16 clients one plan thread gave
+    ~15 % more plans per CPU second and a p99 a half to a third of two threads', which
+    fought the loop for the GIL and the cores (benchmarks/bench_plan_load.py)."""
+    workers = max(1, (os.cpu_count() or 1) - 1)
+    return ThreadPoolExecutor(max_workers=workers, thread_name_prefix="plan")
 
 
 async def heavy(request: Request, fn, /, *args, **kwargs):
