@@ -17,13 +17,12 @@ routes answer 422 with it.
 from __future__ import annotations
 
 import base64
-import binascii
 import math
 from collections.abc import Iterator, Sequence
 
 import numpy as np
 
-from server.grids import B64_CHUNK, check_cell
+from server.grids import check_cell, decode_base64
 
 #: Packed cost dtypes and their little-endian numpy types.
 COST_DTYPES = {"uint8": "|u1", "uint16": "<u2", "float32": "<f4", "float64": "<f8"}
@@ -112,25 +111,12 @@ def _packed(value: dict, shape: tuple, field: str) -> np.ndarray:
         raise ValueError(f"{field}.dtype: expected one of {', '.join(COST_DTYPES)}, got {dtype!r}")
     dt = np.dtype(COST_DTYPES[dtype])
     nbytes = math.prod(shape) * dt.itemsize
-    chars = 4 * -(-nbytes // 3)
-    data = value["data"]
-    if not isinstance(data, str):
-        raise ValueError(f"{field}.data: expected a base64 string")
-    if len(data) != chars:
-        raise ValueError(
-            f"{field}.data: a {_shape_text(shape)} {dtype} cost is {nbytes} bytes = "
-            f"{chars} base64 characters, got {len(data)}"
-        )
-    try:
-        text = data.encode("ascii")
-        raw = b"".join(
-            base64.b64decode(text[i : i + B64_CHUNK], validate=True)
-            for i in range(0, len(text), B64_CHUNK)
-        )
-    except (UnicodeEncodeError, binascii.Error) as exc:
-        raise ValueError(f"{field}.data: not valid base64 ({exc})") from None
-    if len(raw) != nbytes:
-        raise ValueError(f"{field}.data: not valid base64 (decodes to {len(raw)} bytes)")
+    raw = decode_base64(
+        value["data"],
+        nbytes,
+        f"{field}.data",
+        f"a {_shape_text(shape)} {dtype} cost is {nbytes} bytes",
+    )
     return np.frombuffer(raw, dtype=dt).astype(np.float64).reshape(shape)
 
 

@@ -79,6 +79,28 @@ def grid_from_rows(rows: Sequence[str], *, max_cells: int, field: str = "grid") 
         raise ValueError(f"{field}.{exc}") from None
 
 
+def decode_base64(text, nbytes: int, field: str, what: str) -> bytes:
+    """The ``nbytes`` bytes of the base64 ``text`` (request field ``field``), decoded in
+    pieces; its exact length is checked before anything is decoded (``what`` says why that
+    many bytes: "a 2x3 grid packs into 1 bytes"), ValueError naming ``field`` otherwise."""
+    chars = 4 * -(-nbytes // 3)
+    if not isinstance(text, str):
+        raise ValueError(f"{field}: expected a base64 string")
+    if len(text) != chars:
+        raise ValueError(f"{field}: {what} = {chars} base64 characters, got {len(text)}")
+    try:
+        data = text.encode("ascii")
+        raw = b"".join(
+            base64.b64decode(data[i : i + B64_CHUNK], validate=True)
+            for i in range(0, len(data), B64_CHUNK)
+        )
+    except (UnicodeEncodeError, binascii.Error) as exc:
+        raise ValueError(f"{field}: not valid base64 ({exc})") from None
+    if len(raw) != nbytes:  # padding in the middle of the text
+        raise ValueError(f"{field}: not valid base64 (decodes to {len(raw)} bytes)")
+    return raw
+
+
 def grid_from_packed(
     shape: Sequence[int],
     packed: str,
@@ -102,24 +124,9 @@ def grid_from_packed(
     shape = check_shape(shape, max_cells=max_cells, field=f"{field}.shape", max_ndim=max_ndim)
     cells = math.prod(shape)
     nbytes = -(-cells // 8)
-    chars = 4 * -(-nbytes // 3)
-    if not isinstance(packed, str):
-        raise ValueError(f"{field}.packed: expected a base64 string")
-    if len(packed) != chars:
-        raise ValueError(
-            f"{field}.packed: a {_shape_text(shape)} grid packs into {nbytes} bytes = "
-            f"{chars} base64 characters, got {len(packed)}"
-        )
-    try:
-        data = packed.encode("ascii")
-        raw = b"".join(
-            base64.b64decode(data[i : i + B64_CHUNK], validate=True)
-            for i in range(0, len(data), B64_CHUNK)
-        )
-    except (UnicodeEncodeError, binascii.Error) as exc:
-        raise ValueError(f"{field}.packed: not valid base64 ({exc})") from None
-    if len(raw) != nbytes:  # padding in the middle of the text
-        raise ValueError(f"{field}.packed: not valid base64 (decodes to {len(raw)} bytes)")
+    raw = decode_base64(
+        packed, nbytes, f"{field}.packed", f"a {_shape_text(shape)} grid packs into {nbytes} bytes"
+    )
     bits = np.unpackbits(np.frombuffer(raw, dtype=np.uint8), count=cells, bitorder="little")
     return bits.view(bool).reshape(shape)
 
