@@ -18,6 +18,9 @@ of them alike:
 3. octile with corner cutting, the metric of libtcod's ``tcod.path.AStar(cost, diagonal=
    sqrt 2)``: a ``PathFinder`` of that metric against it.
 
+``--blocks`` runs each engine's queries on a map back to back instead (its data stays in
+cache between queries, as for a user asking one planner many questions).
+
 Neither peer offers MovingAI's rule (no corner cutting), hence 2 and 3.  Each peer must
 find our length (within 1e-6 relative: libtcod sums float32 costs).  The peers' times
 include only their search (their grids are built once per map, as our finders).  Prints
@@ -66,19 +69,14 @@ def _timed(fn):
     return time.perf_counter() - t, out
 
 
-def bench_map(scen_path: Path, limit: int | None, peers: dict) -> dict:
+def bench_map(scen_path: Path, limit: int | None, peers: dict, blocks: bool = False) -> dict:
+    """Time every engine on the map's scenarios: per scenario one query of each engine
+    after the other, or with ``blocks`` each engine's queries back to back (as a user
+    asking one planner many questions), the engines one after the other."""
     free = read_movingai_map(scen_path.with_name(scen_path.name.removesuffix(".scen")))
     scenarios = read_movingai_scen(scen_path)
     chosen = [scenarios[i] for i in sample_evenly(len(scenarios), limit)]
-    times: dict[str, list[float]] = {}
     builds: dict[str, float] = {}
-    weights = np.where(free, 1.0, np.inf).astype(np.float32)
-    astar_tcod = None
-    if "tcod" in peers:
-        astar_tcod = peers["tcod"].AStar(free.astype(np.int8), diagonal=SQRT2)
-
-    def add(name, seconds):
-        times.setdefault(name, []).append(seconds)
 
     def finder(name, **kw):
         t, out = _timed(lambda: PathFinder(free, **kw))
@@ -86,46 +84,44 @@ def bench_map(scen_path: Path, limit: int | None, peers: dict) -> dict:
         return out
 
     movingai = finder("astar", metric="octile", corner_cutting=False)
-    chebyshev = finder("astar chebyshev", metric="chebyshev", corner_cutting=True)
-    octile_cut = finder("astar octile cut", metric="octile", corner_cutting=True)
-    for s in chosen:
-        t, dist = _timed(
-            lambda s=s: exact_distance(free, s.goal, metric="octile", corner_cutting=False)
+    engines = {
+        "exact": lambda s: exact_distance(free, s.goal, metric="octile", corner_cutting=False),
+        "astar": lambda s: movingai.plan(s.start, s.goal),
+        "plan astar": lambda s: plan(
+            free, s.start, s.goal, metric="octile", corner_cutting=False, engine="astar"
+        ),
+    }
+    if "pyastar2d" in peers:
+        chebyshev = finder("astar chebyshev", metric="chebyshev", corner_cutting=True)
+        weights = np.where(free, 1.0, np.inf).astype(np.float32)
+        engines["astar chebyshev"] = lambda s: chebyshev.plan(s.start, s.goal)
+        engines["pyastar2d"] = lambda s: peers["pyastar2d"].astar_path(
+            weights, s.start, s.goal, allow_diagonal=True
         )
-        add("exact", t)
+    if "tcod" in peers:
+        octile_cut = finder("astar octile cut", metric="octile", corner_cutting=True)
+        astar_tcod = peers["tcod"].AStar(free.astype(np.int8), diagonal=SQRT2)
+        engines["astar octile cut"] = lambda s: octile_cut.plan(s.start, s.goal)
+        engines["tcod"] = lambda s: astar_tcod.get_path(*s.start, *s.goal)
+    times = {name: [0.0] * len(chosen) for name in engines}
+    out = {name: [None] * len(chosen) for name in engines}
+
+    def run(name, k):
         landmarks = movingai.landmarks
-        t, r = _timed(lambda s=s: movingai.plan(s.start, s.goal))
-        if movingai.landmarks != landmarks:  # this query built them: count that apart
-            builds["landmarks"] = t
-        add("astar", t)
-        assert r.reached and length_matches(r.cost, s), (s.start, s.goal, r.cost)
-        assert length_matches(dist[s.start], s) and abs(r.cost - dist[s.start]) < 1e-9
-        t, one = _timed(
-            lambda s=s: plan(
-                free, s.start, s.goal, metric="octile", corner_cutting=False, engine="astar"
-            )
-        )
-        add("plan astar", t)
-        assert one.cost == r.cost or abs(one.cost - r.cost) < 1e-9, (s, one.cost, r.cost)
-        if "pyastar2d" in peers:
-            t, ours = _timed(lambda s=s: chebyshev.plan(s.start, s.goal))
-            add("astar chebyshev", t)
-            t, path = _timed(
-                lambda s=s: peers["pyastar2d"].astar_path(
-                    weights, s.start, s.goal, allow_diagonal=True
-                )
-            )
-            add("pyastar2d", t)
-            assert len(path) - 1 == ours.cost, (s.start, s.goal, len(path) - 1, ours.cost)
-        if astar_tcod is not None:
-            t, ours = _timed(lambda s=s: octile_cut.plan(s.start, s.goal))
-            add("astar octile cut", t)
-            t, path = _timed(lambda s=s: astar_tcod.get_path(*s.start, *s.goal))
-            add("tcod", t)
-            cells = np.array([s.start, *path])
-            steps = np.abs(np.diff(cells, axis=0)).sum(axis=1)
-            length = float(np.where(steps == 2, SQRT2, 1.0).sum())
-            assert abs(length - ours.cost) <= 1e-6 * max(1.0, ours.cost), (s, length, ours.cost)
+        times[name][k], out[name][k] = _timed(lambda: engines[name](chosen[k]))
+        if movingai.landmarks != landmarks:  # this query built them: say so apart
+            builds["landmarks"] = times[name][k]
+
+    if blocks:
+        for name in engines:
+            for k in range(len(chosen)):
+                run(name, k)
+    else:
+        for k in range(len(chosen)):
+            for name in engines:
+                run(name, k)
+    for k, s in enumerate(chosen):
+        _check(s, {name: out[name][k] for name in engines})
     return {
         "map": scen_path.name.removesuffix(".scen"),
         "queries": len(chosen),
@@ -133,6 +129,23 @@ def bench_map(scen_path: Path, limit: int | None, peers: dict) -> dict:
         "builds": builds,
         "landmarks": movingai.landmarks,
     }
+
+
+def _check(s, got: dict) -> None:
+    """Every engine's length for scenario ``s`` is the published one (peers: ours)."""
+    dist, r, one = got["exact"], got["astar"], got["plan astar"]
+    assert r.reached and length_matches(r.cost, s), (s.start, s.goal, r.cost)
+    assert length_matches(dist[s.start], s) and abs(r.cost - dist[s.start]) < 1e-9
+    assert abs(one.cost - r.cost) < 1e-9, (s, one.cost, r.cost)
+    if "pyastar2d" in got:
+        ours, path = got["astar chebyshev"], got["pyastar2d"]
+        assert len(path) - 1 == ours.cost, (s.start, s.goal, len(path) - 1, ours.cost)
+    if "tcod" in got:
+        ours, path = got["astar octile cut"], got["tcod"]
+        cells = np.array([s.start, *path])
+        steps = np.abs(np.diff(cells, axis=0)).sum(axis=1)
+        length = float(np.where(steps == 2, SQRT2, 1.0).sum())
+        assert abs(length - ours.cost) <= 1e-6 * max(1.0, ours.cost), (s, length, ours.cost)
 
 
 def _stats(seconds: list[float]) -> tuple[float, float, float]:
@@ -177,6 +190,12 @@ def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("dir", nargs="?", default=str(ROOT / "tests" / "data" / "movingai"))
     parser.add_argument("--limit", type=int, default=None, help="scenarios per map (even)")
+    parser.add_argument(
+        "--blocks",
+        action="store_true",
+        help="per map, each engine's queries back to back (default: per scenario, one "
+        "query of each engine after the other)",
+    )
     args = parser.parse_args(argv)
     peers = _peers()
     # compile (or load) every kernel before timing
@@ -190,7 +209,8 @@ def main(argv: list[str] | None = None) -> int:
         f"cpu count {os.cpu_count()}, load average {os.getloadavg()[0]:.1f}, "
         f"peers: {', '.join(peers) or 'none'}"
     )
-    results = [bench_map(p, args.limit, peers) for p in scen_paths]
+    print("order: " + ("each engine's queries back to back" if args.blocks else "per scenario"))
+    results = [bench_map(p, args.limit, peers, args.blocks) for p in scen_paths]
     for peer, ours, title in PAIRS:
         if all(peer in r["times"] for r in results):
             _table(results, peer, ours, title)

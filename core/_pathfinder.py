@@ -96,7 +96,8 @@ class PathFinder:
         self._cost = cost
         self._hops = is_chebyshev(kernel) and cost is None  # ticks = hops + 1, as plan's
         self._jps = cost is None and jps_applies(lat, self._costs, 1)
-        self._setup = astar_setup(lat, self._costs, cost)
+        # plain A*'s tables (a jump point search finder needs them for several goals only)
+        self._setup = None if self._jps else astar_setup(lat, self._costs, cost)
         self._tables = NO_TABLES
         self._landmarks = NO_LANDMARKS
         self._lm_slack = 0.0
@@ -143,6 +144,8 @@ class PathFinder:
         if self._jps and len(goals) == 1:
             path, along = self._jump(lat.index(start), lat.index(goals[0]))
         else:
+            if self._setup is None:
+                self._setup = astar_setup(lat, self._costs, self._cost)
             padded, along = astar_run(
                 lat,
                 self._setup,
