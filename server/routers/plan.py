@@ -16,10 +16,11 @@ router = APIRouter(prefix="/api", tags=["plan"])
 _PARAM_KEYS = frozenset(planning.DEFAULT_PARAMS) & frozenset(PlanRequest.model_fields)
 
 
-def _plan_json(raw: bytes, settings) -> bytes:
-    body = parse(PlanRequest, raw)  # here, in the plan's worker: one thread hop per plan
+def _problem(body, settings, starts: list) -> tuple:
+    """What a plan request's body asks, checked: ``(free, starts, goal, keywords of
+    core.plan, params)``; ``starts``: ``(field name, cell)`` pairs."""
     free = grid_to_free(body.grid, settings)
-    start = grids.check_cell("start", body.start, free)
+    cells = [grids.check_cell(name, cell, free) for name, cell in starts]
     goals = costs.check_goals(body.goal, free)
     cost = costs.cost_from_json(body.cost, free.shape)
     periodic = grids.check_periodic(body.periodic, free.shape)
@@ -32,10 +33,15 @@ def _plan_json(raw: bytes, settings) -> bytes:
     }
     planning.check_params(params, ndim=free.ndim)
     kwargs = planning.plan_kwargs(params)
+    kwargs.update(periodic=periodic, cost=cost, need_lta=body.include_lta)
     goal = goals[0] if len(goals) == 1 else list(goals)
-    result = core.plan(
-        free, start, goal, periodic=periodic, cost=cost, need_lta=body.include_lta, **kwargs
-    )
+    return free, cells, goal, kwargs, params
+
+
+def _plan_json(raw: bytes, settings) -> bytes:
+    body = parse(PlanRequest, raw)  # here, in the plan's worker: one thread hop per plan
+    free, (start,), goal, kwargs, params = _problem(body, settings, [("start", body.start)])
+    result = core.plan(free, start, goal, **kwargs)
     # Already plain JSON types (result_json): encode once here instead of FastAPI's generic
     # encoder, which costs more than the plan on big paths. The schema is still PlanResponse
     # (schemathesis checks the answers against it).
@@ -66,22 +72,9 @@ async def plan(request: Request, settings: SettingsDep) -> Response:
 
 def _plan_many_json(raw: bytes, settings) -> bytes:
     body = parse(PlanManyRequest, raw)
-    free = grid_to_free(body.grid, settings)
-    starts = [grids.check_cell(f"starts[{i}]", s, free) for i, s in enumerate(body.starts)]
-    goals = costs.check_goals(body.goal, free)
-    cost = costs.cost_from_json(body.cost, free.shape)
-    periodic = grids.check_periodic(body.periodic, free.shape)
-    params = {
-        **planning.DEFAULT_PARAMS,
-        "noise": dict(planning.DEFAULT_NOISE),
-        **body.model_dump(include=_PARAM_KEYS),
-    }
-    planning.check_params(params, ndim=free.ndim)
-    kwargs = planning.plan_kwargs(params)
-    goal = goals[0] if len(goals) == 1 else list(goals)
-    results = core.plan_many(
-        free, starts, goal, periodic=periodic, cost=cost, need_lta=body.include_lta, **kwargs
-    )
+    named = [(f"starts[{i}]", cell) for i, cell in enumerate(body.starts)]
+    free, starts, goal, kwargs, params = _problem(body, settings, named)
+    results = core.plan_many(free, starts, goal, **kwargs)
     each = [planning.result_json(r, params) for r in results]
     out = {
         "results": each,
