@@ -91,6 +91,14 @@ def _field_calls():
         field.edit(free=painted)
         field.step()
         field.lta_block_max(2)
+        # a cost paint: the field goes on with conduction delays (core._field_living)
+        field.edit(cost=np.where(free, 3.0, 1.0))
+        field.run(2)
+        field.edit(free=free)
+        field.run(2)
+        _ = (field.sta, field.lta, field.active_packed())
+        field.run(60)  # followed to the end: the plain delayed kernel goes on
+        field.run_until_active((0, 0))
 
 
 _CALLS = {"plan": _plan_calls, "more": _more_calls, "field": _field_calls}

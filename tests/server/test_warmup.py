@@ -70,6 +70,11 @@ _PROBE = textwrap.dedent(
         ok(c.post(f"/api/sessions/{sid}/run", json={}))
         ok(c.post(f"/api/sessions/{sid}/path", json={}))
         ok(c.get(f"/api/sessions/{sid}/lta"))
+        ok(c.post(f"/api/sessions/{sid}/paint", json={"cells": [[5, 5]], "obstacle": True}))
+        ok(c.post(f"/api/sessions/{sid}/paint", json={"cells": [[6, 6], [6, 7]], "cost": 3}))
+        ok(c.post(f"/api/sessions/{sid}/step", json={"ticks": 5}))
+        ok(c.post(f"/api/sessions/{sid}/run", json={}))
+        ok(c.get(f"/api/sessions/{sid}/lta"))
     after = signatures()
     print(json.dumps({
         "new": sorted(k for k in after if after[k] != before.get(k, 0)),
