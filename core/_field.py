@@ -550,14 +550,14 @@ class NeuralField:
         The compiled field (``implementation="binary"``: any integer metric, conduction
         delays, cost layers, state LTA noise) follows it with the two local rules of
         ``core._field_living``: neurons whose wave lost its way are re-initialised, and
-        the relaxation of Eq. 6 (with the delays, at their speed) refills them in phase
-        with the goal; ticks go on and :attr:`settled` turns True once the field is the new
-        map's field at the current tick.  With state LTA noise the noise keeps being added
-        at every tick and a re-initialised neuron's noise starts again from 0 (its
-        ``w = 0``), so settled means the clean part is the new map's.  The reference
-        implementation (STA noise, or ``A`` below the period-2 bound, where the wave has no
-        closed form) restarts from tick 0 on the new map and returns False.  Nothing
-        changes when an argument is rejected.
+        the relaxation of Eq. 6 (weighted by the delays, one coupling a tick) refills
+        them in phase with the goal; ticks go on and :attr:`settled` turns True once the
+        field is the new map's field at the current tick.  With state LTA noise the noise
+        keeps being added at every tick and a re-initialised neuron's noise starts again
+        from 0 (its ``w = 0``), so settled means the clean part is the new map's.  The
+        reference implementation (STA noise, or ``A`` below the period-2 bound, where the
+        wave has no closed form) restarts from tick 0 on the new map and returns False.
+        Nothing changes when an argument is rejected.
 
         >>> free = np.ones((1, 5), dtype=bool)
         >>> field = NeuralField(free, goal=(0, 0))
