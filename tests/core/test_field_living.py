@@ -263,6 +263,22 @@ def test_a_cost_longer_than_any_delay_so_far_is_followed():
     check_right(field, free, (0, 0), metric="manhattan", cost=cost)
 
 
+def test_a_door_closed_on_a_delayed_field_goes_quiet_with_the_far_side_unreached():
+    free = np.ones((5, 9), dtype=bool)
+    free[:, 4] = False
+    free[2, 4] = True  # the only door
+    field = NeuralField(free, (2, 8), cost=np.full(free.shape, 2.0))
+    field.run(5)  # the wave is at the door
+    assert not field.quiet
+    shut = free.copy()
+    shut[2, 4] = False
+    assert field.edit(free=shut)
+    field.run(40)
+    assert field.settled and field.quiet  # the robot's "blocked": nothing new will fire
+    assert not field.reached[:, :4].any()
+    check_right(field, shut, (2, 8), cost=np.full(free.shape, 2.0))
+
+
 def noise_suffixes(seed, bits, shape, ticks, positive=False):
     """The state LTA noise the field draws, one array a tick, summed over every suffix of
     ticks: ``out[t0]`` = the noise a neuron gathers from tick ``t0`` to ``ticks``."""
