@@ -23,9 +23,10 @@ How much a repair saves depends on how many *distances* the edit changes, not on
 cells: the table gives both (``changed``: cells whose distance changed; ``popped``: the
 cells the repair visited, ``IncrementalDistance.popped``).  Every changed distance costs
 the repair a few neighbourhood scans, so 10x over a BFS needs ``changed`` well under a
-tenth of the map.  A repair visiting more than 1/8 (BFS metrics) or 3/4 (Dijkstra) of the
-free cells searches from scratch instead (``IncrementalDistance.repair_limit``):
-``searched`` rows cost a search plus the abandoned start.
+tenth of the map.  A repair whose first phase checks more than 1/8 (BFS metrics) or 1/2
+(Dijkstra) of the free cells, or an edit changing more, searches from scratch instead
+(``IncrementalDistance.repair_limit``): ``searched`` rows cost a search plus the abandoned
+start.
 
 Timed in CPU seconds of this process (``time.process_time``: on a shared machine wall
 time mostly measures the neighbours; both sides run on one thread), best of ``--repeat``

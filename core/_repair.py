@@ -71,11 +71,13 @@ from ._validate import check_cost, check_free, check_goals, check_not_blocked
 __all__ = ["IncrementalDistance"]
 
 _INF = np.inf
-#: A repair visiting (checking or settling) more cells than this fraction of the free
-#: cells gives up and searches from scratch.  Measured at 1024² (benchmarks/bench_repair.py):
-#: a visit costs some 3-5 visits of a BFS (where every move costs the same) but less than
-#: one of a Dijkstra search, so these limits waste at most about half a search.
-REPAIR_LIMIT = {"bfs": 1 / 8, "dijkstra": 3 / 4}
+#: A repair whose first phase checks more cells than this fraction of the free cells (or
+#: an edit changing more) gives up and searches from scratch.  Measured at 1024²
+#: (benchmarks/bench_repair.py): a support check costs some 4-5 visits of a BFS (where
+#: every move costs the same) and about half a visit of a Dijkstra search, and the second
+#: phase costs no more than a search, so past these a repair no longer wins and giving up
+#: there wastes about half a search.
+REPAIR_LIMIT = {"bfs": 1 / 8, "dijkstra": 1 / 2}
 REPAIR_FLOOR = 256  # ... plus this many visits (small maps always repair)
 
 
@@ -100,10 +102,10 @@ class IncrementalDistance:
     searched : bool
         Whether the last :meth:`update` gave up repairing and searched from scratch.
     repair_limit : float
-        A repair visiting more than this fraction of the free cells (plus
-        ``REPAIR_FLOOR``) gives up and searches from scratch (default from
-        :data:`REPAIR_LIMIT`: 1/8 where every move costs the same, 3/4 where the search is
-        Dijkstra; 0 = always search, inf = never).
+        A repair whose first phase checks more than this fraction of the free cells (plus
+        ``REPAIR_FLOOR``), or an edit changing more, gives up and searches from scratch
+        (default from :data:`REPAIR_LIMIT`: 1/8 where every move costs the same, 1/2 where
+        the search is Dijkstra; 0 = always search, inf = never).
 
     Examples
     --------
@@ -363,6 +365,11 @@ class IncrementalDistance:
             return 0
         limit = self.repair_limit * lat.n_free + (REPAIR_FLOOR if self.repair_limit > 0 else 0)
         limit = np.iinfo(np.int64).max if limit >= 2**62 else int(limit)
+        if cells.size > limit:  # more cells edited than the repair may check: search at once
+            self._search()
+            self.searched = True
+            self.popped = lat.n_free
+            return self.popped
         self._stamp += 1
         if self._stamp == np.iinfo(np.int32).max:
             self._seen.fill(0)
@@ -381,17 +388,15 @@ class IncrementalDistance:
                 self._invalid, ni, self._seen, self._stamp, inv,
             )  # fmt: skip
             if queue == "bfs":
-                settled = _lower_fifo(
-                    *common, *moves[:3], self._unit, self._g, seeds, self._ring, limit - checks
-                )
+                settled = _lower_fifo(*common, *moves[:3], self._unit, self._g, seeds, self._ring)
             elif queue == "buckets":
                 lists = self._scratch("_nxt", "_prv", "_queued")
                 costs = (self._pcost, self._percell, self._g, seeds, inv, cmax)
-                settled = _lower_buckets(*common, *moves, *costs, *lists, limit - checks)
+                settled = _lower_buckets(*common, *moves, *costs, *lists)
             else:
                 heap = self._scratch("_heap", "_pos")
                 costs = (self._pcost, self._percell, self._g, seeds)
-                settled = _lower_heap(*common, *moves, *costs, *heap, limit - checks)
+                settled = _lower_heap(*common, *moves, *costs, *heap)
         if settled < 0:
             self._search()
             self.searched = True

@@ -251,11 +251,11 @@ def _seeds(
 
 
 @numba.njit(cache=True, nogil=True)
-def _lower_fifo(pfree, canon, wrap, off, side_start, side_off, unit, g, seeds, queue, limit):
+def _lower_fifo(pfree, canon, wrap, off, side_start, side_off, unit, g, seeds, queue):
     """Phase 2 when every move costs ``unit`` (no per-cell costs): a BFS whose FIFO queue,
     sorted by construction, is merged with the sorted seeds, so cells leave in the order
     of their values (Dijkstra).  A seed lowered since it was sorted left with the queue.
-    Returns the cells settled, or -1 past ``limit``."""
+    Returns the cells settled."""
     n = queue.size
     nm = off.size
     corner = side_off.size > 0
@@ -276,8 +276,6 @@ def _lower_fifo(pfree, canon, wrap, off, side_start, side_off, unit, g, seeds, q
             u = queue[head]
             head = head + 1 if head + 1 < n else 0
         popped += 1
-        if popped > limit:
-            return -1
         nk = g[u] + unit
         for j in range(nm):
             k = u - off[j]  # k moves to u (blocked: -inf, goals: 0, never lowered)
@@ -293,14 +291,13 @@ def _lower_fifo(pfree, canon, wrap, off, side_start, side_off, unit, g, seeds, q
 @numba.njit(cache=True, nogil=True)
 def _lower_buckets(
     pfree, canon, wrap, off, side_start, side_off, cost, pcost, percell, g, seeds, inv, cmax,
-    nxt, prv, queued, limit,
+    nxt, prv, queued,
 ):  # fmt: skip
     """Phase 2 on a bucket queue of ``dijkstra_buckets``' width ``1 / inv`` (a cell popped
     from the current bucket is final).  The buckets are doubly linked lists through
     ``nxt``/``prv`` (a lowered cell moves to its new bucket: fixed memory, no stale
     entries; ``queued`` all False on entry and on exit); the seeds (sorted by bucket)
-    enter when the queue reaches their bucket.  Returns the cells settled, or -1 past
-    ``limit``."""
+    enter when the queue reaches their bucket.  Returns the cells settled."""
     nm = off.size
     corner = side_off.size > 0
     nbk = int(cmax * inv) + 2
@@ -337,13 +334,6 @@ def _lower_buckets(
             queued[u] = False
             count -= 1
             popped += 1
-            if popped > limit:
-                for q in range(nbk):  # leave ``queued`` all False
-                    k = first[q]
-                    while k >= 0:
-                        queued[k] = False
-                        k = nxt[k]
-                return -1
             gu = g[u]
             cu = pcost[u] if percell else 1.0
             for j in range(nm):
@@ -380,10 +370,9 @@ def _lower_buckets(
 @numba.njit(cache=True, nogil=True)
 def _lower_heap(
     pfree, canon, wrap, off, side_start, side_off, cost, pcost, percell, g, seeds, heap, pos,
-    limit,
 ):  # fmt: skip
     """Phase 2 on the indexed binary heap keyed by ``g`` (``pos`` all -1 on entry and on
-    exit).  Returns the cells settled, or -1 past ``limit``."""
+    exit).  Returns the cells settled."""
     nm = off.size
     corner = side_off.size > 0
     size = 0
@@ -402,10 +391,6 @@ def _lower_heap(
             pos[heap[0]] = 0
             _sift_down(heap, pos, g, 0, size)
         popped += 1
-        if popped > limit:
-            for i in range(size):
-                pos[heap[i]] = -1
-            return -1
         gu = g[u]
         cu = pcost[u] if percell else 1.0
         for j in range(nm):
