@@ -4,8 +4,8 @@
   thread per core but one), a plain FIFO executor: a thread that finishes a plan takes the
   next one queued without going to sleep, and one wake-up of the loop carries many
   answers, where a limiter in front of the pool cost every request two thread wake-ups
-  (on a busy machine the biggest share of a small plan's CPU); a queued plan whose client
-  left is dropped;
+  (on a busy machine the biggest share of a small plan's CPU); a queued plan whose
+  request is cancelled (the server stopping) never starts;
 - :func:`heavy` runs a CPU-heavy function (decoding an upload, encoding a big LTA) in a
   worker thread under the app's ``heavy_limiter`` (created in the lifespan: one per core),
   so a burst of them queues instead of starving everything else of the GIL and the pool.
