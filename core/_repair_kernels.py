@@ -123,30 +123,29 @@ def _raise(
         checks += 1
         if checks > limit:
             return -1, 0
-        cv = pcost[v] if percell else 1.0
-        nd = 0
+        # branch-free scans: whether a neighbour supports v is a coin toss for the
+        # branch predictor, and a mispredicted branch costs more than the scan
         supported = False
         for j in range(nm):
             m = v + off[j]  # v moves to m: m may support v
             if wrap:
                 m = canon[m]
             gm = g[m]
-            if (
-                0.0 <= gm < _INF
-                and gm + cost[j] * (pcost[m] if percell else 1.0) <= gv
-                and (not corner or _sides_free(pfree, v, 1, j, side_start, side_off))
-            ):
-                supported = True
-                break
+            ok = (gm >= 0.0) & (gm + cost[j] * (pcost[m] if percell else 1.0) <= gv)
+            if corner and ok:
+                ok = _sides_free(pfree, v, 1, j, side_start, side_off)
+            supported |= ok
+        if supported:
+            continue
+        cv = pcost[v] if percell else 1.0
+        nd = 0
+        for j in range(nm):
             k = v - off[j]  # k moves to v: k may rely on v (never a goal: 0 < gv + cost)
             if wrap:
                 k = canon[k]
             gk = g[k]
-            if gk < _INF and gk >= gv + cost[j] * cv:
-                deps[nd] = k
-                nd += 1
-        if supported:
-            continue
+            deps[nd] = k
+            nd += (gk < _INF) & (gk >= gv + cost[j] * cv)
         g[v] = _INF
         invalid[ni] = v
         ni += 1
