@@ -507,9 +507,13 @@ class NeuralField:
         return float(self.lta[cell] if self._bin is not None else self._lta[cell])
 
     def climb(self, cell, *, avoid=None, aside=False):
-        """The coupled neighbour of ``cell`` with the highest LTA, if it is higher than
-        ``cell``'s own (the gradient step of the controller, ties to the first in move
-        order); None when there is none (not reached yet, or a goal).
+        """The controller's step (generalised Eq. 7, ``core._controller``, without selection
+        noise): the coupled neighbour ``m`` with the highest ``w_m - c(cell, m)`` (``c`` =
+        the move's cost times ``cost[m]``), if that beats waiting (``w - `` the cheapest
+        move), ties to the first in move order; None when there is none (not reached yet,
+        or a goal).  With unit costs: the neighbour with the highest LTA, if higher than
+        ``cell``'s own.  Each step climbs the LTA strictly, and on a settled field it is a
+        step of a cheapest way (``w_m - c = w`` exactly there).
 
         ``avoid`` (a set of cells, tuples) names cells not to step on (where a moving
         obstacle will be); ``aside=True`` takes the best coupled neighbour not avoided even
@@ -520,7 +524,8 @@ class NeuralField:
         best, here = None, self.lta_at(cell)
         if here <= 0.0 and not aside:
             return None
-        top = -np.inf if aside else here
+        base = move_costs(self.kernel)
+        top = -np.inf if aside else here - float(base[self._allowed].min())
         for j, d in enumerate(moves(self.ndim)):
             if not self._allowed[j]:
                 continue
@@ -536,7 +541,8 @@ class NeuralField:
             )
             if avoid is not None and m in avoid:
                 continue
-            value = self.lta_at(m)
+            step = float(base[j]) * (1.0 if self.cost is None else float(self.cost[m]))
+            value = self.lta_at(m) - step
             if value > top:
                 best, top = m, value
         return best

@@ -13,6 +13,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 from test_repair import apply, edits
 
+import core
 from core import IncrementalDistance, NeuralField
 from core._closed_form import closed_form_lta
 
@@ -391,3 +392,30 @@ def test_sorted_unique_is_np_unique(cells):
     got = sorted_unique(np.asarray(cells, dtype=np.int64), 500)
     assert got.dtype == np.int64
     np.testing.assert_array_equal(got, np.unique(np.asarray(cells, dtype=np.int64)))
+
+
+@settings(max_examples=60, deadline=None)
+@given(grid=grids(cells=2, max_side=14, max_density=0.3), data=st.data())
+def test_climbing_a_settled_field_with_costs_walks_a_cheapest_way(grid, data):
+    """NeuralField.climb is the controller's step (w_m - cost of the move): on a settled
+    field with a cost layer, after edits, it walks a way of exactly the cost to the goal."""
+    free, goal, start = grid
+    metric = data.draw(st.sampled_from(["chebyshev", "diagonal"]))
+    cost = data.draw(cell_costs(free.shape, top=5, blocked=0.0))
+    field = NeuralField(free, goal, cost=cost, metric=metric)
+    field.run(data.draw(st.integers(0, 30)))
+    cost = data.draw(cell_costs(free.shape, top=5, blocked=0.0))
+    assert field.edit(cost=cost)
+    settle(field, 8 * free.size * field.max_delay + 16)
+    d = IncrementalDistance(free, goal, cost=cost, metric=metric).distance
+    if not np.isfinite(d[start]):
+        return
+    field.run(int(d[start]) + 1)  # the wave has passed the start
+    kernel = core.metric_kernel(metric)
+    cell, walked = start, 0.0
+    while cell != goal:
+        nxt = field.climb(cell)
+        assert nxt is not None
+        walked += kernel[tuple(1 + b - a for a, b in zip(cell, nxt, strict=True))] * cost[nxt]
+        cell = nxt
+    assert walked == d[start]

@@ -201,7 +201,7 @@ def test_walls_and_costs_painted_mid_wave_in_an_octile_session_with_a_cost_layer
         assert edit["cost"] == 4.0 and edit["cells"] == band
         watch(lambda e: e["type"] == "robot" and e["step"] >= 3)
         more = [[r, 31] for r in range(17, 19)]  # narrow the gap while it walks
-        paint(live_server, sid, more)
+        at = paint(live_server, sid, more)["robot"]
         watch(lambda e: e["type"] == "robot" and e["state"] == "reached", timeout=90)
     assert not [e for e in seen if e["type"] == "reset"], "an edit restarted the wave"
     assert ticks == sorted(ticks), "the tick went back"
@@ -211,6 +211,10 @@ def test_walls_and_costs_painted_mid_wave_in_an_octile_session_with_a_cost_layer
     assert all(free[c] for c in walked), "it stood on the wall"
     status, s = http("GET", base)
     assert s["robot"]["state"] == "reached" and s["robot"]["cell"] == list(goal)
+    # from where it stood at the last paint it walked a cheapest way (the controller's step
+    # on the settled field: LTA minus the cost of the move)
+    shortest = exact_distance(free, goal, cost=cost)[tuple(at["cell"])]
+    assert s["robot"]["cost"] == pytest.approx(at["cost"] + shortest)
     http("POST", f"{base}/pause", {})
     status, s = http("GET", base)
     deadline = time.monotonic() + 10
