@@ -8,7 +8,8 @@ options (the same :class:`~core.PlanResult`, path for path), and under MovingAI'
 (octile, no corner cutting, 2-D, no per-cell costs, one goal) it uses jump point search
 with two inputs prepared for the map (see ``core._jps``):
 
-* jump tables, built with the finder (a few passes over the grid);
+* jump tables, built with the finder (a few passes over the grid; maps up to
+  ``TABLE_MAX_CELLS`` cells, bigger ones scan cell by cell);
 * landmarks: exact distances from ``LANDMARKS`` cells chosen far apart.  They cost about
   ``LANDMARKS`` Dijkstra fields to build, which pays when queries search much of the map
   (mazes); with ``landmarks="auto"`` they are built once the queries so far have expanded
@@ -40,6 +41,7 @@ from ._validate import check_cell, check_cost, check_free, check_goals, check_in
 LANDMARKS = 8
 AUTO_AFTER = 4.0  # jump points expanded per free cell before "auto" builds landmarks
 LANDMARK_MAX_CELLS = 1 << 21  # padded cells; bigger maps get none (8 B per cell and landmark)
+TABLE_MAX_CELLS = 1 << 23  # padded cells; bigger maps scan without jump tables (16 B per cell)
 
 
 class PathFinder:
@@ -105,7 +107,8 @@ class PathFinder:
         self._expanded = 0
         self._lock = threading.Lock()
         if self._jps:
-            self._tables = jump_tables(lat.pfree, *lat.shape)
+            if lat.size <= TABLE_MAX_CELLS:
+                self._tables = jump_tables(lat.pfree, *lat.shape)
             self._inv_quantum = 1.0 / quantum(1.0, lat.n_free, SQRT2)
             if isinstance(landmarks, str) and landmarks == "auto":
                 self._auto = lat.size <= LANDMARK_MAX_CELLS

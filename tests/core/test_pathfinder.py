@@ -128,6 +128,24 @@ def test_a_finder_answers_what_plan_answers_for_every_metric(grid, metric, corne
         same_result(finder.plan(start, goals), plan(free, start, goals, engine="astar", **kw))
 
 
+def test_maps_too_big_for_jump_tables_or_landmarks_scan_and_get_the_same_paths(monkeypatch):
+    import core._pathfinder as pathfinder
+
+    free = read_movingai_map(DATA / "den312d.map")
+    scenarios = read_movingai_scen(DATA / "den312d.map.scen")[::16]
+    with_tables = PathFinder(free, metric="octile", corner_cutting=False, landmarks=0)
+    monkeypatch.setattr(pathfinder, "TABLE_MAX_CELLS", 0)
+    monkeypatch.setattr(pathfinder, "LANDMARK_MAX_CELLS", 0)
+    scanning = PathFinder(free, metric="octile", corner_cutting=False)
+    assert scanning._tables.shape[0] == 0 and not scanning._auto
+    for s in scenarios:
+        a, b = scanning.plan(s.start, s.goal), with_tables.plan(s.start, s.goal)
+        same_result(a, b)
+        same_result(
+            a, plan(free, s.start, s.goal, metric="octile", corner_cutting=False, engine="astar")
+        )
+
+
 def test_the_finder_keeps_its_own_copy_of_the_map():
     free = np.ones((4, 6), dtype=bool)
     cost = np.ones((4, 6))
