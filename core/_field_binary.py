@@ -240,8 +240,11 @@ class BinaryState:
         else:  # the wavefront (empty once the wave is over)
             pending = self.order[self.span[0] : self.span[1]].astype(np.int64)
         old = self.lat
-        real = old.view(np.arange(old.size))
-        changed = real[old.view(old.pfree) != lat.view(lat.pfree)]
+        # the real cells whose map changed (a periodic axis's ghosts change with their cell;
+        # one flat compare, no index array of the padded grid: 66 ms at 4096 x 4096)
+        changed = np.flatnonzero(old.pfree != lat.pfree)
+        if lat.wrap:
+            changed = changed[lat.canon[changed] == changed]
         self.rho[changed] = np.where(lat.pfree[changed], -1, -2).astype(self.rho.dtype)
         sources = lat.indices(goals)
         self.isgoal[self.sources] = False
