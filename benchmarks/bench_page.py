@@ -8,7 +8,9 @@ session (20 % random obstacles) in headless Chromium (``/usr/bin/chromium``, sof
 ``requestAnimationFrame`` callbacks (the page's frame time) while
 
 * zooming: 24 mouse-wheel steps over the map, in and out, ~30 ms apart;
-* painting: a wall dragged across the map in 40 mouse moves.
+* painting: a wall dragged across the map in 40 mouse moves;
+* playing: the session played at 30 ticks/s for 3 s (a period-2 wave flips every reached
+  cell on every frame).
 
 It prints p50 / p95 / max frame time per run (target: p95 < 33 ms, i.e. >= 30 fps) and
 how many cells the page recomposed.  The peer, in the same run, is the same page on a
@@ -119,7 +121,13 @@ def one_run(browser, port: int, sid: str, run: int = 0) -> dict:
             page.wait_for_timeout(15)
         page.mouse.up()
 
+    def play():
+        page.evaluate("() => window.neurofield.model.play(30)")
+        page.wait_for_timeout(3000)
+        page.evaluate("() => window.neurofield.model.pause()")
+
     out = {"load": load, "zoom": _record(page, zoom), "paint": _record(page, paint)}
+    out["play"] = _record(page, play)
     out["errors"] = errors
     context.close()
     return out
@@ -144,7 +152,7 @@ def main(argv: list[str] | None = None) -> int:
     )
     head = (
         f"{'server':7} {'map':>5} {'run':>3} {'load [s]':>8}  {'zoom p50/p95/max [ms]':>24}  "
-        f"{'paint p50/p95/max [ms]':>24}"
+        f"{'paint p50/p95/max [ms]':>24}  {'play p50/p95/max [ms]':>24}"
     )
     print(head)
     print("-" * len(head))
@@ -161,18 +169,20 @@ def main(argv: list[str] | None = None) -> int:
                     for run in range(args.runs):
                         r = one_run(browser, port, sid, run)
                         results.setdefault(f"{name} {size}", []).append(r)
-                        z, p = r["zoom"], r["paint"]
+                        z, p, q = r["zoom"], r["paint"], r["play"]
                         print(
                             f"{name:7} {size:>5} {run + 1:>3} {r['load']:8.1f}  "
                             f"{z['p50']:7.1f} / {z['p95']:6.1f} / {z['max']:6.1f}  "
-                            f"{p['p50']:7.1f} / {p['p95']:6.1f} / {p['max']:6.1f}"
-                            + f"  composed: zoom {z.get('composed')}, paint {p.get('composed')}"
+                            f"{p['p50']:7.1f} / {p['p95']:6.1f} / {p['max']:6.1f}  "
+                            f"{q['p50']:7.1f} / {q['p95']:6.1f} / {q['max']:6.1f}"
+                            + f"  load avg {os.getloadavg()[0]:.1f}"
+                            + f"  composed: paint {p.get('composed')}, play {q.get('composed')}"
                             + (f"  errors: {r['errors'][:1]}" if r["errors"] else ""),
                             flush=True,
                         )
         finally:
             browser.close()
-    print(json.dumps({k: [{m: v[m] for m in ("zoom", "paint")} for v in vs]
+    print(json.dumps({k: [{m: v[m] for m in ("zoom", "paint", "play")} for v in vs]
                       for k, vs in results.items()}))  # fmt: skip
     return 0
 

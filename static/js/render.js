@@ -2,10 +2,11 @@
 // wavefronts (paper fig 1) and the LTA heat map (fig 2, light = large), with the overlays of overlays.js (start, goal, path, the walking robot)
 // drawn on top as layers. Cells are composed into one ImageData
 // (1 pixel per cell) on an offscreen canvas and drawn scaled with smoothing off, so cells
-// stay crisp at every zoom and a 4096 x 4096 map is a single drawImage. Big maps stay
-// smooth: a paint recomposes only the painted cells' box, a view zoomed out far draws from
-// a half-, quarter-, ... size copy (mips, nearest cell), and only the visible part of the
-// map is drawn.
+// stay crisp at every zoom. Big maps stay smooth: the canvas is cut in 512 x 512 tiles, a
+// paint recomposes only the painted cells' box on the tiles it touches, a playing wave
+// only its front (one composed copy per tick parity), a view zoomed out far draws from
+// half-, quarter-, ... size copies of the tiles (mips, nearest cell), and only the
+// visible tiles are drawn.
 
 import { LAYERS } from "./overlays.js";
 import { isActive } from "./stream.js";
@@ -83,63 +84,137 @@ function unionBox(a, b) {
   return { r0: Math.min(a.r0, b.r0), c0: Math.min(a.c0, b.c0), r1: Math.max(a.r1, b.r1), c1: Math.max(a.c1, b.c1) };
 }
 
-// [first row, last row + 1) where two frames' bits differ; false if they are equal, null
-// if they cannot be compared (other sizes).
-export function diffRows(a, b, width) {
+// Side of one canvas tile [cells]. A paint uploads into the tiles it touches only: on one
+// 4096 x 4096 canvas every change made the (software) GPU copy the whole 64 MB texture
+// before drawing it again, ~100-500 ms a paint move.
+export const TILE = 512;
+
+// Calls mark(r0, c0, r1, c1) for the cells (row r0 .. r1 - 1, col c0 .. c1 - 1) where two
+// frames' bits differ, one 32-cell word at a time; false if they are equal, null if they
+// cannot be compared (other sizes).
+export function diffBoxes(a, b, width, mark) {
   if (a.length !== b.length) return null;
-  let lo = -1;
-  let hi = -1;
+  const n = a.length * 8;
+  let any = false;
+  const box = (k0, k1) => { // cells k0 .. k1 (inclusive), at most 32 of them
+    any = true;
+    const ra = Math.floor(k0 / width);
+    const rb = Math.floor(k1 / width);
+    if (ra === rb) mark(ra, k0 - ra * width, ra + 1, k1 - ra * width + 1);
+    else mark(ra, 0, rb + 1, width); // a word over a row's end: the rows whole
+  };
   const words = a.length >> 2;
   if (a.byteOffset % 4 === 0 && b.byteOffset % 4 === 0) {
     const wa = new Uint32Array(a.buffer, a.byteOffset, words);
     const wb = new Uint32Array(b.buffer, b.byteOffset, words);
-    for (let i = 0; i < words; i++) {
-      if (wa[i] !== wb[i]) {
-        if (lo < 0) lo = 4 * i;
-        hi = 4 * i + 3;
-      }
-    }
+    for (let i = 0; i < words; i++) if (wa[i] !== wb[i]) box(32 * i, Math.min(n, 32 * i + 32) - 1);
   } else {
-    for (let i = 0; i < 4 * words; i++) {
-      if (a[i] !== b[i]) {
-        if (lo < 0) lo = i;
-        hi = i;
+    for (let i = 0; i < 4 * words; i++) if (a[i] !== b[i]) box(8 * i, 8 * i + 7);
+  }
+  for (let i = 4 * words; i < a.length; i++) if (a[i] !== b[i]) box(8 * i, 8 * i + 7);
+  return any;
+}
+
+// The composed map of one tick parity: one pixel per cell (ImageData) and its canvas
+// tiles, each with its mips (1/2, 1/4, ... of the tile). A playing wave flips every reached
+// cell each tick (period 2), but a frame differs from the one two ticks back only at the
+// wavefront: with one surface per parity a frame recomposes the front, not the map.
+class Surface {
+  constructor(ctx, g) {
+    this.width = g.width;
+    this.height = g.height;
+    const levels = [];
+    for (let s = 1; Math.max(g.width, g.height) >> (s - 1) > 1024; s++) levels.push(s);
+    this.levels = levels;
+    // the map and its mips as pixels: level 0 one per cell, level s one per 2**s x 2**s
+    // cells (the cell at their top-left corner), computed here, not drawn between canvases
+    this.images = [0, ...levels].map((shift) => {
+      const image = ctx.createImageData(Math.ceil(g.width / 2 ** shift), Math.ceil(g.height / 2 ** shift));
+      return { image, pixels: new Uint32Array(image.data.buffer), shift };
+    });
+    this.image = this.images[0].image;
+    this.pixels = this.images[0].pixels;
+    this.sta = null; // the frame these pixels show
+    this.full = true; // everything to compose
+    this.boxes = new Map(); // tile index -> { r0, c0, r1, c1 } (cells) to compose
+    this.cols = Math.ceil(g.width / TILE);
+    this.tiles = [];
+    for (let r0 = 0; r0 < g.height; r0 += TILE) {
+      for (let c0 = 0; c0 < g.width; c0 += TILE) {
+        const w = Math.min(TILE, g.width - c0);
+        const h = Math.min(TILE, g.height - r0);
+        const make = (cw, ch) => {
+          const canvas = document.createElement("canvas");
+          canvas.width = cw;
+          canvas.height = ch;
+          const c = canvas.getContext("2d");
+          c.imageSmoothingEnabled = false;
+          return { canvas, ctx: c };
+        };
+        const mips = levels.map((shift) => ({
+          ...make(Math.ceil(w / 2 ** shift), Math.ceil(h / 2 ** shift)),
+          shift,
+        }));
+        this.tiles.push({ r0, c0, ...make(w, h), mips });
       }
     }
   }
-  for (let i = 4 * words; i < a.length; i++) {
-    if (a[i] !== b[i]) {
-      if (lo < 0) lo = i;
-      hi = i;
+
+  // Cells of `box` to compose, split over the tiles it covers.
+  mark(box) {
+    if (this.full) return;
+    const r0 = Math.max(0, box.r0);
+    const c0 = Math.max(0, box.c0);
+    const r1 = Math.min(this.height, box.r1);
+    const c1 = Math.min(this.width, box.c1);
+    if (r1 <= r0 || c1 <= c0) return;
+    for (let ti = Math.floor(r0 / TILE); ti <= Math.floor((r1 - 1) / TILE); ti++) {
+      for (let tj = Math.floor(c0 / TILE); tj <= Math.floor((c1 - 1) / TILE); tj++) {
+        const k = ti * this.cols + tj;
+        const part = {
+          r0: Math.max(r0, ti * TILE),
+          c0: Math.max(c0, tj * TILE),
+          r1: Math.min(r1, (ti + 1) * TILE),
+          c1: Math.min(c1, (tj + 1) * TILE),
+        };
+        this.boxes.set(k, unionBox(this.boxes.get(k), part));
+      }
     }
   }
-  if (lo < 0) return false;
-  return [Math.floor((8 * lo) / width), Math.floor((8 * hi + 7) / width) + 1];
+
+  invalidate() {
+    this.full = true;
+    this.boxes.clear();
+  }
+
+  get dirty() {
+    return this.full || this.boxes.size > 0;
+  }
 }
 
 export class Renderer {
   constructor(canvas) {
     this.canvas = canvas;
     this.ctx = canvas.getContext("2d", { alpha: false });
-    this.off = document.createElement("canvas");
-    this.offCtx = this.off.getContext("2d");
-    this.image = null;
-    this.pixels = null;
+    this.surfaces = [null, null]; // by tick parity (see Surface)
+    this.surface = null; // the one shown
     this.view = { scale: 8, ox: 0, oy: 0 };
     this.size = { w: 1, h: 1, dpr: 1 };
     this.model = null; // set by main: { grid, cost, sta, lta, ltaMax, start, goal, goals, path, stops, mode }
     this.walk = null; // { path, t0, cellsPerSecond }
     this.preview = null; // { which: "start" | "goal", cell, index } while the painter drags a marker
     this.layers = [...LAYERS];
-    this.dirty = true;
-    this.dirtyBox = null; // { r0, c0, r1, c1 } to recompose when only painted cells changed
-    this.mips = []; // [{ canvas, ctx, shift }]: the map at 1/2, 1/4, ... (shift = log2)
     this.composed = { full: 0, partial: 0, cells: 0 }; // compositions so far (tests, benchmarks)
     this.pending = false;
     this.fitted = false;
     this.autoFit = true; // until the user zooms or pans, resizes re-fit the map
     new ResizeObserver(() => this.resize()).observe(canvas);
     this.resize();
+  }
+
+  // The pixels shown (one per cell, the map's row-major order).
+  get pixels() {
+    return this.surface?.pixels || null;
   }
 
   resize() {
@@ -160,43 +235,59 @@ export class Renderer {
     this.request();
   }
 
+  // The frame shown, if the mode shows waves (else null).
+  wavesOf(model) {
+    const g = model.grid;
+    const sta = (model.mode === "both" || model.mode === "sta") && model.sta;
+    return sta && sta.height === g.height && sta.width === g.width ? sta : null;
+  }
+
   // `cells`: the box of the only cells that changed since the last model (a paint), or
   // null (anything may have changed).
   setModel(model, { cells = null } = {}) {
     const old = this.model;
     const prev = old?.grid;
     this.model = model;
-    if (!prev || prev.height !== model.grid.height || prev.width !== model.grid.width) {
+    const g = model.grid;
+    if (!prev || prev.height !== g.height || prev.width !== g.width) {
       this.fitted = false;
       this.fit();
+      this.surfaces = [null, null];
     }
     const keep = (keys) => old && keys.every((k) => old[k] === model[k]);
-    let full = false;
-    let box = cells;
-    if (!keep(["grid", "cost", "sta", "lta", "ltaMax", "mode"])) {
-      if (keep(["grid", "cost", "lta", "ltaMax", "mode"]) && old.sta && model.sta) {
-        // only a new STA frame: recompose the rows whose bits differ (after a paint while
-        // paused a few rows; while the wave plays most of the map)
-        const rows = diffRows(old.sta.bits, model.sta.bits, model.grid.width);
-        if (rows === null) full = true;
-        else if (rows) box = unionBox(box, { r0: rows[0], c0: 0, r1: rows[1], c1: model.grid.width });
-      } else {
-        full = true;
-      }
+    const sta = this.wavesOf(model);
+    const parity = sta ? sta.tick & 1 : 0;
+    if (!this.surfaces[parity]) this.surfaces[parity] = new Surface(this.ctx, g);
+    this.surface = this.surfaces[parity];
+    const live = this.surfaces.filter(Boolean);
+    if (!keep(["grid", "cost", "lta", "ltaMax", "mode"])) {
+      for (const s of live) s.invalidate();
+    } else if (cells) {
+      for (const s of live) s.mark(cells);
     }
-    if (full) this.invalidate();
-    else if (box && !this.dirty) this.invalidateBox(box);
-    else this.request(); // nothing to recompose (markers, path): draw again
+    // the frame: recompose the cells whose bits differ from what this surface shows (the
+    // frame two ticks back while a wave plays: its front only)
+    const surface = this.surface;
+    if (surface.sta !== sta) {
+      if (!surface.full) {
+        const same =
+          sta && surface.sta
+            ? diffBoxes(surface.sta.bits, sta.bits, g.width, (r0, c0, r1, c1) => surface.mark({ r0, c0, r1, c1 }))
+            : null;
+        if (same === null) surface.invalidate();
+      }
+      surface.sta = sta;
+    }
+    this.request();
   }
 
   invalidateBox(box) {
-    this.dirtyBox = unionBox(this.dirtyBox, box);
+    for (const s of this.surfaces) s?.mark(box);
     this.request();
   }
 
   invalidate() {
-    this.dirty = true;
-    this.dirtyBox = null;
+    for (const s of this.surfaces) s?.invalidate();
     this.request();
   }
 
@@ -251,29 +342,37 @@ export class Renderer {
   }
 
   // ---- composition ----
-  // Cells [r0, r1) x [c0, c1) into the ImageData (all of them by default), then onto the
-  // offscreen canvas and its mips.
-  compose(box = null) {
+  // Every cell of the shown surface again (onto its tiles and their mips).
+  compose() {
+    const s = this.surface;
+    if (!s) return;
+    this.composeBox(s, { r0: 0, c0: 0, r1: s.height, c1: s.width }, true);
+    s.full = false;
+    s.boxes.clear();
+  }
+
+  // What is left to compose on the shown surface.
+  composeDirty() {
+    const s = this.surface;
+    if (s.full) {
+      this.compose();
+      return;
+    }
+    for (const part of s.boxes.values()) this.composeBox(s, part, false);
+    s.boxes.clear();
+  }
+
+  // Cells [r0, r1) x [c0, c1) into the surface's pixels, then onto the tiles they lie on.
+  composeBox(s, box, all) {
     const m = this.model;
     const g = m.grid;
-    if (!this.image || this.image.width !== g.width || this.image.height !== g.height) {
-      this.off.width = g.width;
-      this.off.height = g.height;
-      this.image = this.offCtx.createImageData(g.width, g.height);
-      this.pixels = new Uint32Array(this.image.data.buffer);
-      box = null;
-    }
     const W = g.width;
-    const r0 = box ? Math.max(0, box.r0) : 0;
-    const c0 = box ? Math.max(0, box.c0) : 0;
-    const r1 = box ? Math.min(g.height, box.r1) : g.height;
-    const c1 = box ? Math.min(W, box.c1) : W;
-    const px = this.pixels;
+    const { r0, c0, r1, c1 } = box;
+    const px = s.pixels;
     const free = g.free;
     const n = free.length;
-    const showWaves = (m.mode === "both" || m.mode === "sta") && m.sta;
     const lta = (m.mode === "both" || m.mode === "lta") && m.lta && m.lta.length === n ? m.lta : null;
-    const bits = showWaves && m.sta.height === g.height && m.sta.width === W ? m.sta.bits : null;
+    const bits = s.sta ? s.sta.bits : null;
     const inv = lta && m.ltaMax > 0 ? 1 / m.ltaMax : 0;
     const cost = m.cost && m.cost.length === n ? m.cost : null;
     for (let r = r0; r < r1; r++) {
@@ -297,49 +396,34 @@ export class Renderer {
         }
       }
     }
-    this.composed[box ? "partial" : "full"] += 1;
+    this.composed[all ? "full" : "partial"] += 1;
     this.composed.cells += Math.max(0, r1 - r0) * Math.max(0, c1 - c0);
-    if (r1 > r0 && c1 > c0) {
-      this.offCtx.putImageData(this.image, 0, 0, c0, r0, c1 - c0, r1 - r0);
-      this.updateMips(r0, c0, r1, c1, !box);
-    }
-    this.dirty = false;
-    this.dirtyBox = null;
-  }
-
-  // Each mip level halves the one before (nearest cell, no smoothing), down to ~512 px.
-  updateMips(r0, c0, r1, c1, all) {
-    const g = this.model.grid;
-    const levels = [];
-    for (let s = 1; Math.max(g.width, g.height) >> (s - 1) > 1024; s++) levels.push(s);
-    if (all || this.mips.length !== levels.length) {
-      this.mips = levels.map((shift) => {
-        const canvas = document.createElement("canvas");
-        canvas.width = Math.ceil(g.width / 2 ** shift);
-        canvas.height = Math.ceil(g.height / 2 ** shift);
-        const ctx = canvas.getContext("2d");
-        ctx.imageSmoothingEnabled = false;
-        return { canvas, ctx, shift };
-      });
-      r0 = 0;
-      c0 = 0;
-      r1 = g.height;
-      c1 = g.width;
-    }
-    let src = this.off;
-    let prev = 0;
-    for (const mip of this.mips) {
-      // the box in this level's pixels, grown to whole pixels of the level
-      const f = 2 ** mip.shift;
-      const [y0, x0] = [Math.floor(r0 / f), Math.floor(c0 / f)];
-      const [y1, x1] = [Math.min(mip.canvas.height, Math.ceil(r1 / f)), Math.min(mip.canvas.width, Math.ceil(c1 / f))];
-      const s = 2 ** (mip.shift - prev); // from the level before
-      const sw = Math.min(src.width - x0 * s, (x1 - x0) * s);
-      const sh = Math.min(src.height - y0 * s, (y1 - y0) * s);
-      mip.ctx.drawImage(src, x0 * s, y0 * s, sw, sh, x0, y0, sw / s, sh / s);
-      src = mip.canvas;
-      prev = mip.shift;
-    }
+    if (r1 <= r0 || c1 <= c0) return;
+    s.images.forEach(({ image, pixels, shift }, level) => {
+      const f = 2 ** shift;
+      // the level's pixels whose top-left cell changed
+      const y0 = Math.ceil(r0 / f);
+      const x0 = Math.ceil(c0 / f);
+      const y1 = Math.ceil(r1 / f);
+      const x1 = Math.ceil(c1 / f);
+      if (y1 <= y0 || x1 <= x0) return;
+      if (level > 0) {
+        const mw = image.width;
+        for (let y = y0; y < y1; y++) {
+          for (let x = x0, k = y * mw + x0, q = y * f * W + x0 * f; x < x1; x++, k++, q += f) pixels[k] = px[q];
+        }
+      }
+      for (const tile of s.tiles) {
+        const { canvas, ctx } = level === 0 ? tile : tile.mips[level - 1];
+        const tx = tile.c0 / f;
+        const ty = tile.r0 / f;
+        const a = Math.max(x0, tx);
+        const b = Math.max(y0, ty);
+        const a1 = Math.min(x1, tx + canvas.width);
+        const b1 = Math.min(y1, ty + canvas.height);
+        if (a1 > a && b1 > b) ctx.putImageData(image, -tx, -ty, a, b, a1 - a, b1 - b);
+      }
+    });
   }
 
   draw() {
@@ -349,9 +433,8 @@ export class Renderer {
     ctx.setTransform(1, 0, 0, 1, 0, 0);
     ctx.fillStyle = "#090b10";
     ctx.fillRect(0, 0, this.canvas.width, this.canvas.height);
-    if (!m?.grid) return;
-    if (this.dirty) this.compose();
-    else if (this.dirtyBox) this.compose(this.dirtyBox);
+    if (!m?.grid || !this.surface) return;
+    if (this.surface.dirty) this.composeDirty();
     const g = m.grid;
     const v = this.view;
     ctx.setTransform(dpr, 0, 0, dpr, 0, 0);
@@ -363,25 +446,41 @@ export class Renderer {
     for (const layer of this.layers) layer.draw(ctx, this, { w, h });
   }
 
-  // The visible cells only, from the smallest copy that still has a pixel per device pixel.
+  // The visible cells only, tile by tile, from the smallest copy that still has a pixel per
+  // device pixel.
   drawCells(ctx, v, g, w, h, dpr) {
-    let src = this.off;
+    const s = this.surface;
+    let level = -1; // index into each tile's mips (-1: the tile itself)
     let f = 1;
-    for (const mip of this.mips) {
-      if (v.scale * dpr * 2 ** mip.shift > 1) break;
-      src = mip.canvas;
-      f = 2 ** mip.shift;
+    for (let i = 0; i < s.levels.length; i++) {
+      if (v.scale * dpr * 2 ** s.levels[i] > 1) break;
+      level = i;
+      f = 2 ** s.levels[i];
     }
-    // visible cells, in the source's pixels (f cells each)
-    const x0 = Math.max(0, Math.floor(-v.ox / v.scale / f));
-    const y0 = Math.max(0, Math.floor(-v.oy / v.scale / f));
-    const x1 = Math.min(src.width, Math.ceil((w - v.ox) / v.scale / f));
-    const y1 = Math.min(src.height, Math.ceil((h - v.oy) / v.scale / f));
-    if (x1 <= x0 || y1 <= y0) return;
-    // a last pixel of a mip may cover fewer than f cells: stretch it over those only
-    const cw = Math.min(g.width, x1 * f) - x0 * f;
-    const ch = Math.min(g.height, y1 * f) - y0 * f;
-    ctx.drawImage(src, x0, y0, x1 - x0, y1 - y0, v.ox + x0 * f * v.scale, v.oy + y0 * f * v.scale, cw * v.scale, ch * v.scale);
+    // visible cells
+    const cx0 = Math.max(0, Math.floor(-v.ox / v.scale));
+    const cy0 = Math.max(0, Math.floor(-v.oy / v.scale));
+    const cx1 = Math.min(g.width, Math.ceil((w - v.ox) / v.scale));
+    const cy1 = Math.min(g.height, Math.ceil((h - v.oy) / v.scale));
+    if (cx1 <= cx0 || cy1 <= cy0) return;
+    for (const tile of s.tiles) {
+      const tw = tile.canvas.width;
+      const th = tile.canvas.height;
+      if (tile.c0 >= cx1 || tile.c0 + tw <= cx0 || tile.r0 >= cy1 || tile.r0 + th <= cy0) continue;
+      const src = level < 0 ? tile.canvas : tile.mips[level].canvas;
+      // the visible part of the tile, in the source's pixels (f cells each)
+      const x0 = Math.floor(Math.max(0, cx0 - tile.c0) / f);
+      const y0 = Math.floor(Math.max(0, cy0 - tile.r0) / f);
+      const x1 = Math.min(src.width, Math.ceil((cx1 - tile.c0) / f));
+      const y1 = Math.min(src.height, Math.ceil((cy1 - tile.r0) / f));
+      if (x1 <= x0 || y1 <= y0) continue;
+      // a last pixel of a mip may cover fewer than f cells: stretch it over those only
+      const cw = Math.min(tw, x1 * f) - x0 * f;
+      const ch = Math.min(th, y1 * f) - y0 * f;
+      const dx = v.ox + (tile.c0 + x0 * f) * v.scale;
+      const dy = v.oy + (tile.r0 + y0 * f) * v.scale;
+      ctx.drawImage(src, x0, y0, x1 - x0, y1 - y0, dx, dy, cw * v.scale, ch * v.scale);
+    }
   }
 
   // Overlays drawn over the cells, in order (grid lines, path, stops, markers, robot: see

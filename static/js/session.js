@@ -372,7 +372,8 @@ export class SessionModel extends EventTarget {
     if (!this.grid || frame.height !== this.grid.height || frame.width !== this.grid.width) return;
     this.sta = frame;
     this.tick = frame.tick;
-    this.activeCount = countActive(frame.bits, frame.height * frame.width);
+    frame.count ??= countActive(frame.bits, frame.height * frame.width); // deltas: from the words
+    this.activeCount = frame.count;
     if (this.start) {
       const k = this.start[0] * frame.width + this.start[1];
       this.startActive = ((frame.bits[k >> 3] >> (k & 7)) & 1) === 1;
@@ -390,7 +391,8 @@ export class SessionModel extends EventTarget {
     this.frame3 = frame;
     this.sta = sliceFrame(frame, this.z);
     this.tick = frame.tick;
-    this.activeCount = countActive(frame.bits, v.depth * v.height * v.width);
+    frame.count ??= countActive(frame.bits, v.depth * v.height * v.width);
+    this.activeCount = frame.count;
     if (this.start3) {
       const [z, r, c] = this.start3;
       const k = (z * v.height + r) * v.width + c;

@@ -44,7 +44,21 @@ export function decodeDelta(buffer, recent) {
   }
   const bits = out.subarray(0, base.bits.length);
   const shape = base.depth === undefined ? {} : { depth: base.depth }; // an STA3 base
-  return { tick, ...shape, height: base.height, width: base.width, bits };
+  const frame = { tick, ...shape, height: base.height, width: base.width, bits };
+  if (typeof base.count === "number") {
+    // the active count from the changed words alone (no pass over a 2 MiB frame)
+    let active = base.count;
+    for (let i = 0; i < count; i++) active += pop32(w[index[i]]) - pop32(w[index[i]] ^ mask[i]);
+    frame.count = active;
+  }
+  return frame;
+}
+
+// set bits of a 32-bit word
+function pop32(v) {
+  v -= (v >>> 1) & 0x55555555;
+  v = (v & 0x33333333) + ((v >>> 2) & 0x33333333);
+  return (((v + (v >>> 4)) & 0x0f0f0f0f) * 0x01010101) >>> 24;
 }
 
 function decodeFrame3(buffer, view) {

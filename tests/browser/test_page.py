@@ -531,6 +531,8 @@ def test_the_page_rebuilds_delta_frames_into_the_closed_form_wavefront(browser, 
             )
             page.wait_for_function(f"window.neurofield.activeCells().length === {len(expected)}")
             assert sorted(page.evaluate("window.neurofield.activeCells()")) == expected
+            # the count of a delta frame comes from its changed words alone
+            assert state(page)["activeCount"] == len(expected) == resp.json()["active_count"]
     seen = state(page)
     full = 12 + height * width // 8
     assert seen["frames"] >= 31 and seen["frameBytes"] < full + (seen["frames"] - 1) * full / 4
@@ -575,21 +577,59 @@ def test_a_paint_recomposes_only_the_painted_box_and_matches_a_full_composition(
     page.context.close()
 
 
+def test_a_playing_wave_recomposes_its_front_and_matches_a_full_composition(browser, live_server):
+    # Every reached cell flips on every tick (period 2), but a frame differs from the one two
+    # ticks back only at the wavefront: the page keeps one composed copy per tick parity.
+    height, width = 1030, 1030
+    session_id = make_session(live_server, blank_rows(height, width), goal=[515, 515])
+    resp = httpx.post(f"{live_server.url}/api/sessions/{session_id}/step", json={"ticks": 200})
+    assert resp.status_code == 200
+    page = open_page(browser, live_server, session_id=session_id, viewport=LAPTOP)
+    page.wait_for_function("window.neurofield.state().tick === 200")
+    page.wait_for_timeout(300)
+    before = page.evaluate("({ ...window.neurofield.renderer.composed })")
+    page.evaluate("() => window.neurofield.model.play(20)")
+    page.wait_for_function("window.neurofield.state().tick >= 230", timeout=30_000)
+    page.evaluate("() => window.neurofield.model.pause()")
+    page.wait_for_timeout(500)
+    after = page.evaluate("({ ...window.neurofield.renderer.composed })")
+    tick = page.evaluate("window.neurofield.state().tick")
+    # the other parity's first frame composes its copy once; after that each frame
+    # recomposes the front's words (the reached square is 401 x 401 cells at tick 200)
+    assert after["full"] - before["full"] <= 1
+    assert after["cells"] - before["cells"] < height * width + (tick - 200) * 40 * 4 * 460
+    same = page.evaluate(
+        """() => {
+          const r = window.neurofield.renderer;
+          const shown = r.pixels.slice();
+          r.compose();  // everything again
+          return shown.every((v, k) => v === r.pixels[k]);
+        }"""
+    )
+    assert same
+    assert page.errors == []
+    page.context.close()
+
+
 def test_a_big_map_zoomed_out_draws_from_its_mips(browser, live_server):
     height, width = 1400, 2100
     session_id = make_session(live_server, blank_rows(height, width), goal=[700, 1000])
     page = open_page(browser, live_server, session_id=session_id, viewport=LAPTOP)
-    page.wait_for_function("window.neurofield.renderer.mips.length === 2")
+    page.wait_for_function("window.neurofield.renderer.surface?.levels.length === 2")
+    # the map in tiles of 512 cells, each with its half and quarter copies (edge tiles short)
     sizes = page.evaluate(
-        "window.neurofield.renderer.mips.map((m) => [m.canvas.width, m.canvas.height])"
+        """() => window.neurofield.renderer.surface.tiles.map((t) =>
+             [t.r0, t.c0, ...[t, ...t.mips].map((m) => [m.canvas.width, m.canvas.height])])"""
     )
-    assert sizes == [[1050, 700], [525, 350]]
+    assert len(sizes) == 3 * 5
+    assert sizes[0] == [0, 0, [512, 512], [256, 256], [128, 128]]
+    assert sizes[-1] == [1024, 2048, [52, 376], [26, 188], [13, 94]]
     # a mip pixel is the cell at its top-left corner: a wall there shows in every level
     drag(page, (0, 0), (0, 3), steps=4)
     settle(page)
     page.wait_for_timeout(300)
     wall = page.evaluate(
-        """() => window.neurofield.renderer.mips.map((m) => Array.from(
+        """() => window.neurofield.renderer.surface.tiles[0].mips.map((m) => Array.from(
              m.ctx.getImageData(0, 0, 1, 1).data.slice(0, 3)))"""
     )
     assert wall == [[91, 101, 120], [91, 101, 120]]  # COLORS.wall
