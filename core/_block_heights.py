@@ -99,29 +99,23 @@ def dilate(mask: np.ndarray, steps: int, periodic: tuple[bool, bool]) -> np.ndar
     return out
 
 
-class BlockHeights:
-    """The smallest reached ``rho`` of each ``factor`` x ``factor`` block of a 2-D
-    ``BinaryState`` (unit delays), kept in step with it (see the module docstring)."""
+class ChangedBlocks:
+    """Which ``factor`` x ``factor`` blocks of an edited 2-D ``BinaryState`` may hold a
+    changed ``rho`` since the last :meth:`take` (see the module docstring)."""
 
     def __init__(self, state, factor: int) -> None:
         h, w = state.lat.shape
         self.factor = int(factor)
-        self.minimum = np.full((-(-h // factor), -(-w // factor)), NONE, dtype=np.int64)
-        self.read = 0  # order[:read] is folded in (the plain wave)
-        self.edited = False  # rho has changed behind the wave: follow the dirty lists
-        self.stale = np.ones(self.minimum.shape, dtype=bool)  # blocks to recompute
-        self.near = np.zeros(self.minimum.shape, dtype=bool)  # blocks of the last dirty list
+        shape = (-(-h // factor), -(-w // factor))
+        self.stale = np.ones(shape, dtype=bool)  # everything, until the first take
+        self.near = np.zeros(shape, dtype=bool)  # blocks of the last dirty list
         self.near_tick = state.tick
         self.lat = state.lat  # an edit replaces it: one not noted here is read in full
-        if state.edited:
-            self.edited = True
-        else:  # a plain wave: fold its order from the start instead of reading rho
-            self.stale[:] = False
 
     def _pw(self, state) -> int:
         return int(state.lat.pshape[1])
 
-    def _grow_stale(self, state) -> None:
+    def _grow(self, state) -> None:
         """Mark the blocks any tick since ``near_tick`` may have changed."""
         ticks = state.tick - self.near_tick
         if ticks > 0 and self.near.any():
@@ -137,42 +131,119 @@ class BlockHeights:
     def note_edit(self, state, changed: np.ndarray) -> None:
         """``state`` was just edited: ``changed`` holds the cells whose map changed (the
         others it touched are on its dirty list)."""
-        pw = self._pw(state)
-        if not self.edited:  # the wave up to the edit (cells it changed are marked below)
-            end = int(state.span[1])
-            self.read = _fold_order(
-                state.rho, state.order, self.read, end, pw, self.factor, self.minimum
-            )
-            self.edited = True
-        self._grow_stale(state)
+        self._grow(state)
         changed = np.ascontiguousarray(changed, dtype=np.int64)
-        _mark_cells(changed, changed.size, pw, self.factor, self.stale)
+        _mark_cells(changed, changed.size, self._pw(state), self.factor, self.stale)
         self._take_near(state)
         self.stale |= self.near
         self.lat = state.lat
 
+    def take(self, state) -> np.ndarray:
+        """bool (Hd, Wd): the blocks to read again now (the caller reads all of them)."""
+        if state.lat is not self.lat:
+            self.stale[:] = True
+            self.lat = state.lat
+        self._grow(state)
+        self._take_near(state)
+        out = self.stale.copy()
+        self.stale[:] = False
+        return out
+
+
+class BlockHeights:
+    """The smallest reached ``rho`` of each ``factor`` x ``factor`` block of a 2-D
+    ``BinaryState`` (unit delays), kept in step with it (see the module docstring)."""
+
+    def __init__(self, state, factor: int) -> None:
+        h, w = state.lat.shape
+        self.factor = int(factor)
+        self.minimum = np.full((-(-h // factor), -(-w // factor)), NONE, dtype=np.int64)
+        self.read = 0  # order[:read] is folded in (the plain wave)
+        self.lat = state.lat
+        # after an edit rho changes behind the wave: recompute the blocks it may touch
+        self.changes = ChangedBlocks(state, factor) if state.edited else None
+
+    def note_edit(self, state, changed: np.ndarray) -> None:
+        if self.changes is None:  # everything is read again at the next heights()
+            self.changes = ChangedBlocks(state, self.factor)
+        else:
+            self.changes.note_edit(state, changed)
+
     def heights(self, state) -> np.ndarray:
         """float64 (Hd, Wd): the largest LTA of each block at ``state``'s tick."""
-        if state.lat is not self.lat:  # an edit that was not noted: read everything
-            self.edited, self.lat = True, state.lat
-            self.stale[:] = True
-        if not self.edited:
+        if self.changes is None and state.lat is not self.lat:  # an edit not noted
+            self.changes = ChangedBlocks(state, self.factor)
+        if self.changes is None:
             self.read = _fold_order(
                 state.rho,
                 state.order,
                 self.read,
                 int(state.span[1]),
-                self._pw(state),
+                int(state.lat.pshape[1]),
                 self.factor,
                 self.minimum,
             )
         else:
-            self._grow_stale(state)
-            if self.stale.any():
+            stale = self.changes.take(state)
+            if stale.any():
                 starts, run = state.lat.runs()
-                _recompute(state.rho, starts, run, self.factor, self.stale, self.minimum)
-                self.stale[:] = False
-            self._take_near(state)
+                _recompute(state.rho, starts, run, self.factor, stale, self.minimum)
         n = state.tick
         m = self.minimum
         return np.where(m < n, n - np.minimum(m, n), 0).astype(np.float64)
+
+
+@numba.njit(cache=True, nogil=True)
+def _repack(rho, starts, run, factor, mask, planes, counts):
+    """The parity planes' bits (``planes[p]``: packbits, little bit order, of the cells
+    with ``rho >= 0`` and ``rho & 1 == p``) and their counts, again for every marked
+    block; 2-D: row ``r`` is the run at ``starts[r]``."""
+    hd, wd = mask.shape
+    h = starts.size
+    for i in range(hd):
+        for j in range(wd):
+            if not mask[i, j]:
+                continue
+            for r in range(i * factor, min((i + 1) * factor, h)):
+                first = starts[r]
+                for c in range(j * factor, min((j + 1) * factor, run)):
+                    v = rho[first + c]
+                    k = r * run + c
+                    byte = k >> 3
+                    bit = np.uint8(1 << (k & 7))
+                    for p in range(2):
+                        want = v >= 0 and (v & 1) == p
+                        have = (planes[p, byte] & bit) != 0
+                        if want and not have:
+                            planes[p, byte] |= bit
+                            counts[p] += 1
+                        elif have and not want:
+                            planes[p, byte] &= ~bit
+                            counts[p] -= 1
+
+
+class EditedPlanes:
+    """``active_packed``'s two parity planes of an edited 2-D ``BinaryState``, repacked
+    only on the blocks an edit or the ticks after it may have changed (the plain wave
+    packs each cell once, off its activation order, instead)."""
+
+    def __init__(self, state, factor: int = 32) -> None:
+        cells = int(np.prod(state.lat.shape))
+        self.factor = int(factor)
+        self.planes = np.zeros((2, (cells + 7) // 8), dtype=np.uint8)
+        self.counts = np.zeros(2, dtype=np.int64)
+        self.changes = ChangedBlocks(state, factor)  # all stale: packed in full once
+
+    def note_edit(self, state, changed: np.ndarray) -> None:
+        self.changes.note_edit(state, changed)
+
+    def packed(self, state) -> tuple[np.ndarray, int]:
+        stale = self.changes.take(state)
+        if stale.any():
+            starts, run = state.lat.runs()
+            _repack(state.rho, starts, run, self.factor, stale, self.planes, self.counts)
+        n = state.tick
+        if n == 0:
+            return np.zeros_like(self.planes[0]), 0
+        parity = (n - 1) & 1  # every reached neuron has rho < n after an edit too
+        return self.planes[parity].copy(), int(self.counts[parity])

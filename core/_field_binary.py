@@ -197,6 +197,7 @@ class BinaryState:
         self._packed = 0
         self.edited = False  # an edit changes rho anywhere: the planes no longer apply
         self._heights = {}  # lta_block_max's block minima by factor (core._block_heights)
+        self._edited_planes = None  # active_packed's planes after an edit (2-D)
 
     def _args(self):
         lat = self.lat
@@ -276,8 +277,9 @@ class BinaryState:
         )
         self.living = True
         self.calm = 0
-        for heights in self._heights.values():
-            heights.note_edit(self, changed)
+        for tracker in (*self._heights.values(), self._edited_planes):
+            if tracker is not None:
+                tracker.note_edit(self, changed)
 
     def _live(self, stop: int, ticks: int) -> int:
         from ._field_living import living_ticks
@@ -327,7 +329,15 @@ class BinaryState:
         reading the grid: a neuron is active at ``n`` iff ``rho < n`` and ``rho`` has the
         parity of ``n - 1``, so two packed planes (reached cells of even and of odd ``rho``)
         take each cell once, when the wave reaches it, and a frame is a copy of one.  After
-        an :meth:`edit` values change behind the wave, and it packs the closed form."""
+        an :meth:`edit` values change behind the wave: a 2-D field repacks the blocks the
+        edit and the ticks since can have changed (``core._block_heights``), others pack
+        the closed form."""
+        if self.edited and self.lat.ndim == 2:  # repacked where the edit can reach only
+            if self._edited_planes is None:
+                from ._block_heights import EditedPlanes
+
+                self._edited_planes = EditedPlanes(self)
+            return self._edited_planes.packed(self)
         if self.edited:
             active = self.active()
             bits = np.packbits(active.ravel(), bitorder="little")

@@ -91,6 +91,7 @@ def _field_calls():
         field.edit(free=painted)
         field.step()
         field.lta_block_max(2)
+        field.active_packed()  # the frames after a paint
         # a cost paint: the field goes on with conduction delays (core._field_living)
         field.edit(cost=np.where(free, 3.0, 1.0))
         field.run(2)

@@ -9,7 +9,7 @@ from hypothesis import strategies as st
 from test_repair import apply, edits
 
 from core import NeuralField
-from core._block_heights import dilate
+from core._block_heights import EditedPlanes, dilate
 
 
 def block_max(lta, factor):
@@ -84,3 +84,36 @@ def test_dilate_grows_by_chebyshev_blocks_and_wraps_on_periodic_axes():
     assert wrapped.sum() == 9 and wrapped[4, 5] and wrapped[4, 1] and wrapped[1, 5]
     assert dilate(mask, 9, (False, False)).all()
     np.testing.assert_array_equal(dilate(mask, 0, (True, False)), mask)
+
+
+@settings(max_examples=100, deadline=None)
+@given(
+    grid=grids(cells=3, max_side=40, max_density=0.4),
+    corner_cutting=st.booleans(),
+    data=st.data(),
+)
+def test_frames_after_edits_are_packbits_of_active_read_at_any_gaps(grid, corner_cutting, data):
+    # active_packed after an edit repacks only the blocks the edit and the ticks since can
+    # have changed; every read equals packing the closed form
+    free, goal, other, _ = grid
+    periodic = data.draw(periodic_flags(free.shape))
+    field = NeuralField(free, goal, corner_cutting=corner_cutting, periodic=periodic)
+    field.run(data.draw(st.integers(0, 15)))
+    goals = [goal]
+    # small blocks too, so that reads miss blocks if the tracking is wrong
+    field._bin._edited_planes = EditedPlanes(field._bin, data.draw(st.sampled_from([3, 32])))
+    for _ in range(data.draw(st.integers(1, 5))):
+        if data.draw(st.booleans()):
+            goals = data.draw(st.sampled_from([[goal], [other], [goal, other]]))
+            free = apply(free, np.zeros_like(free), False, goals)
+            assert field.edit(free=free, goal=goals)
+        else:
+            for mask, blocked in data.draw(edits(free.shape, goals, count=2)):
+                free = apply(free, mask, blocked, goals)
+                assert field.edit(free=free)
+        for _ in range(data.draw(st.integers(0, 3))):
+            field.run(data.draw(st.integers(0, 40)))
+            bits, count = field.active_packed()
+            active = field.active
+            np.testing.assert_array_equal(bits, np.packbits(active.ravel(), bitorder="little"))
+            assert count == np.count_nonzero(active)
