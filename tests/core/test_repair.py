@@ -1,5 +1,5 @@
-"""core.IncrementalDistance (LPA*): after any sequence of edits the repaired distances are
-the distances a search from scratch (core.exact_distance) finds."""
+"""core.IncrementalDistance (the support/lower repair): after any sequence of edits the
+repaired distances are the distances a search from scratch (core.exact_distance) finds."""
 
 import math
 
