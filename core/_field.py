@@ -501,10 +501,13 @@ class NeuralField:
     def lta_at(self, cell) -> float:
         """The LTA of one neuron (cheap: no copy of the field)."""
         cell = tuple(cell)
-        if self._bin is not None and not self._noisy:
+        if self._bin is not None and self._lta_noisy is None:
             r = int(self._bin.rho[self._lat.index(cell)])
-            return float(self.tick - r) if 0 <= r < self.tick else 0.0
-        return float(self.lta[cell] if self._bin is not None else self._lta[cell])
+            clean = float(self.tick - r) if 0 <= r < self.tick else 0.0
+            return clean if self._noise_part is None else clean + float(self._noise_part[cell])
+        if self._bin is not None:
+            return float(self._lta_noisy[cell])
+        return float(self._lta[cell])
 
     def climb(self, cell, *, avoid=None, aside=False):
         """The controller's step (generalised Eq. 7, ``core._controller``, without selection

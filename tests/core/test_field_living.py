@@ -325,6 +325,8 @@ def test_with_state_lta_noise_the_clean_part_settles_and_the_noise_goes_on(
     assert (noise[~on] == 0).all()
     match = np.isclose(sums, noise[None], rtol=0, atol=1e-9).any(axis=0)
     assert match[on].all()
+    lta = field.lta  # the robot's cheap read of one neuron agrees
+    assert all(field.lta_at(c) == lta[c] for c in np.ndindex(free.shape))
 
 
 def test_a_noisy_field_restarts_the_noise_of_re_initialised_neurons_only():
