@@ -7,7 +7,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from coresupport import cost_to_goal, grids, periodic_flags, preset_kernel
+from coresupport import cost_to_goal, grids, kernels, nd_cases, periodic_flags, preset_kernel
 from hypothesis import given, settings
 from hypothesis import strategies as st
 from test_astar import kernel_path_cost
@@ -144,6 +144,28 @@ def test_maps_too_big_for_jump_tables_or_landmarks_scan_and_get_the_same_paths(m
         same_result(
             a, plan(free, s.start, s.goal, metric="octile", corner_cutting=False, engine="astar")
         )
+
+
+@settings(max_examples=50, deadline=None)
+@given(
+    case=nd_cases(cells=2),
+    metric=st.one_of(st.sampled_from(METRIC_PRESETS), kernels(1), kernels(3)),
+    corner_cutting=st.booleans(),
+)
+def test_a_finder_in_n_d_and_on_tori_answers_what_plan_answers(case, metric, corner_cutting):
+    free, periodic, goal, start = case
+    if not isinstance(metric, str) and metric.ndim != free.ndim:
+        metric = "octile"
+    kw = {"metric": metric, "corner_cutting": corner_cutting, "periodic": periodic}
+    finder = PathFinder(free, **kw)
+    for a, b in ((start, goal), (goal, start)):
+        r = finder.plan(a, b)
+        same_result(r, plan(free, a, b, engine="astar", **kw))
+        kernel = metric_kernel(metric, free.ndim)
+        want = cost_to_goal(free, b, kernel, corner_cutting, periodic)[a]
+        assert r.reached == math.isfinite(want)
+        if r.reached:
+            assert r.cost == pytest.approx(want, rel=1e-12, abs=1e-12)
 
 
 def test_the_finder_keeps_its_own_copy_of_the_map():
