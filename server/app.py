@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import logging
 import os
+import threading
 from collections.abc import Callable
 from contextlib import asynccontextmanager
 from pathlib import Path
@@ -119,8 +120,15 @@ def create_app(
     async def lifespan(app: FastAPI):
         from server.scene import SceneHandle, start_scene
 
+        running = threading.Event()  # set from start-up complete to the lifespan's end
+
+        def freeze_after_warm_up() -> None:
+            if settings.freeze_heap and running.is_set():  # its kernels: long-lived too
+                memory.freeze_heap()
+
         # first, so the kernels compile while the rest starts (and the scene imports)
-        app.state.warm_up = WarmUp(enabled=settings.warm_up).start()
+        app.state.warm_up = WarmUp(enabled=settings.warm_up, on_done=freeze_after_warm_up)
+        app.state.warm_up.start()
         db = Database(settings.db_path)
         library = MapLibrary(db)
         manager = SessionManager(
@@ -157,11 +165,17 @@ def create_app(
             except OSError as exc:  # e.g. the port is taken: the page and API still work
                 log.warning("3-D scene not started on port %s: %s", settings.viser_port, exc)
         app.state.scene = scene
+        running.set()  # first: a warm-up ending from now on freezes its kernels too
+        if settings.freeze_heap:
+            memory.freeze_heap()
         if on_ready is not None:
             on_ready(app)
         try:
             yield
         finally:
+            running.clear()
+            if settings.freeze_heap:
+                memory.thaw_heap()
             try:
                 scene.stop()
             finally:

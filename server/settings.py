@@ -126,6 +126,13 @@ class Settings(BaseSettings):
         "background; /api/health answers 503 until the plan kernels are ready",
     )
 
+    freeze_heap: bool = Field(
+        True,
+        description="once started (and again once the warm-up is done) collect garbage and "
+        "keep the objects alive then out of later collections (gc.freeze): a full "
+        "collection of the start-up heap otherwise stalls every request for 0.1-2 s",
+    )
+
     @field_validator("allowed_origins", "allowed_hosts", mode="before")
     @classmethod
     def _comma_list(cls, value):

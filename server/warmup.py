@@ -19,10 +19,14 @@ log = logging.getLogger("neurofield.warmup")
 
 
 class WarmUp:
-    """``core.warm_up`` group by group in a daemon thread; ``seconds[group]`` once done."""
+    """``core.warm_up`` group by group in a daemon thread; ``seconds[group]`` once done,
+    then ``on_done()`` (when given) in that thread."""
 
-    def __init__(self, groups=("plan", "more", "field"), *, enabled: bool = True) -> None:
+    def __init__(
+        self, groups=("plan", "more", "field"), *, enabled: bool = True, on_done=None
+    ) -> None:
         self.groups = tuple(groups)
+        self.on_done = on_done  # called in the thread once every group is done
         self.seconds: dict[str, float | None] = {g: None for g in self.groups}
         self.error: str | None = None
         self._done = {g: threading.Event() for g in self.groups}
@@ -49,6 +53,8 @@ class WarmUp:
                 log.exception("warm-up of the %s kernels failed", group)
             finally:
                 self._done[group].set()
+        if self.on_done is not None:
+            self.on_done()
 
     def ready(self, group: str = "plan") -> bool:
         event = self._done.get(group)

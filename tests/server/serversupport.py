@@ -28,11 +28,12 @@ def app_settings(**kwargs):
     """``Settings`` for an in-process app driven by Starlette's TestClient, which says it is
     ``testserver`` (a Host the server does not serve by default).  No start-up warm-up:
     in-process apps share the test process, whose kernels compile on first use anyway
-    (test_warmup.py tests the warm-up, on real servers)."""
+    (test_warmup.py tests the warm-up, on real servers), no frozen heap."""
     from server.settings import Settings
 
     kwargs.setdefault("allowed_hosts", ["testserver"])
     kwargs.setdefault("warm_up", False)
+    kwargs.setdefault("freeze_heap", False)  # a full collection per app: the tests make many
     return Settings(**kwargs)
 
 

@@ -80,3 +80,21 @@ def test_freed_memory_goes_back_to_the_os_when_a_session_is_deleted(tmp_path, mo
         assert trims == [1]
     monkeypatch.undo()
     assert memory.release_freed_memory() is (sys.platform == "linux")  # glibc's malloc_trim
+
+
+def test_the_start_up_heap_is_kept_out_of_collections_while_the_app_runs(tmp_path):
+    import gc
+
+    app = create_app(
+        app_settings(data_dir=tmp_path / "d", scene=False, demo=False, freeze_heap=True)
+    )
+    with TestClient(app) as c:
+        frozen = gc.get_freeze_count()
+        assert frozen > 10_000  # the modules' objects at least (numba, FastAPI, pydantic)
+        assert (
+            c.post(
+                "/api/plan", json={"grid": {"rows": [".."]}, "start": [0, 0], "goal": [0, 1]}
+            ).json()["reached"]
+            is True
+        )
+    assert gc.get_freeze_count() == 0  # given back to the collector with the lifespan
