@@ -236,8 +236,8 @@ def reset_event(reason: str, session: dict, *, cells=None, obstacle=None, cost=N
 
 
 def edit_event(reason: str, session: dict, **painted) -> dict:
-    """A change the running field follows without restarting (``reason`` paint or goal):
-    like :func:`reset_event` (same ``cells``/``obstacle``), but the tick goes on."""
+    """A change the running field follows without restarting (``reason`` paint, goal or
+    cost): like :func:`reset_event` (same ``cells``/``obstacle``), but the tick goes on."""
     event = reset_event(reason, session, **painted)
     event["type"] = "edit"
     return event

@@ -324,7 +324,10 @@ class Session(Running, Planning, Robot, Movers):
         if field is None or world.goal is None:
             self._restart(reason, world, **extra)
             return
-        if not field.edit(free=self._field_free(world), goal=world.core_goal(), cost=world.cost):
+        cost = world.cost
+        if cost is None and field.cost is not None:  # the layer cleared: plain ground
+            cost = np.ones(world.free.shape)
+        if not field.edit(free=self._field_free(world), goal=world.core_goal(), cost=cost):
             self._restart(reason, world, field, **extra)
             return
         self._robot_on_edit(world)
@@ -403,7 +406,8 @@ class Session(Running, Planning, Robot, Movers):
     ) -> None:
         """Change the grid, start, goal (a cell or a list of cells), params (partial
         ``params`` merge), the wrapped axes and/or the cost layer (None clears it); the
-        wave restarts. Nothing changes when any value is rejected.
+        wave restarts, except that the running field follows a goal moved or a cost layer
+        changed on its own (``edit`` event). Nothing changes when any value is rejected.
 
         A new grid of the same ndim keeps the wrapped axes (unless ``periodic`` is given);
         one of another ndim wraps none. A new grid of the same shape keeps the cost layer
@@ -453,6 +457,16 @@ class Session(Running, Planning, Robot, Movers):
             ):
                 self._edit("goal", world)  # a goal moved: the running field follows it
                 return
+            if (
+                cost is not _UNSET
+                and free is None
+                and not params
+                and start is _UNSET
+                and goal is _UNSET
+                and new_periodic == _flags(old.periodic, old.free.ndim)
+            ):
+                self._edit("cost", world)  # a new cost layer: the running field follows it
+                return
             field = self._new_field(world)  # core validates the params
             if free is not None:
                 reason = "grid"
@@ -480,7 +494,7 @@ class Session(Running, Planning, Robot, Movers):
     ) -> None:
         """The cost layer becomes the obstacles' inflation (``core.maps.inflate`` with 1 m
         cells, ``core.maps.traversal_cost`` with the start's ways out of the inscribed
-        zone); the wave restarts (``reset`` reason ``cost``)."""
+        zone); the running field follows it (``edit`` reason ``cost``)."""
         from core.maps import inflate, traversal_cost
 
         with self.lock:

@@ -461,7 +461,11 @@ export class SessionModel extends EventTarget {
     this.plan = null;
     this.applyPaintEvent(e);
     if (e.session) this.applySummary({ ...e.session, grid: undefined });
-    if (e.reason === "paint" && !Array.isArray(e.cells)) this.refresh().catch((err) => this.onError(err.message));
+    // a big paint, or a new cost layer (PATCH cost, inflate) from elsewhere, comes with the
+    // full session only
+    const needsGrid = (e.reason === "paint" && !Array.isArray(e.cells)) ||
+      (e.reason === "cost" && this.costPatches === 0);
+    if (needsGrid) this.refresh().catch((err) => this.onError(err.message));
     this.emit("plan");
     this.emit("status");
     if (this.tick > 0) this.scheduleLta(60); // at tick 0 there is no LTA yet (as onFrame)

@@ -89,6 +89,34 @@ def test_a_cost_paint_is_followed_and_settles_on_the_new_layer():
     np.testing.assert_array_equal(s.active, fresh.active)
 
 
+def test_a_new_cost_layer_is_followed_and_clearing_it_too():
+    manager = SessionManager()
+    s = manager.create(grid(8, 8), start=(0, 0), goal=(7, 7))
+    s.step(5)
+    events = []
+    s.add_listener(events.append)
+    layer = np.ones((8, 8))
+    layer[3:5, :] = 4.0
+    s.update(cost=layer)
+    assert events[0]["type"] == "edit" and events[0]["reason"] == "cost" and s.tick == 5
+    s.inflate(inflation_radius=2.0)  # the page's Inflate: a new layer, followed
+    assert events[-2]["type"] == "edit" and events[-2]["reason"] == "cost" and s.tick == 5
+    s.step(60)
+    fresh = core.NeuralField(s.free, (7, 7), cost=s.cost)
+    fresh.run(65)
+    assert s.settled
+    np.testing.assert_array_equal(s.lta, fresh.lta)
+    s.update(cost=None)  # flat ground again
+    assert events[-2]["reason"] == "cost" and s.cost is None and s.tick == 65
+    s.step(30)
+    fresh = core.NeuralField(s.free, (7, 7))
+    fresh.run(95)
+    np.testing.assert_array_equal(s.lta, fresh.lta)
+    with pytest.raises(ValueError, match="cost"):
+        s.update(cost=np.full((8, 8), 1.5))  # no whole number of ticks: nothing changes
+    assert s.cost is None and s.tick == 95
+
+
 def test_a_paint_on_a_noisy_field_is_followed():
     manager = SessionManager()
     s = manager.create(grid(), start=(0, 0), goal=(5, 5), params={"noise": {"lta_bits": 8}})
