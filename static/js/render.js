@@ -89,6 +89,14 @@ function unionBox(a, b) {
 // before drawing it again, ~100-500 ms a paint move.
 export const TILE = 512;
 
+// Calls mark(r0, c0, r1, c1) for the cells k0 .. k1 (inclusive, at most 32 of them).
+function wordBox(k0, k1, width, mark) {
+  const ra = Math.floor(k0 / width);
+  const rb = Math.floor(k1 / width);
+  if (ra === rb) mark(ra, k0 - ra * width, ra + 1, k1 - ra * width + 1);
+  else mark(ra, 0, rb + 1, width); // a word over a row's end: the rows whole
+}
+
 // Calls mark(r0, c0, r1, c1) for the cells (row r0 .. r1 - 1, col c0 .. c1 - 1) where two
 // frames' bits differ, one 32-cell word at a time; false if they are equal, null if they
 // cannot be compared (other sizes).
@@ -96,12 +104,9 @@ export function diffBoxes(a, b, width, mark) {
   if (a.length !== b.length) return null;
   const n = a.length * 8;
   let any = false;
-  const box = (k0, k1) => { // cells k0 .. k1 (inclusive), at most 32 of them
+  const box = (k0, k1) => {
     any = true;
-    const ra = Math.floor(k0 / width);
-    const rb = Math.floor(k1 / width);
-    if (ra === rb) mark(ra, k0 - ra * width, ra + 1, k1 - ra * width + 1);
-    else mark(ra, 0, rb + 1, width); // a word over a row's end: the rows whole
+    wordBox(k0, k1, width, mark);
   };
   const words = a.length >> 2;
   if (a.byteOffset % 4 === 0 && b.byteOffset % 4 === 0) {
@@ -113,6 +118,13 @@ export function diffBoxes(a, b, width, mark) {
   }
   for (let i = 4 * words; i < a.length; i++) if (a[i] !== b[i]) box(8 * i, 8 * i + 7);
   return any;
+}
+
+// diffBoxes for a delta frame whose base is `a`: its changed words are listed (stream.js),
+// no pass over the frame.
+function changedBoxes(frame, width, mark) {
+  const n = frame.bits.length * 8;
+  for (const i of frame.changed.words) wordBox(32 * i, Math.min(n, 32 * i + 32) - 1, width, mark);
 }
 
 // The composed map of one tick parity: one pixel per cell (ImageData) and its canvas
@@ -136,7 +148,8 @@ class Surface {
     this.pixels = this.images[0].pixels;
     this.sta = null; // the frame these pixels show
     this.full = true; // everything to compose
-    this.boxes = new Map(); // tile index -> { r0, c0, r1, c1 } (cells) to compose
+    this.cells = []; // [r0, c0, r1, c1] boxes of cells to compose
+    this.boxes = new Map(); // tile index -> { r0, c0, r1, c1 } (cells) to upload
     this.cols = Math.ceil(g.width / TILE);
     this.tiles = [];
     for (let r0 = 0; r0 < g.height; r0 += TILE) {
@@ -168,6 +181,7 @@ class Surface {
     const r1 = Math.min(this.height, box.r1);
     const c1 = Math.min(this.width, box.c1);
     if (r1 <= r0 || c1 <= c0) return;
+    this.cells.push([r0, c0, r1, c1]);
     for (let ti = Math.floor(r0 / TILE); ti <= Math.floor((r1 - 1) / TILE); ti++) {
       for (let tj = Math.floor(c0 / TILE); tj <= Math.floor((c1 - 1) / TILE); tj++) {
         const k = ti * this.cols + tj;
@@ -184,6 +198,7 @@ class Surface {
 
   invalidate() {
     this.full = true;
+    this.cells = [];
     this.boxes.clear();
   }
 
@@ -270,10 +285,10 @@ export class Renderer {
     const surface = this.surface;
     if (surface.sta !== sta) {
       if (!surface.full) {
-        const same =
-          sta && surface.sta
-            ? diffBoxes(surface.sta.bits, sta.bits, g.width, (r0, c0, r1, c1) => surface.mark({ r0, c0, r1, c1 }))
-            : null;
+        const mark = (r0, c0, r1, c1) => surface.mark({ r0, c0, r1, c1 });
+        let same = null;
+        if (sta && surface.sta && sta.changed && sta.changed.base === surface.sta.seq) same = changedBoxes(sta, g.width, mark);
+        else if (sta && surface.sta) same = diffBoxes(surface.sta.bits, sta.bits, g.width, mark);
         if (same === null) surface.invalidate();
       }
       surface.sta = sta;
@@ -346,8 +361,11 @@ export class Renderer {
   compose() {
     const s = this.surface;
     if (!s) return;
-    this.composeBox(s, { r0: 0, c0: 0, r1: s.height, c1: s.width }, true);
+    const all = { r0: 0, c0: 0, r1: s.height, c1: s.width };
+    this.composeBox(s, all, true);
+    this.upload(s, all);
     s.full = false;
+    s.cells = [];
     s.boxes.clear();
   }
 
@@ -358,11 +376,14 @@ export class Renderer {
       this.compose();
       return;
     }
-    for (const part of s.boxes.values()) this.composeBox(s, part, false);
+    // the cells that changed, exactly; then each tile's box of them onto the canvases
+    for (const [r0, c0, r1, c1] of s.cells) this.composeBox(s, { r0, c0, r1, c1 }, false);
+    for (const part of s.boxes.values()) this.upload(s, part);
+    s.cells = [];
     s.boxes.clear();
   }
 
-  // Cells [r0, r1) x [c0, c1) into the surface's pixels, then onto the tiles they lie on.
+  // Cells [r0, r1) x [c0, c1) into the surface's pixels.
   composeBox(s, box, all) {
     const m = this.model;
     const g = m.grid;
@@ -398,6 +419,12 @@ export class Renderer {
     }
     this.composed[all ? "full" : "partial"] += 1;
     this.composed.cells += Math.max(0, r1 - r0) * Math.max(0, c1 - c0);
+  }
+
+  // Cells [r0, r1) x [c0, c1) of the surface's pixels onto its mips and the tiles.
+  upload(s, { r0, c0, r1, c1 }) {
+    const W = s.width;
+    const px = s.pixels;
     if (r1 <= r0 || c1 <= c0) return;
     s.images.forEach(({ image, pixels, shift }, level) => {
       const f = 2 ** shift;

@@ -20,6 +20,8 @@ function hasMagic(view, magic) {
   return true;
 }
 
+let serial = 0; // numbers every frame decoded (delta frames name their base by it)
+
 // A delta frame on top of `recent` (the frames decoded so far, oldest first).
 export function decodeDelta(buffer, recent) {
   const view = new DataView(buffer);
@@ -44,7 +46,11 @@ export function decodeDelta(buffer, recent) {
   }
   const bits = out.subarray(0, base.bits.length);
   const shape = base.depth === undefined ? {} : { depth: base.depth }; // an STA3 base
+  // changed: the words that differ from the base frame (by its serial number: the renderer
+  // diffs no further; a reference would chain every frame to the ones before)
   const frame = { tick, ...shape, height: base.height, width: base.width, bits };
+  frame.seq = ++serial;
+  frame.changed = { base: base.seq, words: index };
   if (typeof base.count === "number") {
     // the active count from the changed words alone (no pass over a 2 MiB frame)
     let active = base.count;
@@ -72,7 +78,7 @@ function decodeFrame3(buffer, view) {
   if (bits.length < need) {
     throw new Error(`STA3 frame has ${bits.length} bytes of cells, ${depth}x${height}x${width} needs ${need}`);
   }
-  return { tick, depth, height, width, bits };
+  return { tick, depth, height, width, bits, seq: ++serial };
 }
 
 export function decodeFrame(buffer) {
@@ -88,7 +94,7 @@ export function decodeFrame(buffer) {
   if (bits.length < need) {
     throw new Error(`STA frame has ${bits.length} bytes of cells, ${height}x${width} needs ${need}`);
   }
-  return { tick, height, width, bits: bits.subarray(0, need) };
+  return { tick, height, width, bits: bits.subarray(0, need), seq: ++serial };
 }
 
 export function isActive(bits, k) {
