@@ -127,6 +127,16 @@ function changedBoxes(frame, width, mark) {
   for (const i of frame.changed.words) wordBox(32 * i, Math.min(n, 32 * i + 32) - 1, width, mark);
 }
 
+// A tile's canvas (and its 2-D context, no smoothing) of cw x ch pixels.
+function tileCanvas(cw, ch) {
+  const canvas = document.createElement("canvas");
+  canvas.width = cw;
+  canvas.height = ch;
+  const ctx = canvas.getContext("2d");
+  ctx.imageSmoothingEnabled = false;
+  return { canvas, ctx };
+}
+
 // The composed map of one tick parity: one pixel per cell (ImageData) and its canvas
 // tiles, each with its mips (1/2, 1/4, ... of the tile). A playing wave flips every reached
 // cell each tick (period 2), but a frame differs from the one two ticks back only at the
@@ -156,19 +166,11 @@ class Surface {
       for (let c0 = 0; c0 < g.width; c0 += TILE) {
         const w = Math.min(TILE, g.width - c0);
         const h = Math.min(TILE, g.height - r0);
-        const make = (cw, ch) => {
-          const canvas = document.createElement("canvas");
-          canvas.width = cw;
-          canvas.height = ch;
-          const c = canvas.getContext("2d");
-          c.imageSmoothingEnabled = false;
-          return { canvas, ctx: c };
-        };
         const mips = levels.map((shift) => ({
-          ...make(Math.ceil(w / 2 ** shift), Math.ceil(h / 2 ** shift)),
+          ...tileCanvas(Math.ceil(w / 2 ** shift), Math.ceil(h / 2 ** shift)),
           shift,
         }));
-        this.tiles.push({ r0, c0, ...make(w, h), mips });
+        this.tiles.push({ r0, c0, ...tileCanvas(w, h), mips });
       }
     }
   }
