@@ -6,7 +6,16 @@ import math
 
 import numpy as np
 
-KEY = ("register", "inhibition", "leak", "sta_bits", "lta_bits", "spread", "noise_bits")
+KEY = (
+    "register",
+    "threshold",
+    "inhibition",
+    "leak",
+    "sta_bits",
+    "lta_bits",
+    "spread",
+    "noise_bits",
+)
 
 
 def wilson(successes: int, n: int, z: float = 1.959964) -> tuple[float, float]:
@@ -31,6 +40,7 @@ def analog_rows(tasks, results) -> list[dict]:
         for r in result:
             key = (
                 p["register"],
+                p["threshold"],
                 p["inhibition"],
                 p["leak"],
                 p["sta_bits"],
@@ -47,7 +57,7 @@ def analog_rows(tasks, results) -> list[dict]:
         rows.append(
             {
                 **dict(zip(KEY, key, strict=True)),
-                "margin": key[1] / 10.0 - 1.0,  # A over the period-2 bound 8 + 2y = 10
+                "margin": key[2] / 10.0 - 1.0,  # A over the period-2 bound 8 + 2y = 10
                 "runs": n,
                 "success_rate": ok / n,
                 "success_lo": lo,

@@ -190,7 +190,9 @@ def _scaling_claim(s: dict) -> dict:
 
 
 def _analog_claim(s: dict) -> dict:
-    summary = analog_summary(s["analog"]["rows"])
+    summary = analog_summary(s["analog"]["rows"], s["analog"]["threshold"])
+    thetas = theta_summary(s["analog"]["rows"], s["config"])
+    theta_text = _theta_sentence(thetas, s["analog"]["threshold"])
     parts = [f"A = {a:g}: {f(v)}" for a, v in summary["spread_ok"].items()]
     noise = "; ".join(
         f"{f(v)} full-scale bits with leak {leak:g}" for leak, v in summary["noise_ok"].items()
@@ -206,13 +208,125 @@ def _analog_claim(s: dict) -> dict:
             f"{f(summary['register_ok'].get('sta'))} bits, the LTA "
             f"{f(summary['register_ok'].get('lta'))} bits (it must count the ~81 toggles). "
             "Without a leak, ungated noise integrates on silent neurons until they fire on "
-            "their own."
+            f"their own.{theta_text}"
         ),
-        "basis": f"`core.analog` circuit, threshold {s['analog']['threshold']:g}; "
-        f"{s['config']['analog_maps']} paper maps x {s['config']['analog_seeds']} device and "
-        "noise seeds per setting; runs until the robot fires (ideally 81 ticks)",
-        "verdict": summary["verdict"],
+        "basis": f"`core.analog` circuit, threshold {s['analog']['threshold']:g}"
+        + (
+            f" (sweep: {', '.join(f'{t:g}' for t in s['config']['analog_thresholds'])})"
+            if thetas
+            else ""
+        )
+        + f"; {s['config']['analog_maps']} paper maps x {s['config']['analog_seeds']} device "
+        "and noise seeds per setting; runs until the robot fires (ideally 81 ticks)",
+        "verdict": summary["verdict"] + _theta_verdict(thetas, s["analog"]["threshold"]),
     }
+
+
+def _or_none(v) -> str:
+    return "none" if v is None else f(v)
+
+
+def _bits_list(values) -> str:
+    return " or ".join(f"{v:g}" for v in values)
+
+
+def _theta_sentence(thetas: list[dict], base: float) -> str:
+    """The theta sweep in one sentence: which thresholds let 6-8-bit noise through."""
+    if not thetas:
+        return ""
+    parts = []
+    for t in thetas:
+        if t["threshold"] == base:
+            continue
+        if t["robust"] is None:
+            robust = "6-8-bit noise at mismatch 0.05 not in this grid"
+        else:
+            robust = _bits_list(t["robust"]) if t["robust"] else "no 6-8-bit noise"
+        parts.append(
+            f"theta {t['threshold']:g} at A = {t['inhibition']:g}, leak {t['leak']:g}: "
+            f"{robust} (noise needed without mismatch: {_or_none(t['noise_ok'])} bits; spread "
+            f"tolerated without noise: {_or_none(t['spread_ok'])})"
+        )
+    bits = sorted({f(t["bits"]) for t in thetas})
+    return (
+        f" Threshold sweep ({'/'.join(bits)}-bit registers; 6-8-bit noise with >= "
+        f"{SUCCESS:.0%} success at mismatch 0.05): " + "; ".join(parts) + "."
+    )
+
+
+def _theta_verdict(thetas: list[dict], base: float) -> str:
+    known = [t for t in thetas if t["threshold"] != base and t["robust"] is not None]
+    better = [t for t in known if t["robust"]]
+    if not better:
+        return "; no other threshold adds a 6-8-bit circuit" if known else ""
+    return "; other thresholds: " + ", ".join(
+        f"theta {t['threshold']:g} (A = {t['inhibition']:g}, leak {t['leak']:g}, "
+        f"{f(t['bits'])}-bit registers) with {_bits_list(t['robust'])}-bit noise"
+        for t in better
+    )
+
+
+def theta_summary(rows: list[dict], cfg: dict) -> list[dict]:
+    """Per (A, leak, register bits, theta) of the theta sweep: what the circuit tolerates.
+
+    ``noise_ok``: smallest noise bits from which every noise level has success >= SUCCESS
+    without mismatch; ``spread_ok``: the largest spread up to which every one has it
+    without noise; ``robust``: the 6-8-bit noises with it at spreads 0 and 0.05 (``None``
+    when the grid lacks one of those cells).
+    """
+    thresholds = cfg.get("analog_thresholds") or ()
+    if not thresholds:
+        return []
+    thetas = sorted({cfg["analog_threshold"], *thresholds})
+    out = []
+    for a in cfg["analog_threshold_inhibition"]:
+        for leak in cfg["analog_leak"]:
+            for bits in cfg["analog_threshold_bits"]:
+                for theta in thetas:
+                    index = {
+                        (r["spread"], r["noise_bits"]): r
+                        for r in rows
+                        if r["register"] == "both"
+                        and r["threshold"] == theta
+                        and r["inhibition"] == a
+                        and r["leak"] == leak
+                        and r["sta_bits"] == bits
+                    }
+                    if not index:
+                        continue
+
+                    def ok(spread, noise, index=index):
+                        r = index.get((spread, noise))
+                        return r is not None and r["success_rate"] >= SUCCESS
+
+                    noise_ok = None
+                    finite = {n for _, n in index if n is not None}
+                    for nb in sorted(finite, reverse=True):  # the finite noises, least first
+                        if not ok(0.0, nb):
+                            break
+                        noise_ok = nb
+                    spread_ok = None
+                    for sp in sorted({s for s, _ in index}):
+                        if not ok(sp, None):
+                            break
+                        spread_ok = sp
+                    cells = [(sp, nb) for sp in (0.0, 0.05) for nb in (6.0, 7.0, 8.0)]
+                    robust = None  # not known unless the grid has every one of these cells
+                    if all(c in index for c in cells):
+                        robust = [nb for nb in (6.0, 7.0, 8.0) if ok(0.0, nb) and ok(0.05, nb)]
+                    out.append(
+                        {
+                            "threshold": theta,
+                            "inhibition": a,
+                            "leak": leak,
+                            "bits": bits,
+                            "noise_ok": noise_ok,
+                            "spread_ok": spread_ok,
+                            "robust": robust,
+                            "index": index,
+                        }
+                    )
+    return out
 
 
 # ---------------------------------------------------------------- analog summary
@@ -258,9 +372,12 @@ def _real_ranges(both: list[dict], a: float) -> dict[float, list[str]]:
     return out
 
 
-def analog_summary(rows: list[dict]) -> dict:
-    """The phase diagram in numbers: what each margin, leak and register tolerates."""
-    both = [r for r in rows if r["register"] == "both"]
+def analog_summary(rows: list[dict], threshold: float) -> dict:
+    """The phase diagram in numbers (at ``threshold``): what each margin, leak and register
+    tolerates."""
+    both = [
+        r for r in rows if r["register"] == "both" and r.get("threshold", threshold) == threshold
+    ]
     index = {
         (r["inhibition"], r["leak"], r["sta_bits"], r["spread"], r["noise_bits"]): r for r in both
     }
@@ -518,8 +635,11 @@ def _scaling_notes(s: dict) -> list:
 
 def _analog_notes(s: dict) -> list:
     rows = s["analog"]["rows"]
-    summary = analog_summary(rows)
-    both = [r for r in rows if r["register"] == "both"]
+    threshold = s["analog"]["threshold"]
+    summary = analog_summary(rows, threshold)
+    both = [
+        r for r in rows if r["register"] == "both" and r.get("threshold", threshold) == threshold
+    ]
     leaks = sorted({r["leak"] for r in both})
     real_table = []
     for leak in leaks:
@@ -548,7 +668,6 @@ def _analog_notes(s: dict) -> list:
         for b in (6, 7, 8, None)
         for n in (6, 7, 8)
     ]
-    threshold = s["analog"]["threshold"]
     return [
         (
             "p",
@@ -597,4 +716,49 @@ def _analog_notes(s: dict) -> list:
             "both registers and noise):",
         ),
         ("table", header, real_table),
+        *_theta_notes(s),
+    ]
+
+
+def _theta_notes(s: dict) -> list:
+    thetas = theta_summary(s["analog"]["rows"], s["config"])
+    if not thetas:
+        return []
+    base = s["analog"]["threshold"]
+    table = []
+    for t in thetas:
+        cells = [
+            f"{t['index'][(sp, nb)]['success_rate']:.2f}" if (sp, nb) in t["index"] else ""
+            for sp in (0.0, 0.05)
+            for nb in (6.0, 7.0, 8.0)
+        ]
+        table.append(
+            [
+                f"{t['inhibition']:g}",
+                f"{t['leak']:g}",
+                f(t["bits"]),
+                f"{t['threshold']:g}" + (" (main grid)" if t["threshold"] == base else ""),
+                _or_none(t["noise_ok"]),
+                _or_none(t["spread_ok"]),
+                *cells,
+            ]
+        )
+    header = [
+        "A",
+        "leak",
+        "registers",
+        "theta",
+        "noise bits needed (no mismatch)",
+        "largest spread (no noise)",
+    ] + [f"spread {sp:g} / noise {nb:g}" for sp in (0.0, 0.05) for nb in (6, 7, 8)]
+    return [
+        (
+            "p",
+            "**The threshold** (theta sweep, `analog_threshold.png`): a higher theta needs more "
+            "integrated noise before a silent neuron fires on its own, but a weaker drawn "
+            "synapse or rate (mismatch) must still lift a driven neuron above it (one current "
+            "is 1 nominally, so theta must stay below 1). Success rates (robot reaches the "
+            f"goal, >= {SUCCESS:.0%} counts as working):",
+        ),
+        ("table", header, table),
     ]

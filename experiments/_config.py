@@ -78,6 +78,10 @@ class Config:
     analog_seeds: int = 2
     analog_single_bits: tuple[int, ...] = (3, 4, 5, 6, 7, 8)  # one register finite at a time
     analog_threshold: float = 0.5
+    # theta sweep: the other thresholds, at these A with 8-bit registers (both leaks)
+    analog_thresholds: tuple[float, ...] = (0.1, 0.25, 0.75, 0.9)
+    analog_threshold_inhibition: tuple[float, ...] = (12.0, 18.0)
+    analog_threshold_bits: tuple[int | None, ...] = (8,)
 
     def to_dict(self) -> dict:
         return asdict(self)
@@ -108,6 +112,9 @@ QUICK = Config(
     analog_maps=2,
     analog_seeds=1,
     analog_single_bits=(4, 6, 7),
+    analog_thresholds=(0.25,),
+    analog_threshold_inhibition=(18.0,),
+    analog_threshold_bits=(7,),
 )
 
 
@@ -155,6 +162,19 @@ def fields_of(experiment: str, config: dict) -> dict:
     """
     prefixes = FIELDS.get(experiment, ())
     return {k: v for k, v in config.items() if k.startswith(prefixes)} if prefixes else {}
+
+
+def shared_fields(config: dict) -> set[str]:
+    """The fields of ``config`` that more than one experiment reads (e.g. ``bootstrap``).
+
+    >>> sorted(shared_fields(FULL.to_dict()))
+    ['bootstrap']
+    """
+    seen: dict[str, int] = {}
+    for name in FIELDS:
+        for key in fields_of(name, config):
+            seen[key] = seen.get(key, 0) + 1
+    return {k for k, n in seen.items() if n > 1}
 
 
 def get_config(quick: bool = False, size: str | None = None) -> Config:

@@ -59,10 +59,72 @@ def noise_scaling_figure(rows, fits, path: Path) -> None:
     _save(fig, path)
 
 
+def _success_panel(ax, grid, spreads, noises):
+    """A success-rate heat map (rows: noise bits, columns: spreads), values written in."""
+    image = ax.imshow(grid, cmap="RdYlGn", vmin=0, vmax=1, origin="lower", aspect="auto")
+    for (yi, xi), v in np.ndenumerate(grid):
+        ax.text(xi, yi, f"{v:.2f}".lstrip("0") if v < 1 else "1", ha="center", va="center",
+                fontsize=7)  # fmt: skip
+    ax.set_xticks(range(len(spreads)), [f"{s:g}" for s in spreads], fontsize=8)
+    ax.set_yticks(range(len(noises)), [_bits_label(n) for n in noises], fontsize=8)
+    return image
+
+
 @styled
-def analog_phase_diagram(rows, leak: float, path: Path) -> None:
+def analog_threshold_figure(rows, cfg: dict, path: Path) -> None:
+    """The theta sweep: one phase diagram per (A, leak, register bits) and threshold."""
+    thetas = sorted({cfg["analog_threshold"], *cfg["analog_thresholds"]})
+    settings = [
+        (a, leak, bits)
+        for a in cfg["analog_threshold_inhibition"]
+        for leak in cfg["analog_leak"]
+        for bits in cfg["analog_threshold_bits"]
+    ]
+    rs = [r for r in rows if r["register"] == "both"]
+    index = {
+        (r["threshold"], r["inhibition"], r["leak"], r["sta_bits"], r["spread"], r["noise_bits"]): r
+        for r in rs
+    }
+    spreads = list(cfg["analog_spread"])
+    noises = sorted(cfg["analog_noise_bits"], key=lambda b: math.inf if b is None else b)
+    fig = new_figure(figsize=(3.2 * len(thetas) + 2.0, 2.9 * len(settings) + 0.9))
+    axes = np.atleast_2d(fig.subplots(len(settings), len(thetas), squeeze=False))
+    image = None
+    for i, (a, leak, bits) in enumerate(settings):
+        for j, theta in enumerate(thetas):
+            ax = axes[i, j]
+            grid = np.array(
+                [
+                    [index[(theta, a, leak, bits, s, n)]["success_rate"] for s in spreads]
+                    for n in noises
+                ]
+            )
+            image = _success_panel(ax, grid, spreads, noises)
+            ax.set_title(
+                f"theta {theta:g}: A = {a:g}, leak {leak:g}, reg {_bits_label(bits)}", fontsize=9
+            )
+            if i == len(settings) - 1:
+                ax.set_xlabel("mismatch spread (relative sd)")
+            if j == 0:
+                ax.set_ylabel("noise [full-scale bits]")
+    fig.suptitle(
+        "analog circuit, threshold sweep: robot reaches the goal (rate) on the paper's maps",
+        fontsize=12,
+    )
+    fig.tight_layout(rect=(0, 0, 0.9, 0.97))
+    cax = fig.add_axes((0.915, 0.15, 0.015, 0.7))
+    fig.colorbar(image, cax=cax, label="success rate (robot reaches the goal)")
+    _save(fig, path)
+
+
+@styled
+def analog_phase_diagram(rows, leak: float, threshold: float, path: Path) -> None:
     """Success rate over (mismatch spread, noise bits), one panel per (A, register bits)."""
-    rs = [r for r in rows if r["register"] == "both" and r["leak"] == leak]
+    rs = [
+        r
+        for r in rows
+        if r["register"] == "both" and r["leak"] == leak and r["threshold"] == threshold
+    ]
     a_values = sorted({r["inhibition"] for r in rs})
     bit_values = sorted({r["sta_bits"] for r in rs}, key=lambda b: math.inf if b is None else b)
     spreads = sorted({r["spread"] for r in rs})
@@ -77,18 +139,7 @@ def analog_phase_diagram(rows, leak: float, path: Path) -> None:
             grid = np.array(
                 [[index[(a, bits, s, n)]["success_rate"] for s in spreads] for n in noises]
             )
-            image = ax.imshow(grid, cmap="RdYlGn", vmin=0, vmax=1, origin="lower", aspect="auto")
-            for (yi, xi), v in np.ndenumerate(grid):
-                ax.text(
-                    xi,
-                    yi,
-                    f"{v:.2f}".lstrip("0") if v < 1 else "1",
-                    ha="center",
-                    va="center",
-                    fontsize=7,
-                )
-            ax.set_xticks(range(len(spreads)), [f"{s:g}" for s in spreads], fontsize=8)
-            ax.set_yticks(range(len(noises)), [_bits_label(n) for n in noises], fontsize=8)
+            image = _success_panel(ax, grid, spreads, noises)
             ax.set_title(
                 f"A = {a:g} ({a / 10 - 1:+.0%} over 8 + 2y), registers {_bits_label(bits)}",
                 fontsize=9,
@@ -99,7 +150,7 @@ def analog_phase_diagram(rows, leak: float, path: Path) -> None:
                 ax.set_ylabel("noise [full-scale bits]")
     fig.suptitle(
         f"analog circuit on the paper's maps: robot reaches the goal (rate), leak {leak:g}, "
-        "threshold 0.5",
+        f"threshold {threshold:g}",
         fontsize=12,
     )
     fig.tight_layout(rect=(0, 0, 0.9, 0.97))

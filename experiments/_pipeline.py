@@ -10,7 +10,7 @@ import numpy as np
 
 import core
 from experiments import _sweeps_noise, _sweeps_paper, _tasks
-from experiments._config import FIGURES, fields_of, get_config
+from experiments._config import FIELDS, FIGURES, fields_of, get_config, shared_fields
 from experiments._files import cells, write_json
 from experiments._sweep import Progress, RunContext, run_tasks
 from experiments._tasks import map_seed
@@ -161,26 +161,40 @@ def path_cost(path, metric) -> float:
 # ---------------------------------------------------------------- the whole run
 
 
-def _kept(out: Path, cfg, seed: int, figures) -> dict:
-    """The experiments of ``out/results.json`` not rerun now, checked to fit this run."""
+def _kept(out: Path, cfg, seed: int, figures) -> tuple[dict, dict, dict]:
+    """The experiments of ``out/results.json`` not rerun now, checked to fit this run:
+    ``(their summaries, the config fields they were run with, their size names)``.
+
+    A kept experiment may have its own sizes (e.g. a medium fig 4 next to a full
+    noise_scaling): its fields go into the run's config, and the report says which
+    experiment ran at which size. Fields several experiments read (``bootstrap``) must
+    agree with this run's.
+    """
     path = out / "results.json"
     if not path.is_file():
-        return {}
+        return {}, {}, {}
     old = json.loads(path.read_text())
     if old.get("seed") != seed:
         raise ValueError(f"keep: {path} has seed {old.get('seed')}, this run {seed}")
     now = json.loads(json.dumps(cfg.to_dict()))  # as results.json holds it (lists)
-    kept = {}
+    shared = shared_fields(now)
+    kept, fields, sizes = {}, {}, {}
     for name in old.get("figures", []):
         if name in figures or name not in FIGURES:
             continue
-        if fields_of(name, old["config"]) != fields_of(name, now):
+        theirs = fields_of(name, old["config"])
+        size = old.get("sizes", {}).get(name, old["config"]["name"])
+        if any(theirs.get(k) != now.get(k) for k in shared & set(fields_of(name, now))):
             raise ValueError(
-                f"keep: {name} in {path} was run with other sizes ({old['config']['name']}) "
+                f"keep: {name} in {path} was run with other sizes ({size}) "
                 f"than this run ({cfg.name}); rerun it with --only"
             )
         kept[name] = old[name]
-    return kept
+        # its own values; a field it predates (absent in its config) is None
+        mine = {k: theirs.get(k) for k in fields_of(name, now)}
+        fields.update({k: v for k, v in {**theirs, **mine}.items() if v != now.get(k)})
+        sizes[name] = size
+    return kept, fields, sizes
 
 
 def reproduce(
@@ -212,13 +226,16 @@ def reproduce(
     figures = normalize_figures(figures)
     cfg = get_config(quick, size)
     out = Path(out)
-    kept = _kept(out, cfg, seed, figures) if keep else {}
+    kept, kept_fields, kept_sizes = _kept(out, cfg, seed, figures) if keep else ({}, {}, {})
     out.mkdir(parents=True, exist_ok=True)
 
     summary: dict = {
-        "config": cfg.to_dict(),
+        "config": {**cfg.to_dict(), **kept_fields},
         "seed": seed,
         "figures": list(normalize_figures([*figures, *kept])),
+    }
+    summary["sizes"] = {  # the size each sized experiment ran at
+        name: kept_sizes.get(name, cfg.name) for name in summary["figures"] if name in FIELDS
     }
     summary.update(kept)
     if {"fig1", "fig2"} & set(figures):

@@ -14,9 +14,11 @@ from __future__ import annotations
 
 from functools import lru_cache
 
+import numba
 import numpy as np
 
 import core
+from core._constants import STATE_LTA_NOISE_MODELS
 
 MODELS = ("state", "state_positive", "readout")
 MODEL_KEY = {"state": 0, "state_positive": 1, "readout": 2}  # stable seed keys
@@ -52,7 +54,56 @@ def square_map(side: int, map_seed: int):
             return free, start, goal, dist
 
 
+_MOVE_ARRAY = np.array(_MOVES, dtype=np.int64)
+
+
+@numba.njit(cache=True, nogil=True)
+def _intervals(unit, clean, free, candidate):  # pragma: no cover - compiled
+    """:func:`spurious_intervals_reference`, cell by cell, in the same float operations."""
+    h, w = free.shape
+    lo = np.zeros((h, w))
+    hi = np.full((h, w), np.inf)
+    for k in range(8):
+        dr, dc = _MOVE_ARRAY[k, 0], _MOVE_ARRAY[k, 1]
+        for i in range(h):
+            for j in range(w):
+                ni, nj = i + dr, j + dc
+                inside = 0 <= ni < h and 0 <= nj < w
+                if not (free[i, j] and inside and free[ni, nj]):
+                    continue
+                d = clean[i, j] - clean[ni, nj]
+                e = unit[i, j] - unit[ni, nj]
+                need_lo = -d / e if (e > 0 and d < 0) else 0.0
+                cap = (d / -e if d >= 0 else -np.inf) if e < 0 else np.inf
+                if e == 0 and d < 0:
+                    cap = -np.inf
+                a, b = lo[i, j], need_lo  # np.maximum / np.minimum (NaN wins)
+                lo[i, j] = a if (a >= b or np.isnan(a)) else b
+                a, b = hi[i, j], cap
+                hi[i, j] = a if (a <= b or np.isnan(a)) else b
+    out_lo = np.full((h, w), np.inf)
+    out_hi = np.full((h, w), -np.inf)
+    for i in range(h):
+        for j in range(w):
+            if candidate[i, j] and lo[i, j] <= hi[i, j] and hi[i, j] > 0:
+                out_lo[i, j] = lo[i, j]
+                out_hi[i, j] = hi[i, j]
+    return out_lo, out_hi
+
+
 def spurious_intervals(unit: np.ndarray, clean: np.ndarray, free, goal, reached):
+    """:func:`spurious_intervals_reference`, compiled (the same arrays, float for float)."""
+    candidate = np.asarray(free & reached)
+    candidate[goal] = False
+    return _intervals(
+        np.ascontiguousarray(unit, dtype=np.float64),
+        np.ascontiguousarray(clean, dtype=np.float64),
+        np.ascontiguousarray(free, dtype=np.bool_),
+        candidate,
+    )
+
+
+def spurious_intervals_reference(unit: np.ndarray, clean: np.ndarray, free, goal, reached):
     """Per cell, the amplitudes ``[lo, hi]`` at which it is a spurious maximum.
 
     ``unit`` is the noise at amplitude 1, ``clean`` the noise-free LTA; cells that can
@@ -91,7 +142,52 @@ def spurious_count(lo: np.ndarray, hi: np.ndarray, bits: float) -> int:
     return int(((lo <= a) & (a <= hi)).sum())
 
 
+@numba.njit(cache=True, nogil=True)
+def _accumulate(lta, u, low, span, dist, lam, tick):  # pragma: no cover - compiled
+    """Eq. 5 with state noise for the ticks ``tick + 1 ...`` of the draws ``u``: per
+    cell ``(w + toggle) + lam * (low + span * u)``, the operations of
+    ``core._field_binary.add_toggles_and_noise`` on numpy's ``uniform(low, low + span)``."""
+    for t in range(u.shape[0]):
+        n = tick + t + 1  # after tick n every neuron with rho < n toggles
+        for i in range(lta.size):
+            toggle = 1.0 if dist[i] < n else 0.0
+            lta[i] = (lta[i] + toggle) + lam[i] * (low + span * u[t, i])
+
+
+_CHUNK = 16  # ticks of noise drawn at once (one draw of _CHUNK grids: the same stream)
+
+
 def unit_noise_run(free, start, goal, dist, model: str, seed: int):
+    """One run's ``(ticks, unit noise, clean LTA, reached)``, the numbers of
+    :func:`unit_noise_run_reference` (``core.plan``) without the field.
+
+    A per-tick model's noise does not touch the wave, so the run lasts ``dist[start] + 1``
+    ticks and the LTA is the toggles plus the noise the field would draw: ``n`` grids of
+    ``uniform(low, high)`` from ``default_rng(seed)``, drawn here as ``low + span * u`` of
+    the same stream (numpy computes them so). Readout noise goes through ``core.plan``.
+    """
+    if model not in STATE_LTA_NOISE_MODELS:
+        return unit_noise_run_reference(free, start, goal, dist, model, seed)
+    n = int(dist[start]) + 1
+    low, span = (0.0, 1.0) if model == "state_positive" else (-1.0, 2.0)
+    rng = np.random.default_rng(seed)
+    size = free.size
+    lta = np.zeros(size)
+    flat_dist = np.where(np.isfinite(dist), dist, np.inf).ravel()
+    lam = free.astype(np.float64).ravel()
+    u = np.empty((_CHUNK, size))
+    for tick in range(0, n, _CHUNK):
+        k = min(_CHUNK, n - tick)
+        rng.random(out=u[:k])
+        _accumulate(lta, u[:k], low, span, flat_dist, lam, tick)
+    lta = lta.reshape(free.shape)
+    reached = np.isfinite(dist) & (dist < n)
+    clean = np.where(reached, n - np.where(reached, dist, 0.0), 0.0)
+    unit = np.where(free, lta - clean, 0.0)
+    return n, unit, clean, reached
+
+
+def unit_noise_run_reference(free, start, goal, dist, model: str, seed: int):
     """One run's ``(ticks, unit noise, clean LTA, reached)`` through ``core.plan``."""
     r = core.plan(free, start, goal, lta_noise_bits=0.0, lta_noise_model=model, seed=seed)
     n = int(r.ticks)

@@ -102,6 +102,26 @@ def _analog_tasks(cfg: Config, seed: int) -> list[Task]:
                     "run_seeds": _analog_seeds(cfg, seed, m)[:1],
                 }
                 tasks.append(Task(_analog.analog_runs, params))
+    # theta sweep: the same circuits with other thresholds (8-bit registers)
+    for theta in cfg.analog_thresholds:
+        for a in cfg.analog_threshold_inhibition:
+            for leak in cfg.analog_leak:
+                for bits in cfg.analog_threshold_bits:
+                    for m in range(cfg.analog_maps):
+                        params = {
+                            "threshold": theta,
+                            "register": "both",
+                            "inhibition": a,
+                            "leak": leak,
+                            "sta_bits": bits,
+                            "lta_bits": bits,
+                            "spreads": list(cfg.analog_spread),
+                            "noise_bits": list(cfg.analog_noise_bits),
+                            "map": m,
+                            "map_seed": map_seed(seed, m),
+                            "run_seeds": _analog_seeds(cfg, seed, m),
+                        }
+                        tasks.append(Task(_analog.analog_runs, params))
     return tasks
 
 
@@ -110,10 +130,13 @@ def _analog_finish(ctx: RunContext, tasks, results) -> dict:
 
     rows = analog_rows(tasks, results)
     write_csv(ctx.out / "analog.csv", rows)
+    theta = ctx.cfg.analog_threshold
     for leak in ctx.cfg.analog_leak:
         name = "analog.png" if leak == 0 else f"analog_leak{round(leak * 100)}.png"
-        F.analog_phase_diagram(rows, leak, ctx.out / name)
+        F.analog_phase_diagram(rows, leak, theta, ctx.out / name)
     F.analog_registers_figure(rows, ctx.out / "analog_registers.png")
+    if ctx.cfg.analog_thresholds:
+        F.analog_threshold_figure(rows, ctx.cfg.to_dict(), ctx.out / "analog_threshold.png")
     return {"rows": rows, "threshold": ctx.cfg.analog_threshold}
 
 

@@ -99,7 +99,7 @@ def test_state_positive_threshold_on_paper_maps_matches_the_law_at_their_run_len
 
 def test_analog_ideal_circuit_always_arrives_and_mismatch_without_margin_breaks_it(quick_run):
     rows = quick_run.csv("analog.csv")
-    both = [r for r in rows if r["register"] == "both"]
+    both = [r for r in rows if r["register"] == "both" and float(r["threshold"]) == 0.5]
 
     def cell(a, bits, spread, noise):
         return next(
@@ -119,6 +119,19 @@ def test_analog_ideal_circuit_always_arrives_and_mismatch_without_margin_breaks_
     assert float(cell(18.0, "", 0.0, "6")["spontaneous_rate"]) == 1  # ungated noise fires
     for r in both:
         assert float(r["success_lo"]) <= float(r["success_rate"]) <= float(r["success_hi"])
+
+
+def test_analog_theta_sweep_runs_the_same_circuits_at_another_threshold(quick_run):
+    rows = [r for r in quick_run.csv("analog.csv") if float(r["threshold"]) == 0.25]
+    # the quick sweep: theta 0.25 at A = 18, 7-bit registers, every spread x noise
+    assert {(r["inhibition"], r["sta_bits"], r["leak"]) for r in rows} == {("18.0", "7", "0.0")}
+    assert len(rows) == 3 * 3
+    cell = {(float(r["spread"]), r["noise_bits"]): r for r in rows}
+    assert float(cell[(0.0, "")]["success_rate"]) == 1  # no noise, no mismatch: arrives
+    assert float(cell[(0.0, "6.0")]["spontaneous_rate"]) == 1  # noise > theta fires early
+    report = (quick_run.out / "report.md").read_text()
+    assert "**The threshold** (theta sweep" in report and "| 18 | 0 | 7 | 0.25 |" in report
+    assert '<img src="analog_threshold.png"' in (quick_run.out / "report.html").read_text()
 
 
 def test_analog_lta_register_must_count_past_the_run_length(quick_run):

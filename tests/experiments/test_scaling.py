@@ -31,6 +31,41 @@ def test_closed_form_count_equals_core_count_at_every_bits(model, side, map_seed
         assert _scaling.spurious_count(lo, hi, b + 1e-7) == 0
 
 
+@pytest.mark.parametrize("model", _scaling.MODELS)
+@pytest.mark.parametrize(("side", "map_seed"), [(9, 1), (16, 2), (40, 5)])
+def test_fast_unit_noise_and_intervals_are_the_reference_float_for_float(model, side, map_seed):
+    # the per-tick models skip the field (their noise never touches the wave) and draw the
+    # field's noise stream themselves; the intervals are compiled: same arrays, bit for bit
+    free, start, goal, dist = _scaling.square_map(side, map_seed)
+    for seed in range(3):
+        fast = _scaling.unit_noise_run(free, start, goal, dist, model, seed)
+        reference = _scaling.unit_noise_run_reference(free, start, goal, dist, model, seed)
+        assert fast[0] == reference[0]
+        for a, b in zip(fast[1:], reference[1:], strict=True):
+            np.testing.assert_array_equal(a, b)
+        args = (*fast[1:3], free, goal, fast[3])
+        for a, b in zip(
+            _scaling.spurious_intervals(*args),
+            _scaling.spurious_intervals_reference(*args),
+            strict=True,
+        ):
+            np.testing.assert_array_equal(a, b)
+
+
+def test_compiled_intervals_treat_infinite_and_equal_noise_as_the_reference_does():
+    free = np.ones((3, 4), dtype=bool)
+    free[1, 2] = False
+    clean = np.array([[3.0, 2.0, 1.0, 0.0], [3.0, 2.0, 0.0, 0.0], [2.0, 2.0, 1.0, 0.0]])
+    unit = np.array([[0.5, -np.inf, 0.0, 0.2], [0.5, 0.5, 0.0, np.inf], [-0.5, 0.5, 0.5, 0.0]])
+    reached = clean > 0
+    for a, b in zip(
+        _scaling.spurious_intervals(unit, clean, free, (0, 0), reached),
+        _scaling.spurious_intervals_reference(unit, clean, free, (0, 0), reached),
+        strict=True,
+    ):
+        np.testing.assert_array_equal(a, b)
+
+
 def test_positive_noise_at_b_bits_is_zero_mean_noise_at_b_plus_one_bits():
     # U[0, a] = U[-a/2, a/2] + a/2 and the constant cancels: with the same draws the two
     # models have the same spurious maxima one bit apart, run for run

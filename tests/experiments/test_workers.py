@@ -139,3 +139,40 @@ def test_keep_refuses_a_run_of_another_seed_or_other_sizes(tmp_path):
     )
     proc = run_cli(tmp_path, "--quick", "--size", "full", "--only", "fig5")
     assert proc.returncode == 2 and "not allowed with" in proc.stderr
+
+
+def test_keep_takes_experiments_of_another_size_and_the_report_names_each_size(tmp_path):
+    from experiments import _report
+    from experiments._config import FULL, MEDIUM
+    from experiments._pipeline import _kept
+
+    config = MEDIUM.to_dict()
+    del config["analog_thresholds"]  # a run older than the theta sweep
+    old = {"seed": 0, "figures": ["fig3", "fig4", "analog"], "config": config}
+    old.update({"fig3": {"a": 1}, "fig4": {"b": 2}, "analog": {"c": 3}})
+    (tmp_path / "results.json").write_text(json.dumps(old))
+    kept, fields, sizes = _kept(tmp_path, FULL, 0, ["noise_scaling"])
+    assert kept == {"fig3": {"a": 1}, "fig4": {"b": 2}, "analog": {"c": 3}}
+    assert sizes == {"fig3": "medium", "fig4": "medium", "analog": "medium"}
+    assert fields["fig4_maps"] == 6 and fields["fig4_seeds"] == 5
+    assert fields["analog_maps"] == 6 and fields["analog_thresholds"] is None
+    assert not any(k.startswith(("fig3_", "scaling_")) for k in fields)  # fig3 medium = full
+    s = {
+        "config": {**FULL.to_dict(), **fields},
+        "seed": 0,
+        "figures": ["fig3", "fig4", "noise_scaling"],
+        "sizes": {"fig3": "medium", "fig4": "medium", "noise_scaling": "full"},
+        "fig3": {},
+        "fig4": {},
+        "noise_scaling": {},
+    }
+    assert _report._command(s) == (
+        "`neurofield reproduce --out DIR --size medium --seed 0`, then "
+        "`neurofield reproduce --out DIR --size full --seed 0 --only noise_scaling --keep`"
+    )
+    text = _report._sizes(s)
+    assert (
+        "**full** for noise_scaling; **medium** for fig3, fig4 (fig3: the same grid as the "
+        "full run)." in text
+    )
+    assert "Fig. 4: 6 maps x 5 noise seeds" in text and "noise_scaling: 100 square maps" in text
