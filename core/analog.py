@@ -76,14 +76,16 @@ def _input(x, f, coupling, inhibition, rate, y, noise, leak):
 
 
 @numba.njit(cache=True, nogil=True)
-def _tick(sta, lta, first, tick, coupling, inhibition, rate, y, noise, leak, threshold, regs):
+def _tick(sta, lta, first, tick, coupling, inhibition, rate, y, u, noise, leak, threshold, regs):
     """One whole tick in place, the float operations of ``AnalogField.reference_step``.
 
     ``regs = (sta step, sta full scale, lta step, lta full scale)``, a step ``<= 0`` for an
     exact register; the clips and the rounding are numpy's (``np.clip`` = max then min,
-    ``np.round`` = ``rint``), so the two agree float for float.  Only the neighbours of
-    active neurons sum their couplings: with outputs 0 or 1 and weights >= 0 the skipped
-    terms are ``+0.0``, which leave the sum as it is.
+    ``np.round`` = ``rint``), so the two agree float for float.  The noise is
+    ``noise[0] + noise[1] * u`` (``u`` the stream's doubles: numpy's ``uniform``).  Only the
+    neighbours of active neurons sum their couplings: with outputs 0 or 1 and weights
+    >= 0 the skipped terms are ``+0.0``, which leave the sum as it is; a neuron of rate 0
+    (an obstacle) is skipped: its ``x`` and ``w`` stay exactly 0.
     """
     h, w = sta.shape
     f = np.zeros((h + 2, w + 2))  # outputs, padded with silent neurons
@@ -95,10 +97,13 @@ def _tick(sta, lta, first, tick, coupling, inhibition, rate, y, noise, leak, thr
                 for a in range(3):
                     for b in range(3):
                         near[i + a, j + b] = True
-    noisy = noise.shape[0] > 0
+    noisy = u.shape[0] > 0
+    low, span = noise[0], noise[1]
     sta_step, sta_fs, lta_step, lta_fs = regs[0], regs[1], regs[2], regs[3]
     for i in range(h):
         for j in range(w):
+            if rate[i, j] == 0.0:  # x = 0 + 0 y + 0 drive (+ 0 noise) = 0 for ever
+                continue
             lateral = 0.0
             if near[i + 1, j + 1]:
                 for k in range(8):
@@ -109,7 +114,7 @@ def _tick(sta, lta, first, tick, coupling, inhibition, rate, y, noise, leak, thr
             xi = sta[i, j] if leak == 0.0 else (1.0 - leak) * sta[i, j]
             v = xi + rate[i, j] * y[i, j] + rate[i, j] * drive
             if noisy:
-                v = v + rate[i, j] * noise[i, j]
+                v = v + rate[i, j] * (low + span * u[i, j])
             if not (v >= 0.0 or np.isnan(v)):  # np.maximum(v, 0.0)
                 v = 0.0
             if sta_step > 0.0:
@@ -118,12 +123,12 @@ def _tick(sta, lta, first, tick, coupling, inhibition, rate, y, noise, leak, thr
                 v = v if v < sta_fs else sta_fs
             sta[i, j] = v
             on = 1.0 if v > threshold else 0.0
-            u = lta[i, j] + abs(on - fi)
+            c = lta[i, j] + abs(on - fi)
             if lta_step > 0.0:
-                u = np.rint(u / lta_step) * lta_step
-                u = u if u > 0.0 else 0.0
-                u = u if u < lta_fs else lta_fs
-            lta[i, j] = u
+                c = np.rint(c / lta_step) * lta_step
+                c = c if c > 0.0 else 0.0
+                c = c if c < lta_fs else lta_fs
+            lta[i, j] = c
             if on > 0.0 and first[i, j] < 0:
                 first[i, j] = tick + 1
 
@@ -304,6 +309,7 @@ class AnalogField:
         self._lta = np.zeros(self.shape)
         self._first = np.full(self.shape, -1, dtype=np.int64)
         self.tick = 0
+        self._u = None  # the noise draw's buffer
 
         def step_of(bits, full_scale):
             return -1.0 if bits is None else full_scale / (2**bits - 1)
@@ -346,7 +352,12 @@ class AnalogField:
     def step(self) -> None:
         """Advance one synchronous tick (see the module docstring): one compiled pass,
         float for float :meth:`reference_step`."""
-        noise = self._noise()
+        u, noise = _NO_NOISE, np.zeros(2)
+        if self.noise_bits is not None:  # uniform(-amp, amp) is -amp + 2 amp * random()
+            amp = 2.0 ** (-self.noise_bits)
+            if self._u is None:
+                self._u = np.empty(self.shape)
+            u, noise = self._rng.random(out=self._u), np.array([-amp, amp - -amp])
         _tick(
             self._sta,
             self._lta,
@@ -356,6 +367,7 @@ class AnalogField:
             self.inhibition_map,
             self.rate,
             self._y,
+            u,
             noise,
             self.leak,
             self.threshold,

@@ -232,25 +232,26 @@ def _bits_list(values) -> str:
 
 def _theta_sentence(thetas: list[dict], base: float) -> str:
     """The theta sweep in one sentence: which thresholds let 6-8-bit noise through."""
-    if not thetas:
+    others = [t for t in thetas if t["threshold"] != base]
+    if not others:
         return ""
-    parts = []
-    for t in thetas:
-        if t["threshold"] == base:
-            continue
-        if t["robust"] is None:
-            robust = "6-8-bit noise at mismatch 0.05 not in this grid"
-        else:
-            robust = _bits_list(t["robust"]) if t["robust"] else "no 6-8-bit noise"
-        parts.append(
-            f"theta {t['threshold']:g} at A = {t['inhibition']:g}, leak {t['leak']:g}: "
-            f"{robust} (noise needed without mismatch: {_or_none(t['noise_ok'])} bits; spread "
-            f"tolerated without noise: {_or_none(t['spread_ok'])})"
-        )
-    bits = sorted({f(t["bits"]) for t in thetas})
+    bits = "/".join(sorted({f(t["bits"]) for t in thetas}))
+    if any(t["robust"] is None for t in others):
+        return f" Threshold sweep ({bits}-bit registers): mismatch 0.05 or 6-8-bit noise not run."
+    works = [t for t in others if t["robust"]]
+    parts = [
+        f"theta {t['threshold']:g} at A = {t['inhibition']:g}, leak {t['leak']:g}: "
+        f"{_bits_list(t['robust'])}-bit noise (without mismatch from {_or_none(t['noise_ok'])} "
+        "bits)"
+        for t in works
+    ]
+    rest = len(others) - len(works)
     return (
-        f" Threshold sweep ({'/'.join(bits)}-bit registers; 6-8-bit noise with >= "
-        f"{SUCCESS:.0%} success at mismatch 0.05): " + "; ".join(parts) + "."
+        f" Threshold sweep ({bits}-bit registers; 6-8-bit noise with >= {SUCCESS:.0%} success "
+        "at mismatch 0 and 0.05): "
+        + ("; ".join(parts) if parts else "none")
+        + (f"; none of the other {rest} (A, leak, theta) settings" if rest and parts else "")
+        + "."
     )
 
 

@@ -53,7 +53,7 @@ SECTIONS = [
     (
         "analog",
         "Beyond the paper - the analog circuit: threshold, ungated noise, mismatch, registers",
-        ["analog.png", "analog_leak10.png", "analog_registers.png"],
+        ["analog.png", "analog_leak10.png", "analog_registers.png", "analog_threshold.png"],
         ["analog.csv"],
     ),
 ]  # fmt: skip

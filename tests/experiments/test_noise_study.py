@@ -124,11 +124,11 @@ def test_analog_ideal_circuit_always_arrives_and_mismatch_without_margin_breaks_
 def test_analog_theta_sweep_runs_the_same_circuits_at_another_threshold(quick_run):
     rows = [r for r in quick_run.csv("analog.csv") if float(r["threshold"]) == 0.25]
     # the quick sweep: theta 0.25 at A = 18, 7-bit registers, every spread x noise
-    assert {(r["inhibition"], r["sta_bits"], r["leak"]) for r in rows} == {("18.0", "7", "0.0")}
-    assert len(rows) == 3 * 3
+    settings = {(float(r["inhibition"]), r["sta_bits"], float(r["leak"])) for r in rows}
+    assert settings == {(18.0, "7", 0.0)} and len(rows) == 3 * 3
     cell = {(float(r["spread"]), r["noise_bits"]): r for r in rows}
     assert float(cell[(0.0, "")]["success_rate"]) == 1  # no noise, no mismatch: arrives
-    assert float(cell[(0.0, "6.0")]["spontaneous_rate"]) == 1  # noise > theta fires early
+    assert float(cell[(0.0, "6")]["spontaneous_rate"]) == 1  # noise > theta fires early
     report = (quick_run.out / "report.md").read_text()
     assert "**The threshold** (theta sweep" in report and "| 18 | 0 | 7 | 0.25 |" in report
     assert '<img src="analog_threshold.png"' in (quick_run.out / "report.html").read_text()
