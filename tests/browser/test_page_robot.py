@@ -45,8 +45,10 @@ def pixel(page, r, c):
 
 
 def test_the_page_shows_the_robot_moving_while_you_paint(browser, live_server, artifacts_dir):
-    height, width = 16, 30
-    start, goal = (8, 1), (8, 28)
+    # wide enough that the wall is painted well before the robot gets there, even on a
+    # busy machine (painting under the robot is refused)
+    height, width = 16, 60
+    start, goal = (8, 1), (8, 58)
     session_id = make_session(
         live_server, blank_rows(height, width), start=list(start), goal=list(goal)
     )
@@ -64,7 +66,7 @@ def test_the_page_shows_the_robot_moving_while_you_paint(browser, live_server, a
             break
         time.sleep(0.05)
     assert len(seen) >= 2 and seen[-1][1] >= 3, seen
-    drag(page, (0, 24), (13, 24))  # a wall across its way, a gap at rows 14-15
+    drag(page, (0, 50), (13, 50))  # a wall across its way, a gap at rows 14-15
     settle(page)
     while time.monotonic() < deadline + 40:
         cell, state = robot_cell(page)
@@ -76,9 +78,9 @@ def test_the_page_shows_the_robot_moving_while_you_paint(browser, live_server, a
     assert robot_cell(page) == (goal, "reached")
     session = get_session(live_server, session_id)
     free = parse_rows(session["grid"]["rows"])
-    assert not free[:14, 24].any() and free[14:, 24].all()
+    assert not free[:14, 50].any() and free[14:, 50].all()
     assert all(free[c] for c in seen), "the page showed it on a wall"
-    assert any(c[1] == 24 and c[0] >= 14 for c in seen), f"not round by the gap: {seen}"
+    assert any(c[1] == 50 and c[0] >= 14 for c in seen), f"not round by the gap: {seen}"
     assert session["robot"]["state"] == "reached" and session["robot"]["replans"] >= 1
     assert session["robot"]["cost"] <= len(seen) - 1 + exact_distance(free, goal)[start] + 20
     # the robot is drawn at the goal (its reached colour over the goal's red marker)
