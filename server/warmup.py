@@ -19,14 +19,14 @@ log = logging.getLogger("neurofield.warmup")
 
 
 class WarmUp:
-    """``core.warm_up`` group by group in a daemon thread; ``seconds[group]`` once done,
-    then ``on_done()`` (when given) in that thread."""
+    """``core.warm_up`` group by group in a daemon thread; ``seconds[group]`` once done;
+    ``on_done()`` (when given) runs in that thread just before the last group shows done."""
 
     def __init__(
         self, groups=("plan", "more", "field"), *, enabled: bool = True, on_done=None
     ) -> None:
         self.groups = tuple(groups)
-        self.on_done = on_done  # called in the thread once every group is done
+        self.on_done = on_done
         self.seconds: dict[str, float | None] = {g: None for g in self.groups}
         self.error: str | None = None
         self._done = {g: threading.Event() for g in self.groups}
@@ -43,18 +43,25 @@ class WarmUp:
         return self
 
     def _run(self) -> None:
-        for group in self.groups:
+        for i, group in enumerate(self.groups):
+            seconds = None
             try:
-                self.seconds[group] = core.warm_up((group,))[group]
-                log.info("warm-up: %s kernels ready in %.1f s", group, self.seconds[group])
+                seconds = core.warm_up((group,))[group]
+                log.info("warm-up: %s kernels ready in %.1f s", group, seconds)
             except Exception as exc:  # pragma: no cover - a kernel that fails to compile
                 # would fail the user's call the same way; do not hold /api/health forever
                 self.error = f"{group}: {exc!r}"
                 log.exception("warm-up of the %s kernels failed", group)
             finally:
+                # on_done (a full collection) before the last group shows as done, so
+                # whoever waits for the whole warm-up also waits for it
+                if i == len(self.groups) - 1 and self.on_done is not None:
+                    try:
+                        self.on_done()
+                    except Exception:  # pragma: no cover - never holds /api/health back
+                        log.exception("after the warm-up")
+                self.seconds[group] = seconds
                 self._done[group].set()
-        if self.on_done is not None:
-            self.on_done()
 
     def ready(self, group: str = "plan") -> bool:
         event = self._done.get(group)
