@@ -137,6 +137,21 @@ function tileCanvas(cw, ch) {
   return { canvas, ctx };
 }
 
+// Whether frame b differs from frame a in at most 1/16 of the cells (a wave whose reached
+// cells, which flip every tick, are still few): then both parities share one copy.
+function fewChanges(a, b, g) {
+  if (!a || !b || a.bits.length !== b.bits.length) return !a && !b;
+  const limit = (g.width * g.height) / 16 / 32; // words
+  if (b.changed && b.changed.base === a.seq) return b.changed.words.length <= limit;
+  const words = a.bits.length >> 2;
+  if (a.bits.byteOffset % 4 !== 0 || b.bits.byteOffset % 4 !== 0) return false;
+  const wa = new Uint32Array(a.bits.buffer, a.bits.byteOffset, words);
+  const wb = new Uint32Array(b.bits.buffer, b.bits.byteOffset, words);
+  let n = 0;
+  for (let i = 0; i < words; i++) if (wa[i] !== wb[i] && ++n > limit) return false;
+  return true;
+}
+
 // The composed map of one tick parity: one pixel per cell (ImageData) and its canvas
 // tiles, each with its mips (1/2, 1/4, ... of the tile). A playing wave flips every reached
 // cell each tick (period 2), but a frame differs from the one two ticks back only at the
@@ -213,7 +228,7 @@ export class Renderer {
   constructor(canvas) {
     this.canvas = canvas;
     this.ctx = canvas.getContext("2d", { alpha: false });
-    this.surfaces = [null, null]; // by tick parity (see Surface)
+    this.surfaces = [null, null]; // by tick parity (see Surface; one shared while few differ)
     this.surface = null; // the one shown
     this.view = { scale: 8, ox: 0, oy: 0 };
     this.size = { w: 1, h: 1, dpr: 1 };
@@ -274,9 +289,15 @@ export class Renderer {
     const keep = (keys) => old && keys.every((k) => old[k] === model[k]);
     const sta = this.wavesOf(model);
     const parity = sta ? sta.tick & 1 : 0;
-    if (!this.surfaces[parity]) this.surfaces[parity] = new Surface(this.ctx, g);
-    this.surface = this.surfaces[parity];
-    const live = this.surfaces.filter(Boolean);
+    let shown = this.surfaces[parity];
+    const other = this.surfaces[1 - parity];
+    if (!shown && other && fewChanges(other.sta, sta, g)) {
+      shown = this.surfaces[parity] = other; // a young wave: one copy for both parities
+    } else if (!shown || (shown === other && !fewChanges(shown.sta, sta, g))) {
+      shown = this.surfaces[parity] = new Surface(this.ctx, g); // (again) one per parity
+    }
+    this.surface = shown;
+    const live = [...new Set(this.surfaces.filter(Boolean))];
     if (!keep(["grid", "cost", "lta", "ltaMax", "mode"])) {
       for (const s of live) s.invalidate();
     } else if (cells) {
@@ -299,7 +320,7 @@ export class Renderer {
   }
 
   invalidateBox(box) {
-    for (const s of this.surfaces) s?.mark(box);
+    for (const s of new Set(this.surfaces)) s?.mark(box);
     this.request();
   }
 
