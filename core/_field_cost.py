@@ -293,9 +293,13 @@ class CostState(BinaryState):
         if max_delay is not None and int(max_delay) + 1 > self.head.size:
             self._grow(int(max_delay) + 1)
         old = self.lat
-        real = old.view(np.arange(old.size))
-        moved = real[old.view(old.pfree) != lat.view(lat.pfree)]
-        recosted = real[old.view(self.pcost) != lat.view(pcost)]
+        # the real cells whose map or cost changed (one flat compare each, no index array of
+        # the padded grid; a periodic axis's ghosts change with their cell)
+        moved = np.flatnonzero(old.pfree != lat.pfree)
+        recosted = np.flatnonzero(self.pcost != pcost)
+        if lat.wrap:
+            moved = moved[lat.canon[moved] == moved]
+            recosted = recosted[lat.canon[recosted] == recosted]
         self.rho[moved] = np.where(lat.pfree[moved], -1, -2)
         sources = lat.indices(goals)
         self.isgoal[self.sources] = False
