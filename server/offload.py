@@ -35,11 +35,13 @@ async def planned(request: Request, fn, /, *args, **kwargs):
 
 
 def plan_pool() -> ThreadPoolExecutor:
-    """The pool of :func:`planned`: a thread per core but one, which the event loop keeps
-    (reading requests, writing answers): on 2 cores under 16 clients one plan thread gave
-    ~15 % more plans per CPU second and a p99 a half to a third of two threads', which
-    fought the loop for the GIL and the cores (benchmarks/bench_plan_load.py)."""
-    workers = max(1, (os.cpu_count() or 1) - 1)
+    """The pool of :func:`planned`: a thread per core but one (the event loop keeps one:
+    reading requests, writing answers), and at least two.  On 2 cores under 16 clients
+    (benchmarks/bench_plan_load.py) a quiet machine gave two threads p99 < 50 ms in 5 of 5
+    runs in three of five invocations (median p99 39-58 ms) and one thread in none of four
+    (53-55 ms); on a machine busy with other work one thread did better (the loop and two
+    plan threads fight for the GIL and the cores)."""
+    workers = max(2, (os.cpu_count() or 1) - 1)
     return ThreadPoolExecutor(max_workers=workers, thread_name_prefix="plan")
 
 

@@ -20,7 +20,7 @@ def test_lifespan_creates_and_closes_the_experiment_runs_and_limiters(tmp_path):
     app = create_app(app_settings(data_dir=tmp_path / "d", scene=False, demo=False))
     with TestClient(app) as c:
         runs = app.state.experiment_runs
-        assert app.state.plan_pool._max_workers == max(1, (os.cpu_count() or 1) - 1)
+        assert app.state.plan_pool._max_workers == max(2, (os.cpu_count() or 1) - 1)
         assert app.state.heavy_limiter.total_tokens == (os.cpu_count() or 1)
         assert c.get("/api/experiments").json() == []
     assert app.state.plan_pool._shutdown
