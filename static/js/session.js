@@ -329,7 +329,11 @@ export class SessionModel extends EventTarget {
       this.warnings = s.warnings;
       this.emit("warnings");
     }
-    if (full || s.params) this.emit("params");
+    // "params" only when they changed (every paint's edit event carries them: showing them
+    // again rewrites the controls, which the browser lays out and repaints)
+    const params = JSON.stringify(this.params);
+    if (full || params !== this.shownParams) this.emit("params");
+    this.shownParams = params;
     this.emit("markers");
     this.emit("status");
   }

@@ -4,6 +4,16 @@
 
 const $ = (id) => document.getElementById(id);
 
+// Writes only what changes: the same text written again still makes the browser lay out
+// and repaint the card, on every event while the user paints.
+function setText(el, text) {
+  if (el.textContent !== text) el.textContent = text;
+}
+
+function setClass(el, name) {
+  if (el.className !== name) el.className = name;
+}
+
 export function formatNumber(x, digits = 3) {
   if (x == null || Number.isNaN(x)) return "–";
   if (!Number.isFinite(x)) return "∞";
@@ -20,12 +30,11 @@ export class Stats {
 
   show() {
     const m = this.model;
-    $("stat-tick").textContent = String(m.tick);
-    $("stat-active").textContent = String(m.activeCount);
-    $("stat-start-active").textContent =
-      m.reachedTick == null ? "not yet" : `yes, tick ${m.reachedTick}`;
-    $("stat-size").textContent = m.grid ? `${m.grid.height} × ${m.grid.width}` : "–";
-    $("stat-viewers").textContent = m.viewers == null ? "–" : String(m.viewers);
+    setText($("stat-tick"), String(m.tick));
+    setText($("stat-active"), String(m.activeCount));
+    setText($("stat-start-active"), m.reachedTick == null ? "not yet" : `yes, tick ${m.reachedTick}`);
+    setText($("stat-size"), m.grid ? `${m.grid.height} × ${m.grid.width}` : "–");
+    setText($("stat-viewers"), m.viewers == null ? "–" : String(m.viewers));
     this.showPlan(m.plan3 ?? m.plan); // a 3-D session: the whole path, not the slice's
     this.showWarnings([...(m.warnings || []), ...(m.plan?.warnings || [])]);
   }
@@ -34,42 +43,46 @@ export class Stats {
     const cost = $("stat-cost");
     const outcome = $("stat-outcome");
     const why = $("stat-engine-why");
-    outcome.className = "";
     if (!plan) {
-      cost.textContent = "–";
-      cost.dataset.cost = "";
-      $("stat-steps").textContent = "–";
-      outcome.textContent = "–";
-      $("stat-replans").textContent = "–";
-      $("stat-engine").textContent = "–";
-      why.textContent = "";
+      setClass(outcome, "");
+      setText(cost, "–");
+      if (cost.dataset.cost !== "") cost.dataset.cost = "";
+      setText($("stat-steps"), "–");
+      setText(outcome, "–");
+      setText($("stat-replans"), "–");
+      setText($("stat-engine"), "–");
+      setText(why, "");
       return;
     }
-    cost.textContent = formatNumber(plan.cost);
-    cost.dataset.cost = plan.cost == null ? "" : String(plan.cost);
+    setText(cost, formatNumber(plan.cost));
+    const shown = plan.cost == null ? "" : String(plan.cost);
+    if (cost.dataset.cost !== shown) cost.dataset.cost = shown;
     const steps = Array.isArray(plan.path) ? Math.max(0, plan.path.length - 1) : null;
-    $("stat-steps").textContent = steps == null ? "–" : String(steps);
+    setText($("stat-steps"), steps == null ? "–" : String(steps));
     if (plan.reached) {
-      outcome.textContent = "reached the goal";
-      outcome.className = "ok";
+      setText(outcome, "reached the goal");
+      setClass(outcome, "ok");
     } else if (plan.stop) {
-      outcome.textContent = `stopped early at (${plan.stop[0]}, ${plan.stop[1]})` +
-        (plan.reason ? ` — ${plan.reason}` : "");
-      outcome.className = "warn";
+      setText(outcome, `stopped early at (${plan.stop[0]}, ${plan.stop[1]})` +
+        (plan.reason ? ` — ${plan.reason}` : ""));
+      setClass(outcome, "warn");
     } else {
-      outcome.textContent = plan.reason || "did not reach the goal";
-      outcome.className = "bad";
+      setText(outcome, plan.reason || "did not reach the goal");
+      setClass(outcome, "bad");
     }
     const stops = plan.early_stops || [];
-    $("stat-replans").textContent = String(plan.replans ?? 0) +
-      (stops.length ? ` (stops: ${stops.map((s) => `(${s[0]}, ${s[1]})`).join(" ")})` : "");
-    $("stat-engine").textContent = plan.engine || "–";
-    why.textContent = plan.engine_reason || ""; // the server says why (auto's choice)
+    setText($("stat-replans"), String(plan.replans ?? 0) +
+      (stops.length ? ` (stops: ${stops.map((s) => `(${s[0]}, ${s[1]})`).join(" ")})` : ""));
+    setText($("stat-engine"), plan.engine || "–");
+    setText(why, plan.engine_reason || ""); // the server says why (auto's choice)
   }
 
   showWarnings(warnings) {
     const box = $("stat-warnings");
     const unique = [...new Set(warnings)];
+    const key = JSON.stringify(unique);
+    if (box.dataset.shown === key) return; // unchanged: no new list to lay out
+    box.dataset.shown = key;
     box.replaceChildren(...unique.map((w) => {
       const li = document.createElement("li");
       li.textContent = w;
