@@ -75,11 +75,13 @@ def _recompute(rho, starts, run, factor, mask, out):
             out[i, j] = best
 
 
-def dilate(mask: np.ndarray, steps: int, periodic: tuple[bool, bool]) -> np.ndarray:
-    """bool ``mask`` grown by ``steps`` blocks in the 8 directions (Chebyshev), wrapping
-    round the periodic axes."""
+def dilate(mask: np.ndarray, steps, periodic: tuple[bool, bool]) -> np.ndarray:
+    """bool ``mask`` grown by ``steps`` blocks (one number, or one per axis) in the 8
+    directions (Chebyshev), wrapping round the periodic axes."""
     out = mask.copy()
+    per_axis = (steps, steps) if np.ndim(steps) == 0 else tuple(steps)
     for axis in (0, 1):
+        steps = int(per_axis[axis])
         n = out.shape[axis]
         if steps >= n:
             any_ = out.any(axis=axis, keepdims=True)
@@ -120,7 +122,16 @@ class ChangedBlocks:
         ticks = state.tick - self.near_tick
         if ticks > 0 and self.near.any():
             steps = math.ceil((ticks - 1) / self.factor)
-            self.stale |= dilate(self.near, steps, state.lat.periodic)
+            # a periodic axis whose length is not a multiple of the factor has a short block
+            # at the seam: a walk crosses it in fewer than `factor` cells, so one more block
+            # for each time it can pass the seam
+            per_axis = []
+            for n, blocks, wraps in zip(
+                state.lat.shape, self.near.shape, state.lat.periodic, strict=True
+            ):
+                extra = 1 + steps // max(blocks - 1, 1) if wraps and n % self.factor else 0
+                per_axis.append(steps + extra)
+            self.stale |= dilate(self.near, per_axis, state.lat.periodic)
 
     def _take_near(self, state) -> None:
         self.near[:] = False

@@ -117,3 +117,19 @@ def test_frames_after_edits_are_packbits_of_active_read_at_any_gaps(grid, corner
             active = field.active
             np.testing.assert_array_equal(bits, np.packbits(active.ravel(), bitorder="little"))
             assert count == np.count_nonzero(active)
+
+
+def test_frames_on_a_torus_whose_side_is_not_a_multiple_of_the_block_follow_the_seam():
+    # found by the hypothesis test above: a 1 x 40 ring in blocks of 3 has a 1-cell block at
+    # the seam, which the wave crosses in one tick (a dilation by whole blocks missed it)
+    free = np.ones((1, 40), dtype=bool)
+    field = NeuralField(free, (0, 1), corner_cutting=False, periodic=(False, True))
+    field.run(1)
+    field._bin._edited_planes = EditedPlanes(field._bin, 3)
+    assert field.edit(free=free, goal=[(0, 1)])
+    for ticks in (0, 3, 1, 1, 5):
+        field.run(ticks)
+        bits, count = field.active_packed()
+        active = field.active
+        np.testing.assert_array_equal(bits, np.packbits(active.ravel(), bitorder="little"))
+        assert count == np.count_nonzero(active)
