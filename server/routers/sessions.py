@@ -287,8 +287,9 @@ def robot(session_id: str, body: RobotRequest, sessions: SessionsDep) -> dict:
 @router.post("/{session_id}/movers", response_model=SessionSummary, responses=E404_422)
 def set_movers(session_id: str, body: MoversRequest, sessions: SessionsDep) -> dict:
     """Replace the moving obstacles: rectangles moving ``velocity`` cells every ``period``
-    ticks while the field ticks, bouncing off the edges, the robot and the goals; the field
-    follows every move and viewers get a ``movers`` event."""
+    ticks while the field ticks, bouncing off the edges and the goals (the robot gets out of
+    their way; a mover that reaches a cornered robot stops there, counted in the robot's
+    ``collisions``); the field follows every move and viewers get a ``movers`` event."""
     session = sessions.get(session_id)
     session.set_movers([m.model_dump() for m in body.movers], period=body.period)
     return session.summary(rows=False)
