@@ -94,6 +94,7 @@ import numba
 import numpy as np
 
 from ._exact import _sides_free
+from ._field_cost import NONE, _link, _unlink  # the delay ring and its buckets
 
 
 @numba.njit(cache=True, nogil=True)
@@ -269,9 +270,7 @@ def living_ticks(
 
 
 # -- conduction delays (core._field_cost): the same two rules, weighted -------------------
-# ``NONE`` (no wake-up tick) is core._field_cost.NONE; repeated to keep this module free of
-# a cycle with it.
-_NONE = np.iinfo(np.int64).max
+_NONE = NONE  # no wake-up tick
 
 
 @numba.njit(cache=True, nogil=True)
@@ -286,26 +285,12 @@ def _wake(k, t, tent, head, nxt, prv, queued):
     old = tent[k]
     if t >= old:
         return
-    size = head.size
-    if old != _NONE:  # unlink from its bucket
-        a = prv[k]
-        z = nxt[k]
-        if a >= 0:
-            nxt[a] = z
-        else:
-            head[old % size] = z
-        if z >= 0:
-            prv[z] = a
+    if old != _NONE:
+        _unlink(k, old, head, nxt, prv)
     else:
         queued[0] += 1
     tent[k] = t
-    b = t % size
-    first = head[b]
-    nxt[k] = first
-    prv[k] = -1
-    if first >= 0:
-        prv[first] = k
-    head[b] = k
+    _link(k, t, head, nxt, prv)
 
 
 @numba.njit(cache=True, nogil=True)
