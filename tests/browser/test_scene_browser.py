@@ -187,9 +187,10 @@ def test_the_edit_mode_is_on_screen_without_scrolling(browser, artifacts_dir, vi
         page.get_by_text("20x30").first.wait_for(timeout=20_000)
         mode = page.get_by_role("combobox", name="mode", exact=True)
         mode.wait_for(timeout=60_000)
-        # Fully inside the window and inside every scrolling box around it, unscrolled.
-        hidden = mode.evaluate(
-            """el => {
+        # Fully inside the window and inside every scrolling box around it, unscrolled, once
+        # the panel has settled: viser's folders open with an animated collapse (overflow
+        # hidden while it runs), so a read during the animation sees the dropdown clipped.
+        check = """el => {
                 const box = el.getBoundingClientRect();
                 const out = [];
                 if (box.bottom > innerHeight || box.right > innerWidth) out.push('window');
@@ -203,7 +204,11 @@ def test_the_edit_mode_is_on_screen_without_scrolling(browser, artifacts_dir, vi
                 }
                 return out;
             }"""
-        )
+        deadline = time.monotonic() + 30
+        hidden = mode.evaluate(check)
+        while hidden and time.monotonic() < deadline:
+            time.sleep(0.25)
+            hidden = mode.evaluate(check)
         page.screenshot(
             path=str(artifacts_dir / f"scene-{viewport['width']}x{viewport['height']}.png"),
             timeout=120_000,
