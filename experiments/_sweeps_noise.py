@@ -63,33 +63,45 @@ def _analog_seeds(cfg: Config, seed: int, m: int) -> list[tuple[int, int]]:
     ]
 
 
+def _analog_circuit(
+    cfg: Config, seed: int, *, theta: float, inhibition: float, leak: float, bits: int
+) -> list[Task]:
+    """One circuit with both registers at `bits`, over every spread, noise level and map."""
+    return [
+        Task(
+            _analog.analog_runs,
+            {
+                "threshold": theta,
+                "register": "both",
+                "inhibition": inhibition,
+                "leak": leak,
+                "sta_bits": bits,
+                "lta_bits": bits,
+                "spreads": list(cfg.analog_spread),
+                "noise_bits": list(cfg.analog_noise_bits),
+                "map": m,
+                "map_seed": map_seed(seed, m),
+                "run_seeds": _analog_seeds(cfg, seed, m),
+            },
+        )
+        for m in range(cfg.analog_maps)
+    ]
+
+
 def _analog_tasks(cfg: Config, seed: int) -> list[Task]:
-    common = {"threshold": cfg.analog_threshold}
     tasks = []
     for a in cfg.analog_inhibition:
         for leak in cfg.analog_leak:
             for bits in cfg.analog_register_bits:
-                for m in range(cfg.analog_maps):
-                    params = {
-                        **common,
-                        "register": "both",
-                        "inhibition": a,
-                        "leak": leak,
-                        "sta_bits": bits,
-                        "lta_bits": bits,
-                        "spreads": list(cfg.analog_spread),
-                        "noise_bits": list(cfg.analog_noise_bits),
-                        "map": m,
-                        "map_seed": map_seed(seed, m),
-                        "run_seeds": _analog_seeds(cfg, seed, m),
-                    }
-                    tasks.append(Task(_analog.analog_runs, params))
+                tasks += _analog_circuit(
+                    cfg, seed, theta=cfg.analog_threshold, inhibition=a, leak=leak, bits=bits
+                )
     # one register finite, the circuit otherwise ideal (A = 18, no spread, no noise)
     for register in ("sta", "lta"):
         for bits in cfg.analog_single_bits:
             for m in range(cfg.analog_maps):
                 params = {
-                    **common,
+                    "threshold": cfg.analog_threshold,
                     "register": register,
                     "inhibition": 18.0,
                     "leak": 0.0,
@@ -107,21 +119,9 @@ def _analog_tasks(cfg: Config, seed: int) -> list[Task]:
         for a in cfg.analog_threshold_inhibition:
             for leak in cfg.analog_leak:
                 for bits in cfg.analog_threshold_bits:
-                    for m in range(cfg.analog_maps):
-                        params = {
-                            "threshold": theta,
-                            "register": "both",
-                            "inhibition": a,
-                            "leak": leak,
-                            "sta_bits": bits,
-                            "lta_bits": bits,
-                            "spreads": list(cfg.analog_spread),
-                            "noise_bits": list(cfg.analog_noise_bits),
-                            "map": m,
-                            "map_seed": map_seed(seed, m),
-                            "run_seeds": _analog_seeds(cfg, seed, m),
-                        }
-                        tasks.append(Task(_analog.analog_runs, params))
+                    tasks += _analog_circuit(
+                        cfg, seed, theta=theta, inhibition=a, leak=leak, bits=bits
+                    )
     return tasks
 
 
