@@ -3,6 +3,7 @@ paints a wall across its way: it re-routes around the wall and reaches the goal.
 
 from __future__ import annotations
 
+import itertools
 import time
 
 import pytest
@@ -30,6 +31,30 @@ def robot_cell(page):
     return tuple(int(v) for v in cell.split(",")), state
 
 
+def watch_robot(page) -> None:
+    """Record every value the page gives its robot (a poll can miss a cell on a busy machine)."""
+    page.evaluate(
+        """() => {
+            window.robotTrail = [];
+            new MutationObserver((records) => {
+                for (const r of records) window.robotTrail.push(r.oldValue || '');
+            }).observe(document.body, { attributeFilter: ['data-robot'], attributeOldValue: true });
+        }"""
+    )
+
+
+def robot_trail(page) -> list[tuple[int, int]]:
+    """Every cell the page has shown the robot in, in order, since watch_robot."""
+    values = page.evaluate("[...window.robotTrail, document.body.dataset.robot || '']")
+    cells = []
+    for text in values:
+        if text:
+            cell = tuple(int(v) for v in text.split(":")[0].split(","))
+            if not cells or cells[-1] != cell:
+                cells.append(cell)
+    return cells
+
+
 def pixel(page, r, c):
     """The map canvas's colour at the centre of cell (r, c)."""
     return page.evaluate(
@@ -53,6 +78,7 @@ def test_the_page_shows_the_robot_moving_while_you_paint(browser, live_server, a
         live_server, blank_rows(height, width), start=list(start), goal=list(goal)
     )
     page = open_page(browser, live_server, session_id=session_id)
+    watch_robot(page)
     page.get_by_role("button", name="Wall brush").click()
     page.get_by_role("button", name="Robot walk").click()
     page.wait_for_function("(document.body.dataset.robot || '').endsWith(':walking')")
@@ -75,10 +101,18 @@ def test_the_page_shows_the_robot_moving_while_you_paint(browser, live_server, a
         if state == "reached":
             break
         time.sleep(0.05)
-    assert robot_cell(page) == (goal, "reached")
     session = get_session(live_server, session_id)
+    assert robot_cell(page) == (goal, "reached"), (
+        f"page: {robot_cell(page)}, server: {session['robot']}, tick {session.get('tick')}, "
+        f"seen: {seen}"
+    )
     free = parse_rows(session["grid"]["rows"])
     assert not free[:14, 50].any() and free[14:, 50].all()
+    seen = robot_trail(page)
+    assert seen[0] == start and seen[-1] == goal, seen
+    # one cell a step: the page showed every step of the walk
+    steps = itertools.pairwise(seen)
+    assert all(max(abs(a - c), abs(b - d)) == 1 for (a, b), (c, d) in steps), seen
     assert all(free[c] for c in seen), "the page showed it on a wall"
     assert any(c[1] == 50 and c[0] >= 14 for c in seen), f"not round by the gap: {seen}"
     assert session["robot"]["state"] == "reached" and session["robot"]["replans"] >= 1
