@@ -14,7 +14,11 @@ a fraction (1 %, 10 %, 50 %) of the map's cells, in three kinds:
 * ``blobs``: 8 x 8 squares at seeded random places, each blocked or freed (people, boxes,
   doors: many local changes);
 * ``scatter``: single cells anywhere, each flipped (noise in a costmap: the worst case for
-  a repair, every flip touches a different neighbourhood).
+  a repair, every flip touches a different neighbourhood);
+* ``sensor``: boxes of 2-8 cells a side blocked, all inside one square window at a
+  seeded random place, four times the edit's area (a fifth of the map wide for 1 %, the
+  whole map for 50 %): what a robot's sensor update adds — people, boxes — within its
+  range (walls do not open, so nothing is freed).
 
 ``box`` rows are one 4 x 4 box blocked a quarter of the way from the goal to the edge (a
 person stepping in the way: what one sensor update of a robot usually changes).
@@ -22,11 +26,12 @@ person stepping in the way: what one sensor update of a robot usually changes).
 How much a repair saves depends on how many *distances* the edit changes, not on how many
 cells: the table gives both (``changed``: cells whose distance changed; ``popped``: the
 cells the repair visited, ``IncrementalDistance.popped``).  Every changed distance costs
-the repair a few neighbourhood scans, so 10x over a BFS needs ``changed`` well under a
-tenth of the map.  A repair whose first phase checks more than 1/8 (BFS metrics) or 1/2
-(Dijkstra) of the free cells, or an edit changing more, searches from scratch instead
+the repair about two neighbourhood scans (some 6 BFS visits), so 10x over a BFS needs
+``changed`` under a fiftieth of the map.  A repair whose first phase checks more than 1/6
+(BFS metrics) or 1/2 (Dijkstra) of the free cells, or projects it will check 1.5 times
+that, or an edit changing more, searches from scratch instead
 (``IncrementalDistance.repair_limit``): ``searched`` rows cost a search plus the abandoned
-start.
+start (``wasted``: the support checks done before giving up).
 
 Timed in CPU seconds of this process (``time.process_time``: on a shared machine wall
 time mostly measures the neighbours; both sides run on one thread), best of ``--repeat``
@@ -51,7 +56,7 @@ from core import IncrementalDistance, exact_distance, random_building, random_ma
 FRACTIONS = (0.01, 0.10, 0.50)
 METRICS = ("chebyshev", "octile")
 MAPS = ("random", "building")
-KINDS = ("block", "blobs", "scatter")
+KINDS = ("block", "blobs", "scatter", "sensor")
 BLOB = 8
 
 
@@ -75,6 +80,17 @@ def edited_map(free, goal, fraction, kind, seed):
         idx = rng.choice(free.size, size=want, replace=False)
         flat = out.reshape(-1)
         flat[idx] = ~flat[idx]
+    elif kind == "sensor":
+        h, w = free.shape
+        side = min(h, w, math.ceil(math.sqrt(4 * want)))
+        r0, c0 = int(rng.integers(0, h - side + 1)), int(rng.integers(0, w - side + 1))
+        flipped = np.zeros(free.shape, dtype=bool)
+        while np.count_nonzero(flipped) < want:
+            bh, bw = (int(v) for v in rng.integers(2, 9, size=2))
+            r = r0 + int(rng.integers(0, side - bh + 1))
+            c = c0 + int(rng.integers(0, side - bw + 1))
+            out[r : r + bh, c : c + bw] = False
+            flipped[r : r + bh, c : c + bw] = True
     else:
         flipped = np.zeros(free.shape, dtype=bool)
         h, w = free.shape
@@ -121,7 +137,7 @@ def case(name, side, metric, fraction, kind, repeat, seed=0):
     t_repair, popped = best(
         lambda: field.update(free=edited), repeat, before=lambda: field.update(free=free)
     )
-    searched = field.searched
+    searched, wasted = field.searched, field.wasted
     want = exact_distance(edited, goal, metric=metric)
     old = exact_distance(free, goal, metric=metric)
     assert np.array_equal(field.distance, want), "repair differs from the search from scratch"
@@ -132,6 +148,7 @@ def case(name, side, metric, fraction, kind, repeat, seed=0):
         "metric": metric,
         "changed": changed,
         "searched": searched,
+        "wasted": wasted,
         "kind": kind,
         "fraction": fraction,
         "flipped": int(np.count_nonzero(edited != free)),
@@ -151,9 +168,8 @@ def main(argv=None) -> None:
     side, repeat = (256, 1) if args.quick else (args.side, args.repeat)
     load = " ".join(f"{v:.1f}" for v in os.getloadavg())
     print(f"repair vs exact_distance from scratch, {side}², best of {repeat}; load {load}")
-    head = (
-        "map       metric     kind     edit  flipped  changed   popped  repair ms  full ms  speedup"
-    )
+    head = "map       metric     kind     edit  flipped  changed   popped   wasted"
+    head += "  repair ms  full ms  speedup"
     print(head)
     for name in MAPS:
         for metric in METRICS:
@@ -164,7 +180,7 @@ def main(argv=None) -> None:
                     edit = "box" if kind == "box" else f"{100 * r['fraction']:.0f} %"
                     print(
                         f"{r['map']:<9} {r['metric']:<10} {r['kind']:<8} {edit:>4} "
-                        f"{r['flipped']:>8} {r['changed']:>8} {popped:>8} "
+                        f"{r['flipped']:>8} {r['changed']:>8} {popped:>8} {r['wasted']:>8} "
                         f"{r['repair_ms']:>10.2f} {r['full_ms']:>8.2f} {r['speedup']:>7.1f}x",
                         flush=True,
                     )

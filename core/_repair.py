@@ -14,17 +14,21 @@ neighbours (the raise/lower split of Stentz's D*, with the support rule of
    *supports* it: ``g[m] + c(v, m) <= g[v]`` with ``m`` free and not itself invalidated (a
    goal supports itself).  The cells next to an edit are checked; one without support has
    lost the way its value came by and is invalidated (``g = inf``), and the cells that
-   relied on it (``g[k] >= g[v] + c(k, v)``) are checked in turn.  Move costs are > 0, so
-   support is acyclic: every value left has a chain of supports down to a goal, i.e. it is
-   the cost of a real path on the new map, at least the new distance.  With ``<=`` (not
-   ``==``) a cell a cheaper way reaches is not invalidated; phase 2 lowers it.
+   relied on it (``g[k] >= g[v] + c(k, v)``) are checked in turn (one scan of its
+   neighbours finds its support, its dependants and the valid cells it moves to).  Move
+   costs are > 0, so support is acyclic: every value left has a chain of supports down to
+   a goal, i.e. it is the cost of a real path on the new map, at least the new distance.
+   With ``<=`` (not ``==``) a cell a cheaper way reaches is not invalidated; phase 2
+   lowers it.
 2. **lower** — Dijkstra from the values left, seeded with the new goals (0), the edited
-   cells still valid (a cost changed: they offer it to their neighbours) and the freed or
-   invalidated cells (without corner cutting also a freed cell's neighbours, which may
-   move past it now) that a valid neighbour reaches for less than they hold, at that
-   one-step look-ahead (an upper bound).  Before the edit no move improved any value;
-   after phase 1 a move can only improve one where a seed starts, so once the queue is
-   empty ``g`` solves the Bellman equation: the exact distance.
+   cells still valid (a cost changed: they offer it to their neighbours), the freed cells
+   (without corner cutting also a freed cell's neighbours, which may move past it now)
+   that a valid neighbour reaches for less than they hold, at that one-step look-ahead
+   (an upper bound), and the valid cells an invalidated cell moves to, at their own value
+   (phase 1 collected them: their pops offer it to the invalidated cells, which need no
+   look-ahead of their own).  Before the edit no move improved any value; after phase 1 a
+   move can only improve one where a seed starts, so once the queue is empty ``g`` solves
+   the Bellman equation: the exact distance.
 
 Phase 2's queue: where every move costs the same (chebyshev, manhattan, no per-cell
 costs) a BFS queue, merged with the seeds sorted by value (each sorted by construction, so
@@ -38,16 +42,17 @@ base * cost[m]``), and the Bellman fixpoint with positive costs is unique, so th
 values are the same floats as a search from scratch; tests check every repair, on each
 queue, against ``exact_distance``.
 
-Cost: phase 1 scans each checked cell's neighbours once (the scan finds its support, or
-its dependants), phase 2 each seed's and each settled cell's; an edit changing the
-distances of a fraction ``f`` of the cells costs some ``3 f`` neighbourhood scans a cell.
-A scan costs about what a BFS visit does, a support check several (its branches do not
-predict), so an edit must change well under a tenth of the distances for a repair to beat a
-BFS by 10x; against a Dijkstra search (octile, costs) a repair wins whenever it visits fewer
-cells than the map has (``benchmarks/bench_repair.py``: the ``changed`` column).  Past
-``repair_limit`` the repair gives up and searches from scratch.  Blocked cells hold
-``-inf`` inside (so no test needs ``pfree``; :attr:`IncrementalDistance.distance` shows
-``inf``).
+Cost: phase 1 scans each checked cell's neighbours once, phase 2 each settled cell's (and
+each freed cell's); an edit changing the distances of a fraction ``f`` of the cells costs
+some ``2 f`` neighbourhood scans a cell.  A BFS visit costs about 16 ns at 1024², a support
+check some 65-85 ns (it does three things with each neighbour, and the queue's order is
+data-dependent), a settled cell some 20 ns: an edit must change under a fiftieth of the
+distances for a repair to beat a BFS by 10x; against a Dijkstra search (octile, costs: some
+100 ns a cell) a repair wins whenever it changes less than about half the map
+(``benchmarks/bench_repair.py``: the ``changed`` column).  Past ``repair_limit``, or once
+it projects it will be far past it, the repair gives up and searches from scratch.  Blocked
+cells hold ``-inf`` inside (so no test needs ``pfree``;
+:attr:`IncrementalDistance.distance` shows ``inf``).
 """
 
 from __future__ import annotations
@@ -73,12 +78,19 @@ __all__ = ["IncrementalDistance"]
 _INF = np.inf
 #: A repair whose first phase checks more cells than this fraction of the free cells (or
 #: an edit changing more) gives up and searches from scratch.  Measured at 1024²
-#: (benchmarks/bench_repair.py): a support check costs some 4-5 visits of a BFS (where
-#: every move costs the same) and about half a visit of a Dijkstra search, and the second
-#: phase costs no more than a search, so past these a repair no longer wins and giving up
-#: there wastes about half a search.
-REPAIR_LIMIT = {"bfs": 1 / 8, "dijkstra": 1 / 2}
+#: (benchmarks/bench_repair.py): a support check and a settled cell cost some 6 visits of
+#: a BFS (where every move costs the same) and about 1.3 visits of a Dijkstra search, so
+#: past these a repair no longer wins.
+REPAIR_LIMIT = {"bfs": 1 / 6, "dijkstra": 1 / 2}
 REPAIR_FLOOR = 256  # ... plus this many visits (small maps always repair)
+#: Every ``REPAIR_STEP`` of the free cells checked (at least ``REPAIR_STEP_MIN`` checks)
+#: the first phase projects its total (``_raise``: the queued cells' invalidation carried
+#: on to the largest distance) and gives up when that passes ``REPAIR_EARLY`` times the
+#: limit: an edit that cuts off much of the map costs a search and a few checks, not a
+#: search and the limit's worth of them.
+REPAIR_STEP = 1 / 256
+REPAIR_STEP_MIN = 1024
+REPAIR_EARLY = 1.5
 
 
 class IncrementalDistance:
@@ -104,8 +116,13 @@ class IncrementalDistance:
     repair_limit : float
         A repair whose first phase checks more than this fraction of the free cells (plus
         ``REPAIR_FLOOR``), or an edit changing more, gives up and searches from scratch
-        (default from :data:`REPAIR_LIMIT`: 1/8 where every move costs the same, 1/2 where
-        the search is Dijkstra; 0 = always search, inf = never).
+        (default from :data:`REPAIR_LIMIT`: 1/6 where every move costs the same, 1/2 where
+        the search is Dijkstra; 0 = always search, inf = never).  It also gives up early
+        when a projection of its first phase's total (every :data:`REPAIR_STEP` of the
+        free cells checked) passes :data:`REPAIR_EARLY` times that.
+    wasted : int
+        The support checks the last :meth:`update` did before it gave up (0 if it did
+        not, or gave up before checking any).
 
     Examples
     --------
@@ -140,6 +157,12 @@ class IncrementalDistance:
         costs = move_costs(self.kernel)
         self._off, self._side_start, self._side_off = lat.table(np.isfinite(costs))
         self._cost = np.ascontiguousarray(costs[np.isfinite(costs)])
+        # phase 1's neighbours: the Moore moves a cell or its neighbour may make (the
+        # reverse of Moore move d is move -1 - d), with the costs both ways
+        back = costs[::-1]
+        near = np.isfinite(costs) | np.isfinite(back)
+        self._nbr, self._nside_start, self._nside_off = lat.table(near)
+        self._fcost, self._bcost = costs[near].copy(), back[near].copy()
         self._percell = cost is not None
         self._pcost = NO_CELL_COST.copy() if cost is None else np.ones(lat.size)
         self._obstacles = obstacles.copy()
@@ -157,7 +180,7 @@ class IncrementalDistance:
         self._isgoal[lat.indices(self.goals)] = True
         idx = np.int32 if lat.size < 2**31 else np.int64
         self._ring = np.empty(lat.size, dtype=idx)
-        self._invalid = np.empty(lat.size, dtype=idx)
+        self._bnd = np.empty(lat.size, dtype=idx)
         self._changes = np.empty(lat.size, dtype=np.int64)
         self._inq = np.zeros(lat.size, dtype=np.bool_)
         self._seen = np.zeros(lat.size, dtype=np.int32)
@@ -169,6 +192,8 @@ class IncrementalDistance:
         self.popped = 0
         self.searched = True
         self.repair_limit = REPAIR_LIMIT["bfs" if self._unit is not None else "dijkstra"]
+        self.wasted = 0
+        self._step_min = REPAIR_STEP_MIN  # (tests project after a few checks)
 
     def _scratch(self, *names: str) -> tuple[np.ndarray, ...]:
         """Phase 2's queue arrays (made when first needed; ``_pos`` all -1, ``_queued``
@@ -360,32 +385,41 @@ class IncrementalDistance:
             self.goals = goals
         cells = np.concatenate(edited).astype(np.int64)
         self.searched = False
-        self.popped = 0
+        self.popped = self.wasted = 0
         if not cells.size:
             return 0
-        limit = self.repair_limit * lat.n_free + (REPAIR_FLOOR if self.repair_limit > 0 else 0)
-        limit = np.iinfo(np.int64).max if limit >= 2**62 else int(limit)
+        floor = REPAIR_FLOOR if self.repair_limit > 0 else 0
+        limit = self.repair_limit * lat.n_free + floor
+        early = REPAIR_EARLY * self.repair_limit * lat.n_free + floor
+        big = np.iinfo(np.int64).max
+        limit = big if limit >= 2**62 else int(limit)
+        early = float(big) if early >= 2**62 else early
+        step = max(int(REPAIR_STEP * lat.n_free), self._step_min)
         if cells.size > limit:  # more cells edited than the repair may check: search at once
             self._search()
             self.searched = True
             self.popped = lat.n_free
             return self.popped
-        self._stamp += 1
-        if self._stamp == np.iinfo(np.int32).max:
+        self._stamp += 2  # phase 1 marks cells with stamp - 1, the seeds with stamp
+        if self._stamp >= np.iinfo(np.int32).max - 1:
             self._seen.fill(0)
-            self._stamp = 1
+            self._stamp = 2
         common = (lat.pfree, lat.canon, lat.wrap)
         moves = (self._off, self._side_start, self._side_off, self._cost)
-        checks, ni = _raise(
-            *common, lat.offsets, *moves, self._pcost, self._percell, self._isgoal, self._g,
-            cells, self._ring, self._inq, self._invalid, limit,
+        near = (self._nbr, self._fcost, self._bcost, self._nside_start, self._nside_off)
+        checks, _, nb = _raise(
+            *common, lat.offsets, *near, self._pcost, self._percell, self._isgoal, self._g,
+            cells, self._ring, self._inq, self._bnd, self._seen, self._stamp - 1, limit, early,
+            step, 1.0 / (float(self._cost.min()) if self._cost.size else 1.0),
         )  # fmt: skip
         settled = -1
-        if checks >= 0:
+        if checks < 0:
+            self.wasted = -checks
+        else:
             queue, inv, cmax = self._queue()
             seeds = _seeds(
                 *common, lat.offsets, *moves, self._pcost, self._percell, self._g, cells, added,
-                self._invalid, ni, self._seen, self._stamp, inv,
+                self._bnd, nb, self._seen, self._stamp, inv,
             )  # fmt: skip
             if queue == "bfs":
                 settled = _lower_fifo(*common, *moves[:3], self._unit, self._g, seeds, self._ring)

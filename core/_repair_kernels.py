@@ -67,15 +67,27 @@ def _apply_cost(pcost, pfree, starts, length, cost_flat, out, n):
 
 @numba.njit(cache=True, nogil=True)
 def _raise(
-    pfree, canon, wrap, moore, off, side_start, side_off, cost, pcost, percell, isgoal, g,
-    edited, ring, inq, invalid, limit,
+    pfree, canon, wrap, moore, nbr, fcost, bcost, side_start, side_off, pcost, percell, isgoal,
+    g, edited, ring, inq, bnd, seen, stamp, limit, early, step, inv_step,
 ):  # fmt: skip
     """Phase 1 (module docstring): invalidate (``g = inf``) every cell left without
-    support.  ``g`` is -inf on blocked cells (so no test below needs ``pfree``).  The
-    invalidated cells go to ``invalid``.  Returns ``(checks, invalidated)``, or
-    ``(-1, 0)`` past ``limit`` checks."""
+    support.  ``g`` is -inf on blocked cells (so no test below needs ``pfree``).
+
+    One scan over a checked cell ``v``'s neighbours ``v + nbr[i]`` (the Moore moves ``v``
+    or its neighbour may make: ``fcost[i]`` the cost of ``v``'s move there, ``bcost[i]``
+    of the move back, inf if not allowed; ``side_start``/``side_off`` over the Moore
+    moves, as ``moore``) finds at once whether one supports it, which rely on it and
+    which are valid.  The cells an invalidated cell moves to that were valid then go to
+    ``bnd``, each once (``seen`` set to ``stamp``): those still valid at the end are
+    phase 2's way back in.
+
+    Gives up past ``limit`` checks, or early: every ``step`` checks it projects the checks
+    still to come as if every cell queued carried its invalidation on out to the largest
+    distance on the map, a cell per ``1 / inv_step`` of distance (a cut region's front
+    moving outwards), and past ``early`` projected checks in all it gives up then.
+    Returns ``(checks, invalidated, len(bnd))``, or ``(-checks, 0, 0)`` when it gave up."""
     n = g.size
-    nm = off.size
+    nn = nbr.size
     corner = side_off.size > 0
     head = 0
     tail = 0
@@ -109,9 +121,13 @@ def _raise(
                 ring[tail] = k
                 tail = tail + 1 if tail + 1 < n else 0
                 count += 1
-    deps = np.empty(nm, dtype=np.int64)
+    deps = np.empty(nn, dtype=np.int64)
+    near = np.empty(nn, dtype=np.int64)
     checks = 0
     ni = 0
+    nb = 0
+    due = step
+    gmax = -1.0
     while count > 0:
         v = ring[head]
         head = head + 1 if head + 1 < n else 0
@@ -122,56 +138,79 @@ def _raise(
             continue
         checks += 1
         if checks > limit:
-            return -1, 0
-        # branch-free scans: whether a neighbour supports v is a coin toss for the
-        # branch predictor, and a mispredicted branch costs more than the scan
+            return -checks, 0, 0
+        if checks == due:
+            due += step
+            if gmax < 0.0:  # the largest distance (once: phase 1 only lowers it)
+                for q in range(n):
+                    if g[q] < _INF:
+                        gmax = max(gmax, g[q])
+            rest = 0.0
+            p = head
+            for _ in range(count):
+                u = ring[p]
+                if 0.0 <= g[u] < _INF:
+                    rest += gmax - g[u]
+                p = p + 1 if p + 1 < n else 0
+            if checks + rest * inv_step > early:
+                return -checks, 0, 0
+        # branch-free: whether a neighbour supports v is a coin toss for the branch
+        # predictor, and a mispredicted branch costs more than the scan
+        cv = pcost[v] if percell else 1.0
         supported = False
-        for j in range(nm):
-            m = v + off[j]  # v moves to m: m may support v
+        nd = 0
+        nv = 0
+        for i in range(nn):
+            m = v + nbr[i]
             if wrap:
                 m = canon[m]
             gm = g[m]
-            ok = (gm >= 0.0) & (gm + cost[j] * (pcost[m] if percell else 1.0) <= gv)
+            ok = (gm >= 0.0) & (gm + fcost[i] * (pcost[m] if percell else 1.0) <= gv)
             if corner and ok:
-                ok = _sides_free(pfree, v, 1, j, side_start, side_off)
+                ok = _sides_free(pfree, v, 1, i, side_start, side_off)
             supported |= ok
+            valid = (gm >= 0.0) & (gm < _INF)
+            deps[nd] = m  # m moves to v (never a goal: 0 < gv + cost) and may rely on it
+            nd += valid & (gm >= gv + bcost[i] * cv)
+            near[nv] = m
+            nv += valid & (fcost[i] < _INF)
         if supported:
             continue
-        cv = pcost[v] if percell else 1.0
-        nd = 0
-        for j in range(nm):
-            k = v - off[j]  # k moves to v: k may rely on v (never a goal: 0 < gv + cost)
-            if wrap:
-                k = canon[k]
-            gk = g[k]
-            deps[nd] = k
-            nd += (gk < _INF) & (gk >= gv + cost[j] * cv)
         g[v] = _INF
-        invalid[ni] = v
         ni += 1
         for i in range(nd):
             k = deps[i]
-            if not inq[k]:
-                inq[k] = True
-                ring[tail] = k
-                tail = tail + 1 if tail + 1 < n else 0
-                count += 1
-    return checks, ni
+            ring[tail] = k
+            fresh = not inq[k]
+            inq[k] = True
+            count += fresh
+            tail += fresh
+            if tail == n:
+                tail = 0
+        for i in range(nv):  # the valid cells v moves to: where phase 2 comes back from
+            m = near[i]
+            bnd[nb] = m
+            nb += seen[m] != stamp
+            seen[m] = stamp
+    return checks, ni, nb
 
 
 @numba.njit(cache=True, nogil=True)
 def _seeds(
     pfree, canon, wrap, moore, off, side_start, side_off, cost, pcost, percell, g, edited,
-    goals, invalid, ni, seen, stamp, inv,
+    goals, bnd, nb, seen, stamp, inv,
 ):  # fmt: skip
     """Phase 2's seeds (module docstring), each once: the new goals (set to 0); the edited
     cells still valid (a cost changed: their pop offers the new cost to their neighbours);
-    and the freed or invalidated cells (without corner cutting also the neighbours of a
-    freed one, which may move past it now) that a valid neighbour reaches for less than
-    they hold, ``g`` set to that look-ahead (an upper bound).  Sorted by bucket
+    the freed cells (without corner cutting also the neighbours of a freed one, which may
+    move past it now) that a valid neighbour reaches for less than they hold, ``g`` set to
+    that look-ahead (an upper bound); and the cells of ``bnd`` (``seen == stamp - 1``:
+    phase 1's, the cells invalidated cells move to) still valid, at their own value (their
+    pop offers it to the invalidated cells next to them).  Sorted by bucket
     ``int(g * inv)`` when ``inv > 0``."""
     corner = side_off.size > 0
-    room = goals.size + edited.size * (moore.size + 1 if corner else 1) + ni
+    room = goals.size + edited.size * (moore.size + 1 if corner else 1) + nb
+    was = stamp - 1  # phase 1's mark of a cell in bnd
     out = np.empty(room, dtype=np.int64)
     look = np.empty(room, dtype=np.int64)
     force = np.zeros(room, dtype=np.bool_)  # seed even if not lowered: a cost changed
@@ -184,9 +223,9 @@ def _seeds(
         n += 1
     for c in edited:
         if pfree[c] and seen[c] != stamp:
+            force[nl] = g[c] < _INF  # (a cell of bnd is valid, so forced too)
             seen[c] = stamp
             look[nl] = c
-            force[nl] = g[c] < _INF
             nl += 1
     for c in edited:
         if not corner or not pfree[c] or g[c] < _INF:
@@ -196,15 +235,10 @@ def _seeds(
             if wrap:
                 k = canon[k]
             if seen[k] != stamp and g[k] > 0.0:
+                force[nl] = seen[k] == was and g[k] < _INF
                 seen[k] = stamp
                 look[nl] = k
                 nl += 1
-    for i in range(ni):
-        v = invalid[i]
-        if seen[v] != stamp:
-            seen[v] = stamp
-            look[nl] = v
-            nl += 1
     for i in range(nl):
         v = look[i]
         best = g[v]
@@ -219,6 +253,12 @@ def _seeds(
                     best = w
         if best < g[v] or force[i]:
             g[v] = best
+            out[n] = v
+            n += 1
+    for i in range(nb):
+        v = bnd[i]
+        if seen[v] == was and 0.0 <= g[v] < _INF:  # still valid, not a seed yet
+            seen[v] = stamp
             out[n] = v
             n += 1
     out = out[:n]

@@ -10,7 +10,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from core import METRIC_PRESETS, IncrementalDistance, exact_distance
-from core._repair import REPAIR_LIMIT
+from core._repair import REPAIR_EARLY, REPAIR_LIMIT, REPAIR_STEP_MIN
 
 
 @st.composite
@@ -60,9 +60,12 @@ def test_repaired_distances_equal_a_search_from_scratch(grid, metric, corner_cut
     field = IncrementalDistance(free, goal, metric=metric, corner_cutting=corner_cutting)
     # repairs that give up (limit 0: search at once; a small one: part way) or never do
     field.repair_limit = data.draw(st.sampled_from([*REPAIR_LIMIT.values(), 0.0, 0.05, math.inf]))
+    # ... and ones projecting their first phase's total every few checks (early give-ups)
+    field._step_min = data.draw(st.sampled_from([REPAIR_STEP_MIN, 1, 5]))
     for mask, blocked in data.draw(edits(free.shape, [goal])):
         free = apply(free, mask, blocked, [goal])
         field.update(free=free)
+        assert field.wasted == 0 or field.searched
         if field.repair_limit == math.inf:
             assert not field.searched
         want = exact_distance(free, goal, metric=metric, corner_cutting=corner_cutting)
@@ -180,6 +183,30 @@ def test_a_repair_past_its_limit_searches_from_scratch():
     field.repair_limit = math.inf
     assert field.update(free=free) > 0.1 * 900 and not field.searched
     np.testing.assert_array_equal(field.distance, exact_distance(free, (0, 0)))
+
+
+def test_a_repair_cutting_off_much_of_the_map_gives_up_at_its_first_projection():
+    # a wall across the map next to the goal, one door at its end: every cell behind it
+    # gets dearer.  At the first projection (REPAIR_STEP_MIN checks) the front is the
+    # wall's width, each cell of it carrying on to the far edge: far past the limit, so
+    # the repair searches then, having spent REPAIR_STEP_MIN checks, not the limit's worth
+    side = 240
+    free = np.ones((side, side), dtype=bool)
+    goal = (0, side // 2)
+    field = IncrementalDistance(free, goal)
+    free[3, 1:] = False
+    assert field.update(free=free) == free.size - (side - 1) and field.searched
+    limit = REPAIR_LIMIT["bfs"] * np.count_nonzero(free)
+    assert field.wasted == REPAIR_STEP_MIN < limit < REPAIR_EARLY * limit
+    np.testing.assert_array_equal(field.distance, exact_distance(free, goal))
+    # the same edit undone lowers the cells (phase 1 checks nothing): a repair
+    free[3, 1:] = True
+    assert field.update(free=free) > 0 and not field.searched and field.wasted == 0
+    np.testing.assert_array_equal(field.distance, exact_distance(free, goal))
+    # a small edit is repaired (no projection passes the limit)
+    free[100:104, 100:104] = False
+    assert field.update(free=free) < 1000 and not field.searched and field.wasted == 0
+    np.testing.assert_array_equal(field.distance, exact_distance(free, goal))
 
 
 QUEUES = {
