@@ -129,17 +129,30 @@ def _drop_first(hf, hg, hn, size):
 
 
 @numba.njit(cache=True, nogil=True, inline="always")
+def _plain_2d(pshape, periodic, goal_cells):
+    """The common case ``_heuristic`` and the main loops shortcut: 2-D, one goal, no
+    periodic axis."""
+    return pshape.size == 2 and goal_cells.shape[0] == 1 and not (periodic[0] or periodic[1])
+
+
+@numba.njit(cache=True, nogil=True, inline="always")
+def _heuristic_2d(dr, dc, weights, scale, slack):
+    """``_heuristic`` of the plain 2-D case from the absolute row and column gaps."""
+    if dr < dc:
+        dr, dc = dc, dr
+    return (weights[0] * dr + weights[1] * dc) * scale - slack
+
+
+@numba.njit(cache=True, nogil=True, inline="always")
 def _heuristic(p, goal_cells, pshape, strides, periodic, weights, scale, slack, gaps):
     """``h`` of padded cell ``p`` (see the module docstring), times ``scale``, less
     ``slack`` (everywhere, the goal included: a constant shift changes no order)."""
     ndim = pshape.size
-    if ndim == 2 and goal_cells.shape[0] == 1 and not (periodic[0] or periodic[1]):
+    if _plain_2d(pshape, periodic, goal_cells):
         r = p // strides[0]  # the common case, with one division
         dr = abs(r - 1 - goal_cells[0, 0])
         dc = abs(p - r * strides[0] - 1 - goal_cells[0, 1])
-        if dr < dc:
-            dr, dc = dc, dr
-        return (weights[0] * dr + weights[1] * dc) * scale - slack
+        return _heuristic_2d(dr, dc, weights, scale, slack)
     best = np.inf
     for g in range(goal_cells.shape[0]):
         rest = p
@@ -169,7 +182,7 @@ def _heuristic(p, goal_cells, pshape, strides, periodic, weights, scale, slack, 
 def _expand(
     hf, hg, hn, size, pfree, canon, wrap, off, side_start, side_off, costs, cell_cost,
     pshape, strides, periodic, goals, goal_cells, weights, scale, slack, inv_quantum,
-    stamp, gen, g, move, gaps,
+    stamp, gen, g, move, gaps, deltas,
 ):  # fmt: skip
     """A*'s main loop (see ``astar_search``) until a goal is closed (returns its index),
     the heap runs dry (-1) or may not hold one more expansion (-2; call again after
@@ -178,6 +191,12 @@ def _expand(
     corner = side_off.size > 0  # corner rule on (no corner cutting)
     has_cell_cost = cell_cost.size > 0
     closed = gen + 1
+    # plain 2-D: a neighbour's heuristic from the expanded cell's row and column (one
+    # division per expansion instead of one per neighbour)
+    plain = _plain_2d(pshape, periodic, goal_cells)
+    s0 = strides[0]
+    gr = goal_cells[0, 0] + 1  # the goal's padded row and column
+    gc = goal_cells[0, -1] + 1
     # a move with exactly two cells on the way (every 2-D diagonal) is checked directly
     side_a = np.zeros(nm, dtype=np.int64)
     side_b = np.zeros(nm, dtype=np.int64)
@@ -199,6 +218,8 @@ def _expand(
         for q in goals:
             if q == p:
                 return size, p
+        row = p // s0 if plain else 0
+        col = p - row * s0
         for j in range(nm):
             q = p + off[j]
             if wrap:
@@ -217,9 +238,14 @@ def _expand(
                 g[q] = gq
                 move[q] = j
                 stamp[q] = gen
-                h = _heuristic(
-                    q, goal_cells, pshape, strides, periodic, weights, scale, slack, gaps
-                )
+                if plain:
+                    dr = abs(row + deltas[j, 0] - gr)
+                    dc = abs(col + deltas[j, 1] - gc)
+                    h = _heuristic_2d(dr, dc, weights, scale, slack)
+                else:
+                    h = _heuristic(
+                        q, goal_cells, pshape, strides, periodic, weights, scale, slack, gaps
+                    )
                 _sift_up(hf, hg, hn, size, _key(gq + h, inv_quantum), gq, q)
                 size += 1
     return size, -1
@@ -229,23 +255,28 @@ def _expand(
 def _expand_buckets(
     head, enode, eg, enext, used, live, fcur, pfree, canon, wrap, off, side_start,
     side_off, costs, cell_cost, pshape, strides, periodic, goals, goal_cells, weights,
-    scale, stamp, gen, g, move, gaps,
+    scale, stamp, gen, g, move, gaps, deltas,
 ):  # fmt: skip
     """``_expand`` for whole-number costs and heuristic: f is an integer, so the open list
     is a ring of buckets, one per f (O(1) per step; a stack each, so the newest, deepest
     entry of a tie comes first).  A step's f grows by at most twice its cost (consistency),
-    so ``head.size`` buckets past the current f suffice.  Entries live in ``enode``/``eg``/
-    ``enext`` (``used`` of them so far).  Returns ``(used, live, fcur, code)`` like
-    ``_expand``'s code: a goal's index, -1 dry, -2 out of entries."""
+    so ``head.size`` buckets past the current f suffice (a power of two: f's bucket is
+    ``f & mask``).  Entries live in ``enode``/``eg``/``enext`` (``used`` of them so far).
+    Returns ``(used, live, fcur, code)`` like ``_expand``'s code: a goal's index, -1 dry,
+    -2 out of entries."""
     nm = off.size
-    ring = head.size
+    mask = head.size - 1
     corner = side_off.size > 0
     has_cell_cost = cell_cost.size > 0
     closed = gen + 1
+    plain = _plain_2d(pshape, periodic, goal_cells)  # as in _expand
+    s0 = strides[0]
+    gr = goal_cells[0, 0] + 1
+    gc = goal_cells[0, -1] + 1
     while live > 0:
         if used + nm > enode.size:
             return used, live, fcur, -2
-        b = fcur % ring
+        b = fcur & mask
         e = head[b]
         if e < 0:
             fcur += 1
@@ -260,6 +291,8 @@ def _expand_buckets(
         for q in goals:
             if q == p:
                 return used, live, fcur, p
+        row = p // s0 if plain else 0
+        col = p - row * s0
         for j in range(nm):
             q = p + off[j]
             if wrap:
@@ -274,8 +307,15 @@ def _expand_buckets(
                 g[q] = gq
                 move[q] = j
                 stamp[q] = gen
-                h = _heuristic(q, goal_cells, pshape, strides, periodic, weights, scale, 0.0, gaps)
-                bq = np.int64(gq + h + 0.5) % ring
+                if plain:
+                    dr = abs(row + deltas[j, 0] - gr)
+                    dc = abs(col + deltas[j, 1] - gc)
+                    h = _heuristic_2d(dr, dc, weights, scale, 0.0)
+                else:
+                    h = _heuristic(
+                        q, goal_cells, pshape, strides, periodic, weights, scale, 0.0, gaps
+                    )
+                bq = np.int64(gq + h + 0.5) & mask
                 enode[used] = q
                 eg[used] = gq
                 enext[used] = head[bq]
@@ -310,12 +350,14 @@ def astar_search(
     g,
     move,
     ring,
+    deltas,
 ):
     """A* from padded ``start`` to the nearest of ``goals`` (padded indices).
 
     ``ring > 0``: every cost and heuristic weight is a whole number and no step costs more
     than ``(ring - 2) / 2``, so f is an integer and the bucket ring of ``_expand_buckets``
-    replaces the heap.
+    (``ring`` buckets, a power of two) replaces the heap.  ``deltas``: the allowed moves
+    as ``(len(off), ndim)`` int64 cells (``off`` is ``deltas @ strides``).
 
     ``costs`` are the allowed moves' costs (aligned with ``off``); ``cell_cost`` is empty
     or the flat padded cost of entering each cell (a move into ``m`` costs ``costs[j] *
@@ -338,6 +380,7 @@ def astar_search(
         found = _search_buckets(
             pfree, canon, wrap, off, side_start, side_off, costs, cell_cost, pshape, strides,
             periodic, goals, goal_cells, weights, scale, start, stamp, gen, g, move, gaps, ring,
+            deltas,
         )  # fmt: skip
         return _trace(found, off, wrap, canon, g, move)
     h0 = _heuristic(start, goal_cells, pshape, strides, periodic, weights, scale, slack, gaps)
@@ -349,7 +392,7 @@ def astar_search(
         size, found = _expand(
             hf, hg, hn, size, pfree, canon, wrap, off, side_start, side_off, costs,
             cell_cost, pshape, strides, periodic, goals, goal_cells, weights, scale, slack,
-            inv_quantum, stamp, gen, g, move, gaps,
+            inv_quantum, stamp, gen, g, move, gaps, deltas,
         )  # fmt: skip
         if found != -2:
             break
@@ -363,6 +406,7 @@ def astar_search(
 def _search_buckets(
     pfree, canon, wrap, off, side_start, side_off, costs, cell_cost, pshape, strides,
     periodic, goals, goal_cells, weights, scale, start, stamp, gen, g, move, gaps, ring,
+    deltas,
 ):  # fmt: skip
     """The bucket-ring search of ``astar_search``; returns the goal closed or -1."""
     head = np.full(ring, -1, dtype=np.int64)
@@ -379,13 +423,13 @@ def _search_buckets(
     enode[0] = start
     eg[0] = 0.0
     enext[0] = -1
-    head[fcur % ring] = 0
+    head[fcur & (ring - 1)] = 0
     used, live = 1, 1
     while True:
         used, live, fcur, found = _expand_buckets(
             head, enode, eg, enext, used, live, fcur, pfree, canon, wrap, off, side_start,
             side_off, costs, cell_cost, pshape, strides, periodic, goals, goal_cells, weights,
-            scale, stamp, gen, g, move, gaps,
+            scale, stamp, gen, g, move, gaps, deltas,
         )  # fmt: skip
         if found != -2:
             return found
@@ -425,7 +469,9 @@ RING_MAX = 1 << 12  # buckets; dearer whole-number steps use the heap
 
 def _ring(costs, weights, scale, top, cell_cost) -> int:
     """Buckets for ``_expand_buckets`` (0: use the heap): whole-number move costs, cell
-    costs and heuristic weights, and no step dearer than ``(RING_MAX - 2) / 2``."""
+    costs and heuristic weights, and no step dearer than ``(RING_MAX - 2) / 2``; the
+    ``2 * dearest + 2`` buckets f can span, rounded up to a power of two (more buckets
+    change no order: each still holds one f)."""
     whole = bool(np.all(costs == np.round(costs)) and np.all(weights == np.round(weights)))
     if cell_cost is not None:
         entered = cell_cost[np.isfinite(cell_cost)]
@@ -433,7 +479,7 @@ def _ring(costs, weights, scale, top, cell_cost) -> int:
     dearest = float(costs.max()) * top
     if not whole or scale != round(scale) or 2 * dearest + 2 > RING_MAX:
         return 0
-    return int(2 * dearest) + 2
+    return 1 << (int(2 * dearest) + 1).bit_length()
 
 
 def quantum(unit: float, cells: int, dearest: float) -> float:
@@ -442,6 +488,7 @@ def quantum(unit: float, cells: int, dearest: float) -> float:
     return max(HEURISTIC_SLACK * unit, max(cells, 1) * dearest / 2.0**60)
 
 
+_NO_COST = np.zeros(0)  # no cell costs (never written)
 STAMP_MAX = int(np.iinfo(np.uint32).max)
 SCRATCH_MAX_CELLS = 1 << 20  # padded cells; bigger grids get fresh scratch each search
 _local = threading.local()
@@ -496,15 +543,62 @@ class Setup:
     slack: float
     inv_quantum: float
     ring: int
+    deltas: np.ndarray  # the allowed moves as (len(off), ndim) cells
+
+
+@dataclass(frozen=True)
+class _Moves:
+    """The part of a :class:`Setup` that depends on the lattice's layout and the move
+    costs only (kept per layout and metric: every plan on a 256 x 256 grid under one
+    metric shares it; nothing here is ever written)."""
+
+    off: np.ndarray
+    side_start: np.ndarray
+    side_off: np.ndarray
+    costs: np.ndarray
+    deltas: np.ndarray
+    weights: np.ndarray
+    cheapest: float  # the cheapest and the dearest allowed move
+    dearest: float
+    ring: int  # _ring without cell costs
+
+
+_MOVES: dict[tuple, _Moves] = {}
+MOVES_KEPT = 64  # layouts x metrics kept (a server sees a few)
+
+
+def _moves(lat: Lattice, costs: np.ndarray) -> _Moves:
+    key = (lat.pshape, lat.corner_cutting, costs.tobytes())
+    kept = _MOVES.get(key)
+    if kept is not None:
+        return kept
+    allowed = np.isfinite(costs)
+    off, side_start, side_off = lat.table(allowed)
+    weights = heuristic_weights(costs, lat.ndim)
+    kept = _Moves(
+        off=off.copy(),
+        side_start=side_start.copy(),
+        side_off=side_off.copy(),
+        costs=costs[allowed],
+        deltas=np.ascontiguousarray(move_array(lat.ndim)[allowed]),
+        weights=weights,
+        cheapest=float(costs[allowed].min()),
+        dearest=float(costs[allowed].max()),
+        ring=_ring(costs[allowed], weights, 1.0, 1.0, None),
+    )
+    if len(_MOVES) >= MOVES_KEPT:
+        _MOVES.clear()
+    _MOVES[key] = kept
+    return kept
 
 
 def astar_setup(lat: Lattice, costs: np.ndarray, cell_cost: np.ndarray | None = None) -> Setup:
     """The move tables, heuristic and queue choice of :func:`astar_path` (see there)."""
-    allowed = np.isfinite(costs)
-    off, side_start, side_off = lat.table(allowed)
+    moves = _moves(lat, costs)
     scale = 1.0
     top = 1.0  # the dearest cell to enter
-    flat_cost = np.zeros(0)
+    flat_cost = _NO_COST
+    ring = moves.ring
     if cell_cost is not None:
         cell_cost = np.asarray(cell_cost, dtype=np.float64)
         entered = cell_cost[lat.view(lat.pfree) & np.isfinite(cell_cost)]
@@ -514,19 +608,20 @@ def astar_setup(lat: Lattice, costs: np.ndarray, cell_cost: np.ndarray | None = 
         flat_cost = lat.pad(cell_cost, fill=np.inf)
         if lat.wrap:
             flat_cost = flat_cost[lat.canon]
-    unit = scale * float(costs[allowed].min())  # the cheapest step anywhere
-    weights = heuristic_weights(costs, lat.ndim)
+        ring = _ring(moves.costs, moves.weights, scale, top, cell_cost)
+    unit = scale * moves.cheapest  # the cheapest step anywhere
     return Setup(
-        off=off,
-        side_start=side_start,
-        side_off=side_off,
-        costs=costs[allowed],
+        off=moves.off,
+        side_start=moves.side_start,
+        side_off=moves.side_off,
+        costs=moves.costs,
         flat_cost=flat_cost,
-        weights=weights,
+        weights=moves.weights,
         scale=scale,
         slack=HEURISTIC_SLACK * unit,
-        inv_quantum=1.0 / quantum(unit, lat.n_free, float(costs[allowed].max()) * top),
-        ring=_ring(costs[allowed], weights, scale, top, cell_cost),
+        inv_quantum=1.0 / quantum(unit, lat.n_free, moves.dearest * top),
+        ring=ring,
+        deltas=moves.deltas,
     )
 
 
@@ -561,6 +656,7 @@ def astar_run(
         scratch.g,
         scratch.move,
         setup.ring,
+        setup.deltas,
     )
 
 

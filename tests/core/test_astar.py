@@ -263,6 +263,30 @@ def test_searches_reuse_scratch_across_generations_and_threads():
     assert 0 < HEURISTIC_SLACK < 1e-6
 
 
+def test_plans_on_one_layout_share_move_tables_only_under_the_same_metric_and_corner_rule():
+    """The move tables A* keeps per grid layout and metric: plans alternating metrics and
+    corner rules on same-shaped grids each get their own (optimal, legal paths), and two
+    grids of one shape and metric share them."""
+    from core._astar import _ring, astar_setup
+
+    rng = np.random.default_rng(4)
+    maps = [rng.random((14, 14)) > 0.3 for _ in range(3)]
+    for free in maps:
+        free[0, 0] = free[13, 13] = True
+    bumpy = np.array([[3.0, 2.0, 3.0], [2.0, 0.0, 2.0], [3.0, 2.0, 3.0]])
+    cases = [("chebyshev", True), ("chebyshev", False), ("octile", True), ("manhattan", False)]
+    for _ in range(2):
+        for free in maps:
+            for metric, cut in [*cases, (bumpy, True), (bumpy, False)]:
+                kernel = metric_kernel(metric)
+                check_against_dijkstra(free, (0, 0), (13, 13), kernel, metric, cut)
+    costs = move_costs(metric_kernel("chebyshev"))
+    a = astar_setup(Lattice(maps[0], (False, False), True), costs)
+    b = astar_setup(Lattice(maps[1], (False, False), True), costs)
+    assert a.off is b.off and a.ring == b.ring == 4  # 2 * dearest + 2 buckets, a power of 2
+    assert _ring(costs * 3, heuristic_weights(costs * 3, 2), 1.0, 1.0, None) == 8
+
+
 # -- jump point search (MovingAI's rule: octile, no corner cutting, 2-D) ----------------
 @settings(max_examples=300, deadline=None)
 @given(grid=grids(cells=2, max_side=24, max_density=0.6))
