@@ -109,6 +109,44 @@ def _wrap_ghosts(padded: np.ndarray, periodic: tuple[bool, ...]) -> None:
         padded[tuple(index)] = padded[tuple(src)]
 
 
+class _Layout:
+    """What a :class:`Lattice` computes from its shape, periodic flags and corner rule
+    alone, shared by every lattice of that layout (small: the grid-sized ``canon`` of a
+    periodic lattice is its own).  Nothing writes these arrays; they stay writeable
+    because the compiled engines take them (a read-only array is another numba type:
+    every kernel would compile twice)."""
+
+    def __init__(self, shape: tuple[int, ...], periodic: tuple[bool, ...], corner_cutting: bool):
+        ndim = len(shape)
+        self.pshape = tuple(n + 2 for n in shape)
+        self.pshape_array = np.array(self.pshape, dtype=np.int64)
+        self.periodic_array = np.array(periodic, dtype=np.bool_)
+        strides = np.ones(ndim, dtype=np.int64)
+        for a in range(ndim - 2, -1, -1):
+            strides[a] = strides[a + 1] * self.pshape[a + 1]
+        self.strides = strides
+        self.plain_strides = tuple(int(v) for v in strides)
+        self.offset = sum(self.plain_strides)
+        self.interior = tuple(slice(1, -1) for _ in shape)
+        self.wrap = any(periodic)
+        self.offsets = move_array(ndim) @ strides
+        if corner_cutting:
+            self.side_start = np.zeros(len(self.offsets) + 1, dtype=np.int64)
+            self.side_offsets = np.zeros(0, dtype=np.int64)
+        else:
+            start, sub = _side_table(ndim)
+            self.side_start = start.copy()
+            self.side_offsets = sub @ strides
+
+
+_NO_CANON = np.zeros(1, dtype=np.int64)  # a lattice without periodic axes (never written)
+
+
+@functools.lru_cache(maxsize=64)
+def _layout(shape: tuple[int, ...], periodic: tuple[bool, ...], corner_cutting: bool) -> _Layout:
+    return _Layout(shape, periodic, corner_cutting)
+
+
 class Lattice:
     """The padded flat layout of one grid (``free`` already checked), see the module doc.
 
@@ -128,37 +166,29 @@ class Lattice:
         self.ndim = free.ndim
         self.periodic = periodic
         self.corner_cutting = corner_cutting
-        self.pshape = tuple(n + 2 for n in self.shape)
-        self.pshape_array = np.array(self.pshape, dtype=np.int64)
-        self.periodic_array = np.array(periodic, dtype=np.bool_)
+        layout = _layout(self.shape, tuple(periodic), bool(corner_cutting))
+        self.pshape = layout.pshape
+        self.pshape_array = layout.pshape_array
+        self.periodic_array = layout.periodic_array
         self._runs = None
-        strides = np.ones(self.ndim, dtype=np.int64)
-        for a in range(self.ndim - 2, -1, -1):
-            strides[a] = strides[a + 1] * self.pshape[a + 1]
-        self.strides = strides
-        self._strides = tuple(int(v) for v in strides)  # plain ints: index() is hot
-        self._offset = sum(self._strides)  # the padding ring's shift, (1, ..., 1) . strides
-        self.interior = tuple(slice(1, -1) for _ in self.shape)
-        self.wrap = any(periodic)
+        self.strides = layout.strides
+        self._strides = layout.plain_strides  # plain ints: index() is hot
+        self._offset = layout.offset  # the padding ring's shift, (1, ..., 1) . strides
+        self.interior = layout.interior
+        self.wrap = layout.wrap
         self.n_free = int(np.count_nonzero(free))
         pfree = np.zeros(self.pshape, dtype=bool)
         pfree[self.interior] = free
-        self.canon = np.zeros(1, dtype=np.int64)  # unused unless an axis wraps
+        self.canon = _NO_CANON  # unused unless an axis wraps
         if self.wrap:
             canon = np.arange(pfree.size, dtype=np.int64).reshape(self.pshape)
             _wrap_ghosts(pfree, periodic)
             _wrap_ghosts(canon, periodic)
             self.canon = canon.ravel()
         self.pfree = pfree.ravel()
-        deltas = move_array(self.ndim)
-        self.offsets = deltas @ strides
-        if corner_cutting:
-            self.side_start = np.zeros(len(self.offsets) + 1, dtype=np.int64)
-            self.side_offsets = np.zeros(0, dtype=np.int64)
-        else:
-            start, sub = _side_table(self.ndim)
-            self.side_start = start.copy()
-            self.side_offsets = sub @ strides
+        self.offsets = layout.offsets
+        self.side_start = layout.side_start
+        self.side_offsets = layout.side_offsets
 
     def table(self, allowed: np.ndarray | None = None):
         """``(offsets, side_start, side_offsets)`` of the allowed moves only (all if None)."""

@@ -8,7 +8,7 @@ import numpy as np
 
 from ._constants import LTA_NOISE_MODELS, SELECTIONS, STATE_LTA_NOISE_MODELS
 from ._lattice import Lattice, check_lattice_args
-from ._metrics import is_chebyshev, metric_kernel, move_costs
+from ._metrics import metric_kernel, move_costs
 from ._validate import (
     LazyRng,
     check_bits,
@@ -103,6 +103,7 @@ def make_problem(free, start, goal, **options) -> Problem:
     kernel = metric_kernel(options["metric"], free.ndim)
     lat: Lattice = check_lattice_args(free, options["periodic"], options["corner_cutting"])
     n_free = lat.n_free
+    costs = move_costs(kernel)
     max_steps = options["max_steps"]
     pcost = None
     if cost is not None and not np.all(cost[free] == 1.0):
@@ -113,7 +114,7 @@ def make_problem(free, start, goal, **options) -> Problem:
         start=start,
         goals=goals,
         kernel=kernel,
-        costs=move_costs(kernel),
+        costs=costs,
         selection=check_choice(options["selection"], "selection", SELECTIONS),
         selection_noise_bits=check_bits(options["selection_noise_bits"], "selection_noise_bits"),
         lta_noise_bits=check_bits(options["lta_noise_bits"], "lta_noise_bits"),
@@ -129,8 +130,8 @@ def make_problem(free, start, goal, **options) -> Problem:
         inhibition=check_inhibition(options["inhibition"], free.ndim),
         disturbance=check_disturbance(options["disturbance"]),
         rng_source=LazyRng(options["seed"]),
-        chebyshev=is_chebyshev(kernel),
-        sources=lat.indices([g for g in goals if free[g]]),
+        chebyshev=bool(np.all(costs == 1.0)),  # is_chebyshev(kernel), costs read once
+        sources=np.array([lat.index(g) for g in goals if free[g]], dtype=np.int64),
         cost=None if pcost is None else cost,
         pcost=pcost,
         goal_tolerance=tolerance,

@@ -74,7 +74,12 @@ def check_not_blocked(cell: tuple[int, ...], free: np.ndarray, name: str) -> tup
 
 def check_real(value, name: str) -> float:
     """Return ``value`` as a finite float, or raise."""
-    if isinstance(value, bool | np.bool_) or not isinstance(value, numbers.Real):
+    # plain floats and ints skip the (slow) abstract-class check; bools are neither
+    if (
+        type(value) is not float
+        and type(value) is not int
+        and (isinstance(value, bool | np.bool_) or not isinstance(value, numbers.Real))
+    ):
         raise ValueError(f"{name} must be a real number, got {value!r}")
     v = float(value)
     if not math.isfinite(v):
@@ -109,7 +114,9 @@ def check_bits(value, name: str) -> float | None:
 
 def check_int(value, name: str, *, minimum: int) -> int:
     """Return ``value`` as an int ``>= minimum``, or raise."""
-    if isinstance(value, bool | np.bool_) or not isinstance(value, numbers.Integral):
+    if type(value) is not int and (
+        isinstance(value, bool | np.bool_) or not isinstance(value, numbers.Integral)
+    ):
         raise ValueError(f"{name} must be an integer, got {value!r}")
     if int(value) < minimum:
         raise ValueError(f"{name} must be >= {minimum}, got {value!r}")
