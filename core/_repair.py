@@ -405,12 +405,16 @@ class IncrementalDistance:
             self._seen.fill(0)
             self._stamp = 2
         common = (lat.pfree, lat.canon, lat.wrap)
+        # the hot kernels are compiled apart for a flat grid (canon None) and without
+        # per-cell costs (pcost None): no test of either in their inner loops
+        bare = (lat.pfree, lat.canon if lat.wrap else None)
+        pcost = self._pcost if self._percell else None
         moves = (self._off, self._side_start, self._side_off, self._cost)
         near = (self._nbr, self._fcost, self._bcost, self._nside_start, self._nside_off)
         checks, _, nb = _raise(
-            *common, lat.offsets, *near, self._pcost, self._percell, self._isgoal, self._g,
-            cells, self._ring, self._inq, self._bnd, self._seen, self._stamp - 1, limit, early,
-            step, 1.0 / (float(self._cost.min()) if self._cost.size else 1.0),
+            *bare, lat.offsets, *near, pcost, self._isgoal, self._g, cells, self._ring,
+            self._inq, self._bnd, self._seen, self._stamp - 1, limit, early, step,
+            1.0 / (float(self._cost.min()) if self._cost.size else 1.0),
         )  # fmt: skip
         settled = -1
         if checks < 0:
@@ -422,11 +426,10 @@ class IncrementalDistance:
                 self._bnd, nb, self._seen, self._stamp, inv,
             )  # fmt: skip
             if queue == "bfs":
-                settled = _lower_fifo(*common, *moves[:3], self._unit, self._g, seeds, self._ring)
+                settled = _lower_fifo(*bare, *moves[:3], self._unit, self._g, seeds, self._ring)
             elif queue == "buckets":
                 lists = self._scratch("_nxt", "_prv", "_queued")
-                costs = (self._pcost, self._percell, self._g, seeds, inv, cmax)
-                settled = _lower_buckets(*common, *moves, *costs, *lists)
+                settled = _lower_buckets(*bare, *moves, pcost, self._g, seeds, inv, cmax, *lists)
             else:
                 heap = self._scratch("_heap", "_pos")
                 costs = (self._pcost, self._percell, self._g, seeds)

@@ -67,7 +67,7 @@ def _apply_cost(pcost, pfree, starts, length, cost_flat, out, n):
 
 @numba.njit(cache=True, nogil=True)
 def _raise(
-    pfree, canon, wrap, moore, nbr, fcost, bcost, side_start, side_off, pcost, percell, isgoal,
+    pfree, canon, moore, nbr, fcost, bcost, side_start, side_off, pcost, isgoal,
     g, edited, ring, inq, bnd, seen, stamp, limit, early, step, inv_step,
 ):  # fmt: skip
     """Phase 1 (module docstring): invalidate (``g = inf``) every cell left without
@@ -109,11 +109,11 @@ def _raise(
             ring[tail] = c
             tail = tail + 1 if tail + 1 < n else 0
             count += 1
-        if (pfree[c] and not percell) or not 0.0 <= old[i] < _INF:
+        if (pfree[c] and pcost is None) or not 0.0 <= old[i] < _INF:
             continue  # freed cells only add moves; an unreached cell supported nobody
         for j in range(moore.size):
             k = c + moore[j]
-            if wrap:
+            if canon is not None:
                 k = canon[k]
             gk = g[k]
             if 0.0 <= gk < _INF and not inq[k] and (corner or gk > old[i]):
@@ -156,16 +156,16 @@ def _raise(
                 return -checks, 0, 0
         # branch-free: whether a neighbour supports v is a coin toss for the branch
         # predictor, and a mispredicted branch costs more than the scan
-        cv = pcost[v] if percell else 1.0
+        cv = pcost[v] if pcost is not None else 1.0
         supported = False
         nd = 0
         nv = 0
         for i in range(nn):
             m = v + nbr[i]
-            if wrap:
+            if canon is not None:
                 m = canon[m]
             gm = g[m]
-            ok = (gm >= 0.0) & (gm + fcost[i] * (pcost[m] if percell else 1.0) <= gv)
+            ok = (gm >= 0.0) & (gm + fcost[i] * (pcost[m] if pcost is not None else 1.0) <= gv)
             if corner and ok:
                 ok = _sides_free(pfree, v, 1, i, side_start, side_off)
             supported |= ok
@@ -290,7 +290,7 @@ def _seeds(
 
 
 @numba.njit(cache=True, nogil=True)
-def _lower_fifo(pfree, canon, wrap, off, side_start, side_off, unit, g, seeds, queue):
+def _lower_fifo(pfree, canon, off, side_start, side_off, unit, g, seeds, queue):
     """Phase 2 when every move costs ``unit`` (no per-cell costs): a BFS whose FIFO queue,
     sorted by construction, is merged with the sorted seeds, so cells leave in the order
     of their values (Dijkstra).  A seed lowered since it was sorted left with the queue.
@@ -318,7 +318,7 @@ def _lower_fifo(pfree, canon, wrap, off, side_start, side_off, unit, g, seeds, q
         nk = g[u] + unit
         for j in range(nm):
             k = u - off[j]  # k moves to u (blocked: -inf, goals: 0, never lowered)
-            if wrap:
+            if canon is not None:
                 k = canon[k]
             if nk < g[k] and (not corner or _sides_free(pfree, u, -1, j, side_start, side_off)):
                 g[k] = nk
@@ -329,7 +329,7 @@ def _lower_fifo(pfree, canon, wrap, off, side_start, side_off, unit, g, seeds, q
 
 @numba.njit(cache=True, nogil=True)
 def _lower_buckets(
-    pfree, canon, wrap, off, side_start, side_off, cost, pcost, percell, g, seeds, inv, cmax,
+    pfree, canon, off, side_start, side_off, cost, pcost, g, seeds, inv, cmax,
     nxt, prv, queued,
 ):  # fmt: skip
     """Phase 2 on a bucket queue of ``dijkstra_buckets``' width ``1 / inv`` (a cell popped
@@ -374,10 +374,10 @@ def _lower_buckets(
             count -= 1
             popped += 1
             gu = g[u]
-            cu = pcost[u] if percell else 1.0
+            cu = pcost[u] if pcost is not None else 1.0
             for j in range(nm):
                 k = u - off[j]  # k moves to u (blocked: -inf, goals: 0, never lowered)
-                if wrap:
+                if canon is not None:
                     k = canon[k]
                 nk = gu + cost[j] * cu
                 if nk < g[k] and (not corner or _sides_free(pfree, u, -1, j, side_start, side_off)):
