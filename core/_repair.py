@@ -68,6 +68,7 @@ from ._repair_kernels import (
     _lower_buckets,
     _lower_fifo,
     _lower_heap,
+    _mark_blocked,
     _raise,
     _seeds,
 )
@@ -231,7 +232,7 @@ class IncrementalDistance:
         else:
             pcost = self._pcost if self._percell else None
             self._g = cost_field_padded(lat, sources, self.kernel, pcost)
-        self._g[~lat.pfree] = -_INF
+        _mark_blocked(self._g, lat.pfree)
         self._inq.fill(False)
 
     # -- state ---------------------------------------------------------------------------

@@ -47,6 +47,15 @@ def _diff_grid(old8, new8, old64, new64, starts, length, pfree, out):
 
 
 @numba.njit(cache=True, nogil=True)
+def _mark_blocked(g, pfree):
+    """``g = -inf`` on the blocked cells (and ghosts) of a search's answer: the repair's
+    sentinel (one pass, no mask array)."""
+    for p in range(g.size):
+        if not pfree[p]:
+            g[p] = -_INF
+
+
+@numba.njit(cache=True, nogil=True)
 def _apply_cost(pcost, pfree, starts, length, cost_flat, out, n):
     """Write the per-cell costs (1 on blocked cells) into ``pcost``; free cells whose cost
     changed are appended to ``out`` from ``n`` on.  Returns the new ``n``."""
