@@ -7,7 +7,7 @@ from fastapi import APIRouter, Request, Response
 import core
 from server import costs, grids, planning
 from server.bodies import openapi_body, parse, read_raw
-from server.deps import SettingsDep, grid_to_free
+from server.deps import grid_to_free
 from server.errors import error_responses
 from server.offload import json_bytes, json_response, planned
 from server.schemas import PlanManyRequest, PlanManyResponse, PlanRequest, PlanResponse
@@ -59,14 +59,16 @@ def _plan_json(raw: bytes, settings) -> bytes:
     responses=error_responses(413, 422),
     openapi_extra=openapi_body(PlanRequest),
 )
-async def plan(request: Request, settings: SettingsDep) -> Response:
+async def plan(request: Request) -> Response:
     """Plan a path on ``grid`` from ``start`` to ``goal`` (a cell, or a list of cells: the
     cheapest) with the oscillatory field, on per-cell ``cost`` when given.
 
     An unreachable goal is not an error: ``reached`` is false and ``reason`` says why.
     """
+    # the settings straight from the app's state: a dependency costs FastAPI a second
+    # round of dependency solving on the loop, per request
     raw = await read_raw(request)
-    data = await planned(request, _plan_json, raw, settings)
+    data = await planned(request, _plan_json, raw, request.app.state.settings)
     return json_response(data)
 
 
@@ -99,9 +101,9 @@ def _plan_many_json(raw: bytes, settings) -> bytes:
     responses=error_responses(413, 422),
     openapi_extra=openapi_body(PlanManyRequest),
 )
-async def plan_many(request: Request, settings: SettingsDep) -> Response:
+async def plan_many(request: Request) -> Response:
     """Plan from each of ``starts`` to ``goal`` on one grid with one wave (many robots, one
     goal): the paths and costs of separate ``/api/plan`` calls, the engine run once."""
     raw = await read_raw(request)
-    data = await planned(request, _plan_many_json, raw, settings)
+    data = await planned(request, _plan_many_json, raw, request.app.state.settings)
     return json_response(data)
