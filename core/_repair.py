@@ -87,11 +87,11 @@ REPAIR_FLOOR = 256  # ... plus this many visits (small maps always repair)
 #: Every ``REPAIR_STEP`` of the free cells checked (at least ``REPAIR_STEP_MIN`` checks)
 #: the first phase projects its total (``_raise``: the queued cells' invalidation carried
 #: on to the largest distance) and gives up when that passes ``REPAIR_EARLY`` times the
-#: limit: an edit that cuts off much of the map costs a search and a few checks, not a
-#: search and the limit's worth of them.
-REPAIR_STEP = 1 / 256
+#: limit: an edit that cuts off much of the map costs a search and 1/32 of it, not a search
+#: and the limit's worth (a repair checking fewer than 1/32 of the cells never projects).
+REPAIR_STEP = 1 / 32
 REPAIR_STEP_MIN = 1024
-REPAIR_EARLY = 1.5
+REPAIR_EARLY = 2.0
 
 
 class IncrementalDistance:

@@ -93,7 +93,8 @@ def _raise(
     Gives up past ``limit`` checks, or early: every ``step`` checks it projects the checks
     still to come as if every cell queued carried its invalidation on out to the largest
     distance on the map, a cell per ``1 / inv_step`` of distance (a cut region's front
-    moving outwards), and past ``early`` projected checks in all it gives up then.
+    moving outwards; the small fronts of boxes and scattered cells have mostly died out by
+    the first ``step``), and past ``early`` projected checks in all it gives up then.
     Returns ``(checks, invalidated, len(bnd))``, or ``(-checks, 0, 0)`` when it gave up."""
     n = g.size
     nn = nbr.size
@@ -152,8 +153,8 @@ def _raise(
             due += step
             if gmax < 0.0:  # the largest distance (once: phase 1 only lowers it)
                 for q in range(n):
-                    if g[q] < _INF:
-                        gmax = max(gmax, g[q])
+                    gq = g[q]
+                    gmax = max(gmax, gq if gq < _INF else 0.0)
             rest = 0.0
             p = head
             for _ in range(count):

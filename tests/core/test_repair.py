@@ -10,7 +10,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from core import METRIC_PRESETS, IncrementalDistance, exact_distance
-from core._repair import REPAIR_EARLY, REPAIR_LIMIT, REPAIR_STEP_MIN
+from core._repair import REPAIR_LIMIT, REPAIR_STEP, REPAIR_STEP_MIN
 
 
 @st.composite
@@ -185,19 +185,21 @@ def test_a_repair_past_its_limit_searches_from_scratch():
     np.testing.assert_array_equal(field.distance, exact_distance(free, (0, 0)))
 
 
-def test_a_repair_cutting_off_much_of_the_map_gives_up_at_its_first_projection():
+def test_a_repair_cutting_off_much_of_the_map_gives_up_at_a_projection():
     # a wall across the map next to the goal, one door at its end: every cell behind it
-    # gets dearer.  At the first projection (REPAIR_STEP_MIN checks) the front is the
-    # wall's width, each cell of it carrying on to the far edge: far past the limit, so
-    # the repair searches then, having spent REPAIR_STEP_MIN checks, not the limit's worth
+    # gets dearer.  At the first projections (every REPAIR_STEP of the free cells checked)
+    # the queue is the wall's width, each cell of it carrying on to the far edge: far past
+    # the limit, so the repair searches then, long before it has checked the limit's worth
     side = 240
     free = np.ones((side, side), dtype=bool)
     goal = (0, side // 2)
     field = IncrementalDistance(free, goal)
     free[3, 1:] = False
     assert field.update(free=free) == free.size - (side - 1) and field.searched
-    limit = REPAIR_LIMIT["bfs"] * np.count_nonzero(free)
-    assert field.wasted == REPAIR_STEP_MIN < limit < REPAIR_EARLY * limit
+    n_free = np.count_nonzero(free)
+    step = max(int(REPAIR_STEP * n_free), REPAIR_STEP_MIN)
+    limit = REPAIR_LIMIT["bfs"] * n_free
+    assert field.wasted in (step, 2 * step) and field.wasted < limit / 2
     np.testing.assert_array_equal(field.distance, exact_distance(free, goal))
     # the same edit undone lowers the cells (phase 1 checks nothing): a repair
     free[3, 1:] = True
