@@ -28,7 +28,7 @@ cells: the table gives both (``changed``: cells whose distance changed; ``popped
 cells the repair visited, ``IncrementalDistance.popped``).  Every changed distance costs
 the repair about two neighbourhood scans (some 6 BFS visits), so 10x over a BFS needs
 ``changed`` under a fiftieth of the map.  A repair whose first phase checks more than 1/6
-(BFS metrics) or 1/2 (Dijkstra) of the free cells, or projects it will check twice
+(BFS metrics) or 2/3 (Dijkstra) of the free cells, or projects it will check 1.5 times
 that, or an edit changing more, searches from scratch instead
 (``IncrementalDistance.repair_limit``): ``searched`` rows cost a search plus the abandoned
 start (``wasted``: the support checks done before giving up).

@@ -82,7 +82,7 @@ _INF = np.inf
 #: (benchmarks/bench_repair.py): a support check and a settled cell cost some 6 visits of
 #: a BFS (where every move costs the same) and about 1.3 visits of a Dijkstra search, so
 #: past these a repair no longer wins.
-REPAIR_LIMIT = {"bfs": 1 / 6, "dijkstra": 1 / 2}
+REPAIR_LIMIT = {"bfs": 1 / 6, "dijkstra": 2 / 3}
 REPAIR_FLOOR = 256  # ... plus this many visits (small maps always repair)
 #: Every ``REPAIR_STEP`` of the free cells checked (at least ``REPAIR_STEP_MIN`` checks)
 #: the first phase projects its total (``_raise``: the queued cells' invalidation carried
@@ -91,7 +91,7 @@ REPAIR_FLOOR = 256  # ... plus this many visits (small maps always repair)
 #: and the limit's worth (a repair checking fewer than 1/32 of the cells never projects).
 REPAIR_STEP = 1 / 32
 REPAIR_STEP_MIN = 1024
-REPAIR_EARLY = 2.0
+REPAIR_EARLY = 1.5
 
 
 class IncrementalDistance:
@@ -117,7 +117,7 @@ class IncrementalDistance:
     repair_limit : float
         A repair whose first phase checks more than this fraction of the free cells (plus
         ``REPAIR_FLOOR``), or an edit changing more, gives up and searches from scratch
-        (default from :data:`REPAIR_LIMIT`: 1/6 where every move costs the same, 1/2 where
+        (default from :data:`REPAIR_LIMIT`: 1/6 where every move costs the same, 2/3 where
         the search is Dijkstra; 0 = always search, inf = never).  It also gives up early
         when a projection of its first phase's total (every :data:`REPAIR_STEP` of the
         free cells checked) passes :data:`REPAIR_EARLY` times that.

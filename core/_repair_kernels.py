@@ -32,17 +32,17 @@ def _diff_grid(old8, new8, old64, new64, starts, length, pfree, out):
             lo, hi = 8 * w, 8 * w + 8
         else:
             lo, hi = 8 * old64.size, old8.size
-        for i in range(lo, hi):
-            if old8[i] == new8[i]:
-                continue
-            old8[i] = new8[i]
+        for i in range(lo, hi):  # branch-free: in a word that differs, which bytes do is noise
             while i >= (run + 1) * length:
                 run += 1
             p = starts[run] + i - run * length
-            pfree[p] = new8[i] != 0
-            freed += new8[i] != 0
+            now = new8[i] != 0
+            flip = (old8[i] != 0) != now
+            old8[i] = new8[i]
+            pfree[p] = now
+            freed += flip & now
             out[n] = p
-            n += 1
+            n += flip
     return n, 2 * freed - n
 
 
@@ -51,8 +51,7 @@ def _mark_blocked(g, pfree):
     """``g = -inf`` on the blocked cells (and ghosts) of a search's answer: the repair's
     sentinel (one pass, no mask array)."""
     for p in range(g.size):
-        if not pfree[p]:
-            g[p] = -_INF
+        g[p] = g[p] if pfree[p] else -_INF  # (a select, not a branch: obstacles are noise)
 
 
 @numba.njit(cache=True, nogil=True)
