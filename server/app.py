@@ -26,6 +26,7 @@ from fastapi.staticfiles import StaticFiles
 from experiments import ExperimentRuns
 from server import __version__, bodies, errors, memory, offload
 from server.db import Database
+from server.fastplan import PlanShortcut
 from server.library import PAPER_DEMO, MapLibrary
 from server.limits import BodyLimit
 from server.routers import arm, experiments, health, map_files, maps, plan, sessions
@@ -216,6 +217,7 @@ def create_app(
 
     _docs(app)
     _openapi_with_raw_bodies(app)
+    app.add_middleware(PlanShortcut)  # innermost of ours: every check outside still applies
     app.add_middleware(
         BodyLimit,
         max_bytes=settings.max_body_bytes,

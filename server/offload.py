@@ -30,8 +30,13 @@ DISCONNECT_POLL_SECONDS = 0.25
 
 async def planned(request: Request, fn, /, *args, **kwargs):
     """``fn(*args, **kwargs)`` in the plan pool, in arrival order."""
+    return await in_plan_pool(request.app, fn, *args, **kwargs)
+
+
+async def in_plan_pool(app, fn, /, *args, **kwargs):
+    """:func:`planned` for ``app`` itself (``server.fastplan`` has no ``Request``)."""
     loop = asyncio.get_running_loop()
-    return await loop.run_in_executor(request.app.state.plan_pool, partial(fn, *args, **kwargs))
+    return await loop.run_in_executor(app.state.plan_pool, partial(fn, *args, **kwargs))
 
 
 def plan_pool() -> ThreadPoolExecutor:
