@@ -29,7 +29,7 @@ cells the repair visited, ``IncrementalDistance.popped``).  Every changed distan
 the repair about two neighbourhood scans (some 6 BFS visits), so 10x over a BFS needs
 ``changed`` under a fiftieth of the map.  A repair whose first phase checks more than 1/6
 (BFS metrics) or 2/3 (Dijkstra) of the free cells, or projects it will check 1.5 times
-that, or an edit changing more, searches from scratch instead
+that, or an edit changing half as many cells, searches from scratch instead
 (``IncrementalDistance.repair_limit``): ``searched`` rows cost a search plus the abandoned
 start (``wasted``: the support checks done before giving up).
 

@@ -78,7 +78,7 @@ __all__ = ["IncrementalDistance"]
 
 _INF = np.inf
 #: A repair whose first phase checks more cells than this fraction of the free cells (or
-#: an edit changing more) gives up and searches from scratch.  Measured at 1024²
+#: an edit changing half as many) gives up and searches from scratch.  Measured at 1024²
 #: (benchmarks/bench_repair.py): a support check and a settled cell cost some 6 visits of
 #: a BFS (where every move costs the same) and about 1.3 visits of a Dijkstra search, so
 #: past these a repair no longer wins.
@@ -116,7 +116,7 @@ class IncrementalDistance:
         Whether the last :meth:`update` gave up repairing and searched from scratch.
     repair_limit : float
         A repair whose first phase checks more than this fraction of the free cells (plus
-        ``REPAIR_FLOOR``), or an edit changing more, gives up and searches from scratch
+        ``REPAIR_FLOOR``), or an edit changing half as many, gives up and searches from scratch
         (default from :data:`REPAIR_LIMIT`: 1/6 where every move costs the same, 2/3 where
         the search is Dijkstra; 0 = always search, inf = never).  It also gives up early
         when a projection of its first phase's total (every :data:`REPAIR_STEP` of the
@@ -396,7 +396,7 @@ class IncrementalDistance:
         limit = big if limit >= 2**62 else int(limit)
         early = float(big) if early >= 2**62 else early
         step = max(int(REPAIR_STEP * lat.n_free), self._step_min)
-        if cells.size > limit:  # more cells edited than the repair may check: search at once
+        if 2 * cells.size > limit:  # each edited cell queues about two checks: search at once
             self._search()
             self.searched = True
             self.popped = lat.n_free
