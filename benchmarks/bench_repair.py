@@ -2,7 +2,10 @@
 the two-phase support/lower repair) against planning them again from scratch
 (``core.exact_distance``), in one run.
 
-Run: ``.venv/bin/python -m benchmarks.bench_repair [--side 1024] [--repeat 3] [--quick]``
+Run: ``.venv/bin/python -m benchmarks.bench_repair [--side 1024] [--repeat 3] [--quick]
+[--kinds box,block,blobs,scatter,sensor] [--fractions 0.01,0.1,0.5] [--seeds 1]``
+(``--seeds N``: the maps and edits of seeds ``0 .. N-1``, one row each; a seed ``s`` is the
+map's and ``s + 1`` the edit's)
 
 Maps, ``side``²: ``random`` (20 % seeded random obstacles, ``core.random_map``) and
 ``building`` (a floor plan of rooms, doors and pillars: a storey of
@@ -164,26 +167,38 @@ def main(argv=None) -> None:
     parser.add_argument("--side", type=int, default=1024)
     parser.add_argument("--repeat", type=int, default=3)
     parser.add_argument("--quick", action="store_true", help="256², one repeat")
+    parser.add_argument("--kinds", default=",".join(("box", *KINDS)), help="comma-separated")
+    parser.add_argument(
+        "--fractions", default=",".join(map(str, FRACTIONS)), help="comma-separated, e.g. 0.001"
+    )
+    parser.add_argument("--seeds", type=int, default=1, help="maps and edits of seeds 0..N-1")
     args = parser.parse_args(argv)
     side, repeat = (256, 1) if args.quick else (args.side, args.repeat)
+    kinds = [k for k in args.kinds.split(",") if k]
+    unknown = sorted(set(kinds) - {"box", *KINDS})
+    if unknown:
+        parser.error(f"--kinds: unknown {unknown}; choose from box, {', '.join(KINDS)}")
+    fractions = [float(f) for f in args.fractions.split(",") if f]
     load = " ".join(f"{v:.1f}" for v in os.getloadavg())
     print(f"repair vs exact_distance from scratch, {side}², best of {repeat}; load {load}")
     head = "map       metric     kind     edit  flipped  changed   popped   wasted"
-    head += "  repair ms  full ms  speedup"
+    head += "  repair ms  full ms  speedup" + ("  seed" if args.seeds > 1 else "")
     print(head)
     for name in MAPS:
         for metric in METRICS:
-            for kind in ("box", *KINDS):
-                for fraction in (0.0,) if kind == "box" else FRACTIONS:
-                    r = case(name, side, metric, fraction, kind, repeat)
-                    popped = "searched" if r["searched"] else str(r["popped"])
-                    edit = "box" if kind == "box" else f"{100 * r['fraction']:.0f} %"
-                    print(
-                        f"{r['map']:<9} {r['metric']:<10} {r['kind']:<8} {edit:>4} "
-                        f"{r['flipped']:>8} {r['changed']:>8} {popped:>8} {r['wasted']:>8} "
-                        f"{r['repair_ms']:>10.2f} {r['full_ms']:>8.2f} {r['speedup']:>7.1f}x",
-                        flush=True,
-                    )
+            for kind in kinds:
+                for fraction in (0.0,) if kind == "box" else fractions:
+                    for seed in range(args.seeds):
+                        r = case(name, side, metric, fraction, kind, repeat, seed)
+                        popped = "searched" if r["searched"] else str(r["popped"])
+                        edit = "box" if kind == "box" else f"{100 * r['fraction']:.3g} %"
+                        print(
+                            f"{r['map']:<9} {r['metric']:<10} {r['kind']:<8} {edit:>4} "
+                            f"{r['flipped']:>8} {r['changed']:>8} {popped:>8} {r['wasted']:>8} "
+                            f"{r['repair_ms']:>10.2f} {r['full_ms']:>8.2f} {r['speedup']:>7.1f}x"
+                            + (f"  {seed:>4}" if args.seeds > 1 else ""),
+                            flush=True,
+                        )
     print("load average after:", " ".join(f"{v:.1f}" for v in os.getloadavg()))
 
 
