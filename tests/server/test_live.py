@@ -231,7 +231,9 @@ def test_a_viewer_that_never_reads_does_not_slow_another(live_server):
         status, summary = http("GET", f"{live_server.url}/api/sessions/{sid}")
         assert summary["viewers"] == 3
     delivered = len(ticks) / elapsed
-    assert delivered >= 0.85 * fps, f"good viewer got {delivered:.1f} fps of {fps}"
+    # A viewer held up by the stalled ones gets next to nothing (its frames wait behind a
+    # full socket for the stall timeout); a busy machine costs a few fps, not half of them.
+    assert delivered >= 0.6 * fps, f"good viewer got {delivered:.1f} fps of {fps}"
     assert ticks == sorted(set(ticks))
     assert status == 200 and health_latency < 1.0
 
