@@ -406,12 +406,14 @@ class IncrementalDistance:
             self._seen.fill(0)
             self._stamp = 2
         common = (lat.pfree, lat.canon, lat.wrap)
-        # the hot kernels are compiled apart for a flat grid (canon None) and without
-        # per-cell costs (pcost None): no test of either in their inner loops
+        # the hot kernels are compiled apart for a flat grid (canon None), without per-cell
+        # costs (pcost None) and with corner cutting (sides None): no such tests inside
         bare = (lat.pfree, lat.canon if lat.wrap else None)
         pcost = self._pcost if self._percell else None
         moves = (self._off, self._side_start, self._side_off, self._cost)
-        near = (self._nbr, self._fcost, self._bcost, self._nside_start, self._nside_off)
+        sides = self._nside_off if self._nside_off.size else None
+        fast_sides = self._side_off if self._side_off.size else None
+        near = (self._nbr, self._fcost, self._bcost, self._nside_start, sides)
         checks, _, nb = _raise(
             *bare, lat.offsets, *near, pcost, self._isgoal, self._g, cells, self._ring,
             self._inq, self._bnd, self._seen, self._stamp - 1, limit, early, step,
@@ -427,10 +429,12 @@ class IncrementalDistance:
                 self._bnd, nb, self._seen, self._stamp, inv,
             )  # fmt: skip
             if queue == "bfs":
-                settled = _lower_fifo(*bare, *moves[:3], self._unit, self._g, seeds, self._ring)
+                fifo = (self._off, self._side_start, fast_sides, self._unit, self._g, seeds)
+                settled = _lower_fifo(*bare, *fifo, self._ring)
             elif queue == "buckets":
                 lists = self._scratch("_nxt", "_prv", "_queued")
-                settled = _lower_buckets(*bare, *moves, pcost, self._g, seeds, inv, cmax, *lists)
+                fast = (self._off, self._side_start, fast_sides, self._cost, pcost, self._g)
+                settled = _lower_buckets(*bare, *fast, seeds, inv, cmax, *lists)
             else:
                 heap = self._scratch("_heap", "_pos")
                 costs = (self._pcost, self._percell, self._g, seeds)

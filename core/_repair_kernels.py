@@ -83,11 +83,11 @@ def _raise(
 
     One scan over a checked cell ``v``'s neighbours ``v + nbr[i]`` (the Moore moves ``v``
     or its neighbour may make: ``fcost[i]`` the cost of ``v``'s move there, ``bcost[i]``
-    of the move back, inf if not allowed; ``side_start``/``side_off`` over the Moore
-    moves, as ``moore``) finds at once whether one supports it, which rely on it and
-    which are valid.  The cells an invalidated cell moves to that were valid then go to
-    ``bnd``, each once (``seen`` set to ``stamp``): those still valid at the end are
-    phase 2's way back in.
+    of the move back, inf if not allowed; ``side_start``/``side_off`` the cells on the
+    way of each, ``side_off`` None with corner cutting) finds at once whether one
+    supports it, which rely on it and which are valid.  The cells an invalidated cell
+    moves to that were valid then go to ``bnd``, each once (``seen`` set to ``stamp``):
+    those still valid at the end are phase 2's way back in.
 
     Gives up past ``limit`` checks, or early: every ``step`` checks it projects the checks
     still to come as if every cell queued carried its invalidation on out to the largest
@@ -97,7 +97,7 @@ def _raise(
     Returns ``(checks, invalidated, len(bnd))``, or ``(-checks, 0, 0)`` when it gave up."""
     n = g.size
     nn = nbr.size
-    corner = side_off.size > 0
+    corner = side_off is not None  # None: corner cutting (compiled apart: no test below)
     head = 0
     tail = 0
     count = 0
@@ -175,7 +175,7 @@ def _raise(
                 m = canon[m]
             gm = g[m]
             ok = (gm >= 0.0) & (gm + fcost[i] * (pcost[m] if pcost is not None else 1.0) <= gv)
-            if corner and ok:
+            if side_off is not None and ok:
                 ok = _sides_free(pfree, v, 1, i, side_start, side_off)
             supported |= ok
             valid = (gm >= 0.0) & (gm < _INF)
@@ -306,7 +306,6 @@ def _lower_fifo(pfree, canon, off, side_start, side_off, unit, g, seeds, queue):
     Returns the cells settled."""
     n = queue.size
     nm = off.size
-    corner = side_off.size > 0
     keys = np.empty(seeds.size)
     for i in range(seeds.size):
         keys[i] = g[seeds[i]]
@@ -329,7 +328,9 @@ def _lower_fifo(pfree, canon, off, side_start, side_off, unit, g, seeds, queue):
             k = u - off[j]  # k moves to u (blocked: -inf, goals: 0, never lowered)
             if canon is not None:
                 k = canon[k]
-            if nk < g[k] and (not corner or _sides_free(pfree, u, -1, j, side_start, side_off)):
+            if nk < g[k] and (
+                side_off is None or _sides_free(pfree, u, -1, j, side_start, side_off)
+            ):
                 g[k] = nk
                 queue[tail] = k
                 tail = tail + 1 if tail + 1 < n else 0
@@ -347,7 +348,6 @@ def _lower_buckets(
     entries; ``queued`` all False on entry and on exit); the seeds (sorted by bucket)
     enter when the queue reaches their bucket.  Returns the cells settled."""
     nm = off.size
-    corner = side_off.size > 0
     nbk = int(cmax * inv) + 2
     first = np.full(nbk, -1, dtype=np.int64)
     keys = np.empty(seeds.size)
@@ -389,7 +389,9 @@ def _lower_buckets(
                 if canon is not None:
                     k = canon[k]
                 nk = gu + cost[j] * cu
-                if nk < g[k] and (not corner or _sides_free(pfree, u, -1, j, side_start, side_off)):
+                if nk < g[k] and (
+                    side_off is None or _sides_free(pfree, u, -1, j, side_start, side_off)
+                ):
                     t = int(nk * inv) % nbk
                     if queued[k]:
                         t0 = int(g[k] * inv) % nbk
