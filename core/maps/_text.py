@@ -39,17 +39,18 @@ def rows_to_free(rows: Sequence[str]) -> np.ndarray | None:
     if isinstance(rows, str) or len(rows) == 0:
         return None
     try:  # C loops: a 256-row grid in ~20 us instead of ~300 us of per-row checks
-        widths = set(map(len, rows))
+        widths = list(map(len, rows))
         data = "".join(rows).encode("ascii")  # TypeError unless every row is a str
     except (TypeError, UnicodeEncodeError):
         return None
-    width = len(rows[0])
-    if width == 0 or len(widths) != 1:
+    width = widths[0]
+    if width == 0 or widths.count(width) != len(widths):
         return None
     codes = np.frombuffer(data, dtype=np.uint8)
     free = codes == _FREE
     known = np.count_nonzero(free) + np.count_nonzero(codes == _HASH)
-    if known + np.count_nonzero(codes == _AT) != codes.size:
+    # "@" counted only when "." and "#" leave cells over (format_rows writes no "@")
+    if known != codes.size and known + np.count_nonzero(codes == _AT) != codes.size:
         return None
     return free.reshape(len(rows), width)
 
