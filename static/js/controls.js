@@ -282,8 +282,10 @@ export class Controls {
   // ---- model -> controls ----
   showPlaying() {
     const play = $("btn-play");
-    play.dataset.playing = String(this.model.playing); // the CSS shows "Play" or "Pause"
-    play.setAttribute("aria-pressed", String(this.model.playing));
+    const playing = String(this.model.playing);
+    // written only when it changes (every status event of a paint would restyle the button)
+    if (play.dataset.playing !== playing) play.dataset.playing = playing; // the CSS shows "Play" or "Pause"
+    if (play.getAttribute("aria-pressed") !== playing) play.setAttribute("aria-pressed", playing);
   }
 
   onChange(what) {

@@ -14,6 +14,14 @@ import { SessionModel } from "./session.js";
 import { Stats } from "./stats.js";
 
 const $ = (id) => document.getElementById(id);
+// Written only when they change: a paint's events come many times a second, and each
+// write (even of the same value) makes the browser restyle, lay out and repaint.
+const setData = (el, key, value) => {
+  if (el.dataset[key] !== value) el.dataset[key] = value;
+};
+const setText = (el, text) => {
+  if (el.textContent !== text) el.textContent = text;
+};
 
 const model = new SessionModel();
 model.onError = (text, kind = "error") => notify(text, kind);
@@ -45,28 +53,36 @@ function syncRenderer() {
     mode: effectiveMode(),
   }, { cells });
 }
+let shownMovers = null; // what the map shows of the movers and of the server's robot
+let shownRobot = null;
 model.addEventListener("change", (e) => {
+  // (every edit event of a paint repeats the movers and the robot: the map is drawn again
+  // only when they changed)
   if (e.detail === "movers") {
+    const movers = JSON.stringify(model.movers || []);
     renderer.movers = model.movers;
-    renderer.request();
-    document.body.dataset.movers = JSON.stringify(model.movers || []);
+    if (movers !== shownMovers) renderer.request();
+    shownMovers = movers;
+    setData(document.body, "movers", movers);
   }
   if (e.detail === "robot") {
     const robot = model.robot;
     // a 3-D session's robot shows on its own slice only
     const shown = robot && model.volume ? model.onSlice(robot.cell) : robot?.cell;
     renderer.serverRobot = robot && shown ? { ...robot, cell: shown } : null;
-    renderer.request();
-    document.body.dataset.robot = robot ? `${robot.cell.join(",")}:${robot.state}` : "";
+    const drawn = JSON.stringify(renderer.serverRobot && [shown, robot.state]);
+    if (drawn !== shownRobot) renderer.request();
+    shownRobot = drawn;
+    setData(document.body, "robot", robot ? `${robot.cell.join(",")}:${robot.state}` : "");
     const walking = robot && (robot.state === "walking" || robot.state === "blocked");
-    $("btn-robot").textContent = walking ? "Robot stop" : "Robot walk";
+    setText($("btn-robot"), walking ? "Robot stop" : "Robot walk");
   }
   if (e.detail === "plan" && !model.plan) renderer.startWalk(null);
   if (["grid", "cost", "markers", "sta", "lta", "plan"].includes(e.detail)) syncRenderer();
   else if (e.detail === "status" && renderer.model && renderer.model.mode !== effectiveMode()) {
     syncRenderer();
   }
-  if (e.detail === "grid") document.body.dataset.size = `${model.grid.height}x${model.grid.width}`;
+  if (e.detail === "grid") setData(document.body, "size", `${model.grid.height}x${model.grid.width}`);
   if (e.detail === "volume") {
     showSlice();
     if (model.robot) model.emit("robot"); // the robot on the new slice (or off it)

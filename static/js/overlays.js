@@ -1,7 +1,17 @@
 // What the map draws over its cells, one layer each: grid lines (zoomed in), the planned
 // path, the early stops, the start and goal markers, the walking robot. A layer is
-// `{ name, draw(ctx, renderer, size) }`; the renderer draws LAYERS in order (render.js
-// `addLayer` puts new ones, e.g. a cost layer or moving obstacles, among them).
+// `{ name, draw(ctx, renderer, size), boxes(renderer) }`; the renderer draws LAYERS in order
+// (render.js `addLayer` puts new ones, e.g. a cost layer or moving obstacles, among them).
+// `boxes` gives the canvas rectangles [x0, y0, x1, y1] (CSS pixels) its drawing covers: a
+// paint redraws only its part of the canvas unless that touches one (an antialiased shape
+// drawn under a clip comes out a shade different); null, or no `boxes`: anywhere (the
+// canvas is then redrawn whole).
+
+// The square of half-side `half` around a cell's centre.
+const around = (r, cell, half) => {
+  const [x, y] = r.center(cell);
+  return [x - half, y - half, x + half, y + half];
+};
 
 const marker = (ctx, r, cell, color, shape) => {
   if (!cell) return;
@@ -32,6 +42,7 @@ const cross = (ctx, r, cell, color) => {
 
 export const gridLines = {
   name: "grid-lines",
+  boxes: (r) => (r.view.scale < 10 ? [] : null), // (drawn zoomed in: all over the view)
   draw(ctx, r, { w, h }) {
     const g = r.model.grid;
     const v = r.view;
@@ -59,6 +70,17 @@ export const gridLines = {
 
 export const pathLayer = {
   name: "path",
+  boxes(r) {
+    const path = r.model.path;
+    if (!path || path.length < 2) return [];
+    let [x0, y0, x1, y1] = [Infinity, Infinity, -Infinity, -Infinity];
+    for (const cell of path) {
+      const [x, y] = r.center(cell);
+      [x0, y0, x1, y1] = [Math.min(x0, x), Math.min(y0, y), Math.max(x1, x), Math.max(y1, y)];
+    }
+    const pad = Math.max(5, r.view.scale * 0.42) / 2 + 2;
+    return [[x0 - pad, y0 - pad, x1 + pad, y1 + pad]];
+  },
   draw(ctx, r) {
     const path = r.model.path;
     if (!path || path.length < 2) return;
@@ -84,6 +106,7 @@ export const pathLayer = {
 
 export const stopsLayer = {
   name: "stops",
+  boxes: (r) => (r.model.stops || []).map((s) => around(r, s, Math.max(6, r.view.scale * 0.45) + 3)),
   draw(ctx, r) {
     for (const s of r.model.stops || []) cross(ctx, r, s, "#f2c14e");
   },
@@ -93,6 +116,12 @@ export const stopsLayer = {
 // a goal with an index moves that goal; without one it stands for the only goal).
 export const markersLayer = {
   name: "markers",
+  boxes(r) {
+    const m = r.model;
+    const half = Math.max(14, r.view.scale * 0.9) / 2 + 2;
+    const cells = [m.start, m.goal, ...(m.goals || []), r.preview?.cell].filter(Boolean);
+    return cells.map((cell) => around(r, cell, half));
+  },
   draw(ctx, r) {
     const m = r.model;
     const p = r.preview;
@@ -107,6 +136,10 @@ export const markersLayer = {
 
 export const robotLayer = {
   name: "robot",
+  boxes(r) {
+    const pos = r.walkPosition();
+    return pos ? [around(r, pos.cell, Math.max(6, r.view.scale * 0.36) + 16)] : []; // + its glow
+  },
   draw(ctx, r) {
     const pos = r.walkPosition();
     if (!pos) return;
@@ -129,6 +162,7 @@ export const robotLayer = {
 // Moving obstacles (POST /api/sessions/{id}/movers): rectangles, from the movers events.
 export const moversLayer = {
   name: "movers",
+  boxes: (r) => (r.movers?.length || r.moverPreview ? null : []), // arrows: redraw it all
   draw(ctx, r) {
     const movers = r.movers;
     if ((!movers || !movers.length) && !r.moverPreview) return;
@@ -185,6 +219,10 @@ const ROBOT_COLORS = { walking: "#5ad1ff", reached: "#4cd38a", blocked: "#ff5d73
 
 export const serverRobotLayer = {
   name: "server-robot",
+  boxes(r) {
+    const robot = r.serverRobot;
+    return robot?.cell ? [around(r, robot.cell, Math.max(6, r.view.scale * 0.42) + 3)] : [];
+  },
   draw(ctx, r) {
     const robot = r.serverRobot;
     if (!robot || !robot.cell) return;

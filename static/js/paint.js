@@ -53,7 +53,9 @@ export class Painter {
   down(e) {
     const m = this.model;
     if (!m.grid) return;
-    this.canvas.focus({ preventScroll: true });
+    // focused as a click focuses (no focus ring: that is for keyboard focus; a ring around
+    // the map also made every later frame composite a map-sized layer more)
+    this.canvas.focus({ preventScroll: true, focusVisible: false });
     const [x, y] = this.point(e);
     this.hoverCell = this.renderer.cellAt(x, y);
     if (e.button === 1 || e.button === 2 || this.tool === "pan") {
@@ -206,7 +208,7 @@ export class Painter {
     this.hoverCell = cell;
     const m = this.model;
     if (!cell || !m.grid || !m.grid.inside(cell[0], cell[1])) {
-      this.hover.textContent = "";
+      this.setHover("");
       return;
     }
     const [r, c] = cell;
@@ -218,6 +220,12 @@ export class Painter {
     if (sameCell(cell, m.start)) text += " · start";
     if (m.goals.some((g) => sameCell(cell, g))) text += " · goal";
     if (m.lta && m.grid.free[k]) text += ` · LTA ${+m.lta[k].toFixed(3)}`;
-    this.hover.textContent = text;
+    this.setHover(text);
+  }
+
+  // The read-out, written only when it changes (a move within a cell, or a paint's events,
+  // would otherwise make the browser lay it out and repaint it again).
+  setHover(text) {
+    if (this.hover.textContent !== text) this.hover.textContent = text;
   }
 }

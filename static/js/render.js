@@ -84,6 +84,18 @@ function unionBox(a, b) {
   return { r0: Math.min(a.r0, b.r0), c0: Math.min(a.c0, b.c0), r1: Math.max(a.r1, b.r1), c1: Math.max(a.c1, b.c1) };
 }
 
+const sameCell = (a, b) => a === b || (!!a && !!b && a[0] === b[0] && a[1] === b[1]);
+const sameCells = (a, b) =>
+  a === b || (!!a && !!b && a.length === b.length && a.every((c, i) => sameCell(c, b[i])));
+
+// Whether two models draw the same map and overlays (the surfaces' pixels aside).
+function sameLook(a, b) {
+  if (!a) return false;
+  for (const k of ["grid", "cost", "lta", "ltaMax", "mode", "path"]) if (a[k] !== b[k]) return false;
+  return sameCell(a.start, b.start) && sameCell(a.goal, b.goal) && sameCells(a.goals, b.goals) &&
+    sameCells(a.stops, b.stops);
+}
+
 // Side of one canvas tile [cells]. A paint uploads into the tiles it touches only: on one
 // 4096 x 4096 canvas every change made the (software) GPU copy the whole 64 MB texture
 // before drawing it again, ~100-500 ms a paint move.
@@ -222,6 +234,13 @@ class Surface {
   get dirty() {
     return this.full || this.boxes.size > 0;
   }
+
+  // The box of the cells left to upload (null: none).
+  bounds() {
+    let box = null;
+    for (const part of this.boxes.values()) box = unionBox(box, part);
+    return box;
+  }
 }
 
 export class Renderer {
@@ -237,6 +256,9 @@ export class Renderer {
     this.preview = null; // { which: "start" | "goal", cell, index } while the painter drags a marker
     this.layers = [...LAYERS];
     this.composed = { full: 0, partial: 0, cells: 0 }; // compositions so far (tests, benchmarks)
+    this.draws = { full: 0, partial: 0 }; // canvas redraws so far: whole, or a painted box only
+    this.damage = null; // what the next draw redraws: null, "all" or a box of cells
+    this.drawn = null; // the view the canvas shows
     this.pending = false;
     this.fitted = false;
     this.autoFit = true; // until the user zooms or pans, resizes re-fit the map
@@ -289,6 +311,7 @@ export class Renderer {
     const keep = (keys) => old && keys.every((k) => old[k] === model[k]);
     const sta = this.wavesOf(model);
     const parity = sta ? sta.tick & 1 : 0;
+    const before = this.surface;
     let shown = this.surfaces[parity];
     const other = this.surfaces[1 - parity];
     if (!shown && other && fewChanges(other.sta, sta, g)) {
@@ -316,7 +339,13 @@ export class Renderer {
       }
       surface.sta = sta;
     }
-    this.request();
+    // A model that shows what is shown already (the echo of the page's own paint, a frame
+    // equal to the one before) draws nothing again: each redraw of the map canvas costs the
+    // (software) GPU a full copy and composite of it.
+    // A paint (or a frame) that changed some cells and nothing else redraws their part of the
+    // canvas only.
+    if (surface !== before || surface.full || !sameLook(old, model)) this.request();
+    else if (surface.dirty) this.requestCells(surface.bounds());
   }
 
   invalidateBox(box) {
@@ -329,7 +358,19 @@ export class Renderer {
     this.request();
   }
 
+  // Redraw the whole canvas on the next animation frame.
   request() {
+    this.damage = "all";
+    this.schedule();
+  }
+
+  // Redraw the canvas over cells box { r0, c0, r1, c1 } only (unless more is asked for).
+  requestCells(box) {
+    if (this.damage !== "all") this.damage = unionBox(this.damage, box);
+    this.schedule();
+  }
+
+  schedule() {
     if (this.pending) return;
     this.pending = true;
     requestAnimationFrame(() => {
@@ -480,20 +521,85 @@ export class Renderer {
     const m = this.model;
     const ctx = this.ctx;
     const { w, h, dpr } = this.size;
+    const clip = this.clipOf(this.damage);
+    this.damage = null;
     ctx.setTransform(1, 0, 0, 1, 0, 0);
+    if (clip) {
+      ctx.save();
+      ctx.beginPath();
+      ctx.rect(clip.x, clip.y, clip.w, clip.h);
+      ctx.clip();
+    }
     ctx.fillStyle = "#090b10";
     ctx.fillRect(0, 0, this.canvas.width, this.canvas.height);
-    if (!m?.grid || !this.surface) return;
-    if (this.surface.dirty) this.composeDirty();
-    const g = m.grid;
+    if (m?.grid && this.surface) {
+      if (this.surface.dirty) this.composeDirty();
+      const g = m.grid;
+      const v = this.view;
+      ctx.setTransform(dpr, 0, 0, dpr, 0, 0);
+      ctx.imageSmoothingEnabled = false;
+      this.drawCells(ctx, v, g, w, h, dpr);
+      ctx.strokeStyle = "#2a3345";
+      ctx.lineWidth = 1;
+      ctx.strokeRect(v.ox - 0.5, v.oy - 0.5, g.width * v.scale + 1, g.height * v.scale + 1);
+      for (const layer of this.layers) layer.draw(ctx, this, { w, h });
+    }
+    if (clip) ctx.restore();
+    this.drawn = { ...this.view, ...this.size, surface: this.surface, canvas: [this.canvas.width, this.canvas.height] };
+    this.draws[clip ? "partial" : "full"] += 1;
+  }
+
+  // The canvas rectangle (device pixels) to redraw for damage `box` (cells), or null: the
+  // whole canvas (anything else changed since the last draw, or the box covers much of it).
+  // Everything is drawn again inside it, overlays too, so its pixels are those of a full
+  // redraw; a view zoomed out far draws a mip's pixel over 2**s cells: whole blocks.
+  clipOf(box) {
+    const was = this.drawn;
     const v = this.view;
-    ctx.setTransform(dpr, 0, 0, dpr, 0, 0);
-    ctx.imageSmoothingEnabled = false;
-    this.drawCells(ctx, v, g, w, h, dpr);
-    ctx.strokeStyle = "#2a3345";
-    ctx.lineWidth = 1;
-    ctx.strokeRect(v.ox - 0.5, v.oy - 0.5, g.width * v.scale + 1, g.height * v.scale + 1);
-    for (const layer of this.layers) layer.draw(ctx, this, { w, h });
+    const { w, h, dpr } = this.size;
+    if (!box || box === "all" || !was || !this.surface || this.surface.full) return null;
+    if (was.surface !== this.surface || was.scale !== v.scale || was.ox !== v.ox || was.oy !== v.oy) return null;
+    if (was.w !== w || was.h !== h || was.dpr !== dpr) return null;
+    if (was.canvas[0] !== this.canvas.width || was.canvas[1] !== this.canvas.height) return null;
+    const f = 2 ** Math.max(0, ...this.surface.levels.filter((s) => v.scale * dpr * 2 ** s <= 1));
+    const r0 = Math.floor(box.r0 / f) * f;
+    const c0 = Math.floor(box.c0 / f) * f;
+    const r1 = Math.ceil(box.r1 / f) * f;
+    const c1 = Math.ceil(box.c1 / f) * f;
+    const pad = 2; // device pixels: rounding, and the 1-px border around the map
+    const device = ([a, b, c, d]) => [
+      Math.max(0, Math.floor(a * dpr) - pad),
+      Math.max(0, Math.floor(b * dpr) - pad),
+      Math.min(this.canvas.width, Math.ceil(c * dpr) + pad),
+      Math.min(this.canvas.height, Math.ceil(d * dpr) + pad),
+    ];
+    const [x0, y0, x1, y1] = device([
+      v.ox + c0 * v.scale, v.oy + r0 * v.scale, v.ox + c1 * v.scale, v.oy + r1 * v.scale,
+    ]);
+    if (x1 <= x0 || y1 <= y0) return { x: 0, y: 0, w: 0, h: 0 }; // off screen: nothing to draw
+    // An antialiased shape (a marker, the path, the map's border) drawn under a clip comes
+    // out a shade different at its edges: a part that touches one is redrawn whole.
+    const g = this.model?.grid;
+    if (!g) return null;
+    const [mx0, my0] = [v.ox - 1, v.oy - 1];
+    const [mx1, my1] = [v.ox + g.width * v.scale + 1, v.oy + g.height * v.scale + 1];
+    const shapes = [
+      [mx0, my0, mx1, my0 + 1], [mx0, my1 - 1, mx1, my1], // the border
+      [mx0, my0, mx0 + 1, my1], [mx1 - 1, my0, mx1, my1],
+    ];
+    for (const layer of this.layers) {
+      const boxes = layer.boxes ? layer.boxes(this) : null;
+      if (!boxes) return null;
+      shapes.push(...boxes);
+    }
+    for (const shape of shapes) {
+      const [a, b, c, e] = device(shape);
+      if (a < x1 && c > x0 && b < y1 && e > y0) return null;
+    }
+    // a big part of the canvas: redraw it all (a whole opaque redraw spares the browser
+    // keeping the old pixels)
+    if ((x1 - x0) * (y1 - y0) * 4 > this.canvas.width * this.canvas.height) return null;
+    return { x: x0, y: y0, w: x1 - x0, h: y1 - y0 };
   }
 
   // The visible cells only, tile by tile, from the smallest copy that still has a pixel per
@@ -550,8 +656,9 @@ export class Renderer {
 
   // ---- the walking robot ----
   startWalk(path, cellsPerSecond) {
+    const was = this.walk;
     this.walk = path && path.length ? { path, t0: performance.now(), cellsPerSecond } : null;
-    this.animate();
+    if (this.walk || was) this.animate(); // (no walk before nor after: nothing to draw again)
   }
 
   walkPosition() {

@@ -11,6 +11,7 @@ from tests.pagesupport import (
     BIG,
     LAPTOP,
     blank_rows,
+    cell_xy,
     click_cell,
     drag,
     get_session,
@@ -573,6 +574,86 @@ def test_a_paint_recomposes_only_the_painted_box_and_matches_a_full_composition(
         }"""
     )
     assert same
+    assert page.errors == []
+    page.context.close()
+
+
+# The canvas as drawn now against a full redraw: [pixels, pixels that differ, pixels that
+# differ and are not the full redraw's pixel one to the left, right, above or below]. (Where a
+# cell boundary falls within ~0.001 px of a pixel's centre, Skia's float32 sampling may put
+# it one pixel over when the draw is clipped: that pixel then shows the neighbouring cell.)
+CANVAS_VS_FULL_REDRAW = """async () => {
+  const r = window.neurofield.renderer;
+  const W = r.canvas.width;
+  const H = r.canvas.height;
+  const read = () => new Uint32Array(r.ctx.getImageData(0, 0, W, H).data.buffer);
+  const shown = read();
+  r.request();  // everything again
+  await new Promise((done) => requestAnimationFrame(() => setTimeout(done, 0)));
+  const full = read();
+  let differ = 0;
+  let unexplained = 0;
+  for (let k = 0; k < full.length; k++) {
+    if (shown[k] === full[k]) continue;
+    differ++;
+    const x = k % W;
+    const y = (k - x) / W;
+    const near = [[x - 1, y], [x + 1, y], [x, y - 1], [x, y + 1]].some(
+      ([a, b]) => a >= 0 && a < W && b >= 0 && b < H && full[b * W + a] === shown[k]);
+    if (!near) unexplained++;
+  }
+  return [full.length, differ, unexplained];
+}"""
+
+
+@pytest.mark.parametrize("wheel", [1, -4])
+def test_a_stroke_redraws_only_its_part_of_the_canvas_and_matches_a_full_redraw(
+    browser, live_server, wheel
+):
+    # Each paint move redraws the canvas over the painted cells only (a whole-canvas redraw
+    # costs the browser's GPU a copy and composite of it per move); the server's echo of the
+    # paint, its edit event and frame draw nothing again. What the canvas shows must be what
+    # a full redraw shows, zoomed out (the map drawn from its half-size copies: the redrawn
+    # part covers whole 2 x 2 blocks) and zoomed in.
+    height, width = 1030, 1030
+    rows = blank_rows(height, width)
+    session_id = make_session(live_server, rows, start=[600, 600], goal=[500, 500])
+    resp = httpx.post(f"{live_server.url}/api/sessions/{session_id}/step", json={"ticks": 30})
+    assert resp.status_code == 200
+    page = open_page(browser, live_server, session_id=session_id, viewport=LAPTOP)
+    page.wait_for_function("window.neurofield.state().tick === 30")
+    scale = page.evaluate("window.neurofield.state().view.scale")  # ~0.57: all of it
+    page.mouse.move(*cell_xy(page, 500, 500))  # zoom around the goal, with the wheel
+    for _ in range(abs(wheel)):
+        page.mouse.wheel(0, 400 if wheel > 0 else -400)
+        page.wait_for_timeout(50)
+    if wheel > 0:  # out: the map drawn from its half-size copies
+        page.wait_for_function(f"window.neurofield.state().view.scale < {scale / 1.5}")
+    else:  # in: some 4 pixels a cell
+        page.wait_for_function(f"window.neurofield.state().view.scale > {scale * 5}")
+    page.wait_for_timeout(300)
+    assert page.evaluate("window.neurofield.renderer.surface.levels") == [1]
+    before = page.evaluate("({ ...window.neurofield.renderer.draws })")
+    # clear of the markers (a part of the canvas that touches one is redrawn whole)
+    stroke = ((420, 440), (430, 560)) if wheel > 0 else ((480, 470), (490, 530))
+    drag(page, *stroke, steps=10)
+    settle(page)
+    page.wait_for_timeout(600)  # the server's edit events and frames come in
+    after = page.evaluate("({ ...window.neurofield.renderer.draws })")
+    assert after["full"] - before["full"] <= 1  # the press (it may move a marker)
+    assert after["partial"] - before["partial"] >= 5
+    painted = obstacles(state(page)["rows"])
+    assert len(painted) >= 30
+    assert painted == obstacles(get_session(live_server, session_id)["grid"]["rows"])
+    pixels, differ, unexplained = page.evaluate(CANVAS_VS_FULL_REDRAW)
+    assert pixels > 500_000 and differ < pixels / 1000 and unexplained == 0
+    # the echo of a click changes nothing: no draw at all
+    idle = page.evaluate("({ ...window.neurofield.renderer.draws })")
+    page.wait_for_timeout(400)
+    assert page.evaluate("({ ...window.neurofield.renderer.draws })") == idle
+    # a click focuses the map as a click does: no keyboard focus ring
+    assert page.evaluate("document.activeElement.id") == "map"
+    assert page.evaluate("document.getElementById('map').matches(':focus-visible')") is False
     assert page.errors == []
     page.context.close()
 
