@@ -43,6 +43,14 @@ def check_cell(
 
     2-D cells are ``(row, col)``; ``allow_blocked`` accepts an obstacle cell.
     """
+    # the common case first (a 2-D tuple or list of plain ints, inside, free): ~0.5 us
+    # instead of ~4; anything else, and every error, takes the general path below
+    if (type(cell) is tuple or type(cell) is list) and len(cell) == 2 and free.ndim == 2:
+        r, c = cell
+        if type(r) is int and type(c) is int:
+            h, w = free.shape
+            if 0 <= r < h and 0 <= c < w and (allow_blocked or free[r, c]):
+                return (r, c)
     ndim = free.ndim
     kind = _cell_kind(ndim)
     if isinstance(cell, str | bytes) or not hasattr(cell, "__len__") or len(cell) != ndim:
@@ -204,6 +212,8 @@ def check_cost(cost, free: np.ndarray, name: str = "cost") -> np.ndarray | None:
 def check_goals(goal, free: np.ndarray, name: str = "goal", *, allow_blocked: bool = False):
     """``goal`` as a tuple of cells: one cell, or a non-empty list of cells (duplicates
     dropped, order kept).  ``allow_blocked`` lets goals sit on obstacles (in bounds)."""
+    if type(goal) is tuple and len(goal) == 2 and type(goal[0]) is int and type(goal[1]) is int:
+        return (check_cell(goal, free, name, allow_blocked=allow_blocked),)  # the usual one
     if isinstance(goal, tuple) and all(type(v) is int for v in goal):
         depth = 1  # one cell of plain ints (the common case, without building an array)
     else:

@@ -4,6 +4,8 @@ import math
 
 import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 from core import NeuralField, count_spurious_maxima, exact_distance, metric_kernel, plan, random_map
 
@@ -222,3 +224,30 @@ def test_core_constants_load_without_numba_or_numpy():
     assert set(core.__all__) <= set(dir(core))
     with pytest.raises(AttributeError, match="no attribute 'nope'"):
         _ = core.nope
+
+
+@settings(max_examples=300, deadline=None)
+@given(
+    r=st.integers(-3, 8),
+    c=st.integers(-3, 8),
+    as_list=st.booleans(),
+    allow_blocked=st.booleans(),
+)
+def test_the_plain_int_cell_check_agrees_with_the_general_one(r, c, as_list, allow_blocked):
+    # (r, c) of plain ints takes check_cell's short path; numpy ints take the general one
+    from core._validate import check_cell, check_goals
+
+    cell = [r, c] if as_list else (r, c)
+    general = (np.int64(r), np.int64(c))
+    try:
+        expected = check_cell(general, FREE, "start", allow_blocked=allow_blocked)
+    except ValueError:
+        with pytest.raises(ValueError, match=r"^start "):
+            check_cell(cell, FREE, "start", allow_blocked=allow_blocked)
+        with pytest.raises(ValueError, match=r"^goal "):
+            check_goals((r, c), FREE, allow_blocked=allow_blocked)
+        return
+    got = check_cell(cell, FREE, "start", allow_blocked=allow_blocked)
+    assert got == expected == (r, c) and type(got) is tuple
+    assert all(type(v) is int for v in got)
+    assert check_goals((r, c), FREE, allow_blocked=allow_blocked) == ((r, c),)
