@@ -3,9 +3,8 @@
 Run: ``.venv/bin/python -m benchmarks.bench_page [--size 4096] [--runs 3] [--before DIR]``
 
 Starts a real ``neurofield serve`` (scene off, no demo), opens a ``size`` x ``size``
-session (20 % random obstacles) in headless Chromium (``/usr/bin/chromium``, software GL:
-``--use-angle=swiftshader``, as the browser tests), and records the interval between
-``requestAnimationFrame`` callbacks (the page's frame time) while
+session (20 % random obstacles) in headless Chromium (``/usr/bin/chromium``) and records
+the interval between ``requestAnimationFrame`` callbacks (the page's frame time) while
 
 * zooming: 24 mouse-wheel steps over the map, in and out, ~30 ms apart;
 * painting: a wall dragged across the map in 40 mouse moves;
@@ -17,6 +16,16 @@ how many cells the page recomposed.  The peer, in the same run, is the same page
 ``--peer`` x ``--peer`` map (512 x 512): what is left there is the browser's and the
 machine's own frame time, not the map's size.  ``--before DIR`` runs another checkout's
 server and page on the big map too.
+
+``--gl`` picks the browser's graphics (both by default, one after the other):
+
+* ``default``: headless Chromium as it starts without graphics flags.  On a machine
+  without a GPU it rasters and composites on the CPU (its software compositor), as a
+  browser without a usable GPU does; the page uses only a 2-D canvas.
+* ``swiftshader``: ``--use-angle=swiftshader --enable-unsafe-swiftshader``, as the browser
+  tests run (the 3-D scene needs WebGL): a GPU emulated on the CPU, every composite drawn
+  through emulated GL.  On 2 cores this is the slow case (a composite of this page costs
+  SwiftShader ~30 ms of CPU, a changed canvas ~30 ms more).
 """
 
 from __future__ import annotations
@@ -38,7 +47,10 @@ from benchmarks._live import live_server
 
 ROOT = Path(__file__).resolve().parents[1]
 CHROMIUM = os.environ.get("NEUROFIELD_CHROMIUM", "/usr/bin/chromium")
-ARGS = ["--no-sandbox", "--enable-unsafe-swiftshader", "--use-angle=swiftshader"]
+GL = {
+    "default": ["--no-sandbox"],
+    "swiftshader": ["--no-sandbox", "--enable-unsafe-swiftshader", "--use-angle=swiftshader"],
+}
 VIEWPORT = {"width": 1280, "height": 800}
 
 RECORDER = """() => {
@@ -139,7 +151,9 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--runs", type=int, default=3)
     parser.add_argument("--peer", type=int, default=512, help="side of the small peer map")
     parser.add_argument("--before", type=Path, default=None, help="another checkout's root")
+    parser.add_argument("--gl", choices=[*GL, "both"], default="both", help="graphics flags")
     args = parser.parse_args(argv)
+    gls = list(GL) if args.gl == "both" else [args.gl]
     from playwright.sync_api import sync_playwright
 
     servers = [("after", ROOT, args.peer), ("after", ROOT, args.size)]
@@ -148,43 +162,49 @@ def main(argv: list[str] | None = None) -> int:
     print(
         f"cpu count {os.cpu_count()}, load average {os.getloadavg()[0]:.1f}; "
         f"{args.size}x{args.size} map, viewport {VIEWPORT['width']}x{VIEWPORT['height']}, "
-        "headless Chromium with SwiftShader"
+        f"headless Chromium, graphics: {', '.join(gls)}"
     )
     head = (
-        f"{'server':7} {'map':>5} {'run':>3} {'load [s]':>8}  {'zoom p50/p95/max [ms]':>24}  "
+        f"{'gl':11} {'server':7} {'map':>5} {'run':>3} {'load [s]':>8}  "
+        f"{'zoom p50/p95/max [ms]':>24}  "
         f"{'paint p50/p95/max [ms]':>24}  {'play p50/p95/max [ms]':>24}"
     )
     print(head)
     print("-" * len(head))
     results = {}
     with sync_playwright() as pw:
-        browser = pw.chromium.launch(executable_path=CHROMIUM, args=ARGS, headless=True)
-        try:
-            for name, root, size in servers:
-                with (
-                    tempfile.TemporaryDirectory() as data,
-                    live_server(data, root=root) as (_proc, port),
-                ):
-                    sid = _session(port, size)
-                    for run in range(args.runs):
-                        r = one_run(browser, port, sid, run)
-                        results.setdefault(f"{name} {size}", []).append(r)
-                        z, p, q = r["zoom"], r["paint"], r["play"]
-                        print(
-                            f"{name:7} {size:>5} {run + 1:>3} {r['load']:8.1f}  "
-                            f"{z['p50']:7.1f} / {z['p95']:6.1f} / {z['max']:6.1f}  "
-                            f"{p['p50']:7.1f} / {p['p95']:6.1f} / {p['max']:6.1f}  "
-                            f"{q['p50']:7.1f} / {q['p95']:6.1f} / {q['max']:6.1f}"
-                            + f"  load avg {os.getloadavg()[0]:.1f}"
-                            + f"  composed: paint {p.get('composed')}, play {q.get('composed')}"
-                            + (f"  errors: {r['errors'][:1]}" if r["errors"] else ""),
-                            flush=True,
-                        )
-        finally:
-            browser.close()
+        for gl in gls:
+            browser = pw.chromium.launch(executable_path=CHROMIUM, args=GL[gl], headless=True)
+            try:
+                _runs(browser, gl, servers, args.runs, results)
+            finally:
+                browser.close()
     print(json.dumps({k: [{m: v[m] for m in ("zoom", "paint", "play")} for v in vs]
                       for k, vs in results.items()}))  # fmt: skip
     return 0
+
+
+def _runs(browser, gl: str, servers, runs: int, results: dict) -> None:
+    for name, root, size in servers:
+        with (
+            tempfile.TemporaryDirectory() as data,
+            live_server(data, root=root) as (_proc, port),
+        ):
+            sid = _session(port, size)
+            for run in range(runs):
+                r = one_run(browser, port, sid, run)
+                results.setdefault(f"{gl} {name} {size}", []).append(r)
+                z, p, q = r["zoom"], r["paint"], r["play"]
+                print(
+                    f"{gl:11} {name:7} {size:>5} {run + 1:>3} {r['load']:8.1f}  "
+                    f"{z['p50']:7.1f} / {z['p95']:6.1f} / {z['max']:6.1f}  "
+                    f"{p['p50']:7.1f} / {p['p95']:6.1f} / {p['max']:6.1f}  "
+                    f"{q['p50']:7.1f} / {q['p95']:6.1f} / {q['max']:6.1f}"
+                    + f"  load avg {os.getloadavg()[0]:.1f}"
+                    + f"  composed: paint {p.get('composed')}, play {q.get('composed')}"
+                    + (f"  errors: {r['errors'][:1]}" if r["errors"] else ""),
+                    flush=True,
+                )
 
 
 if __name__ == "__main__":
