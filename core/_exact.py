@@ -117,6 +117,32 @@ def _sift_down(heap, pos, key, i, size):
 
 
 @numba.njit(cache=True, nogil=True)
+def _heap_pop(heap, pos, key, size, mark):
+    """Take the smallest-key node off the heap of ``size`` nodes; its ``pos`` becomes
+    ``mark``.  Returns ``(node, size - 1)``."""
+    node = heap[0]
+    pos[node] = mark
+    size -= 1
+    if size > 0:
+        heap[0] = heap[size]
+        pos[heap[0]] = 0
+        _sift_down(heap, pos, key, 0, size)
+    return node, size
+
+
+@numba.njit(cache=True, nogil=True)
+def _heap_push(heap, pos, key, size, node):
+    """Queue ``node`` (``pos < 0``: not in the heap) or move it up after its key fell.
+    Returns the new size."""
+    if pos[node] < 0:
+        heap[size] = node
+        pos[node] = size
+        size += 1
+    _sift_up(heap, pos, key, pos[node])
+    return size
+
+
+@numba.njit(cache=True, nogil=True)
 def dijkstra_heap(pfree, canon, wrap, off, side_start, side_off, cost, sources, pcost, percell):
     """Cheapest cost to the nearest source (flat padded float64, inf = unreachable).
 
@@ -135,19 +161,11 @@ def dijkstra_heap(pfree, canon, wrap, off, side_start, side_off, cost, sources, 
     for g in sources:
         if pos[g] == -1:
             key[g] = 0.0
-            heap[size] = g
-            pos[g] = size
-            size += 1
+            size = _heap_push(heap, pos, key, size, g)
     nm = off.size
     corner = side_off.size > 0  # corner rule on (no corner cutting)
     while size > 0:
-        m = heap[0]
-        pos[m] = -2
-        size -= 1
-        if size > 0:
-            heap[0] = heap[size]
-            pos[heap[0]] = 0
-            _sift_down(heap, pos, key, 0, size)
+        m, size = _heap_pop(heap, pos, key, size, -2)
         km = key[m]
         cm = pcost[m] if percell else 1.0
         for j in range(nm):
@@ -161,11 +179,7 @@ def dijkstra_heap(pfree, canon, wrap, off, side_start, side_off, cost, sources, 
             nk = km + cost[j] * cm
             if nk < key[k]:
                 key[k] = nk
-                if pos[k] == -1:
-                    heap[size] = k
-                    pos[k] = size
-                    size += 1
-                _sift_up(heap, pos, key, pos[k])
+                size = _heap_push(heap, pos, key, size, k)
     return key
 
 

@@ -11,7 +11,7 @@ from __future__ import annotations
 import numba
 import numpy as np
 
-from ._exact import _sides_free, _sift_down, _sift_up
+from ._exact import _heap_pop, _heap_push, _sides_free
 
 _INF = np.inf
 
@@ -306,9 +306,7 @@ def _lower_fifo(pfree, canon, off, side_start, side_off, unit, g, seeds, queue):
     Returns the cells settled."""
     n = queue.size
     nm = off.size
-    keys = np.empty(seeds.size)
-    for i in range(seeds.size):
-        keys[i] = g[seeds[i]]
+    keys = g[seeds]  # the seeds' values when sorted (a copy)
     head = 0
     tail = 0
     si = 0
@@ -350,9 +348,7 @@ def _lower_buckets(
     nm = off.size
     nbk = int(cmax * inv) + 2
     first = np.full(nbk, -1, dtype=np.int64)
-    keys = np.empty(seeds.size)
-    for i in range(seeds.size):
-        keys[i] = g[seeds[i]]
+    keys = g[seeds]  # the seeds' values when sorted (a copy)
     count = 0
     si = 0
     level = 0
@@ -427,19 +423,10 @@ def _lower_heap(
     corner = side_off.size > 0
     size = 0
     for s in seeds:
-        heap[size] = s
-        pos[s] = size
-        size += 1
-        _sift_up(heap, pos, g, size - 1)
+        size = _heap_push(heap, pos, g, size, s)
     popped = 0
     while size > 0:
-        u = heap[0]
-        pos[u] = -1
-        size -= 1
-        if size > 0:
-            heap[0] = heap[size]
-            pos[heap[0]] = 0
-            _sift_down(heap, pos, g, 0, size)
+        u, size = _heap_pop(heap, pos, g, size, -1)
         popped += 1
         gu = g[u]
         cu = pcost[u] if percell else 1.0
@@ -450,9 +437,5 @@ def _lower_heap(
             nk = gu + cost[j] * cu
             if nk < g[k] and (not corner or _sides_free(pfree, u, -1, j, side_start, side_off)):
                 g[k] = nk
-                if pos[k] < 0:
-                    heap[size] = k
-                    pos[k] = size
-                    size += 1
-                _sift_up(heap, pos, g, pos[k])
+                size = _heap_push(heap, pos, g, size, k)
     return popped
