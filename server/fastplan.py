@@ -17,6 +17,7 @@ is the route's own; the plan's errors are found before anything is planned).
 from __future__ import annotations
 
 from server.offload import in_plan_pool, json_response
+from server.routers.plan import _plan_json  # the route's own work
 
 PATH = "/api/plan"
 
@@ -50,8 +51,6 @@ class PlanShortcut:
             if not message.get("more_body", False):
                 break
         raw = b"".join(chunks)
-        from server.routers.plan import _plan_json  # the route's own work
-
         app = scope["app"]
         try:
             data = await in_plan_pool(app, _plan_json, raw, app.state.settings)

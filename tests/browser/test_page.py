@@ -511,6 +511,15 @@ def test_sta_frames_decode_to_the_closed_form_wavefront(browser, live_server, ti
     page.context.close()
 
 
+# Whether the cells composed so far equal a composition of everything again.
+COMPOSED_AS_FULL = """() => {
+  const r = window.neurofield.renderer;
+  const shown = r.pixels.slice();
+  r.compose();  // everything again
+  return shown.every((v, k) => v === r.pixels[k]);
+}"""
+
+
 def test_the_page_rebuilds_delta_frames_into_the_closed_form_wavefront(browser, live_server):
     # The page opens its stream with ?frames=delta: after the first full frame, frames come
     # as STD1 deltas from the frame two ticks back; the cells must still be exact.
@@ -565,15 +574,7 @@ def test_a_paint_recomposes_only_the_painted_box_and_matches_a_full_composition(
     assert after["partial"] - before["partial"] >= 6
     assert after["full"] - before["full"] <= 1
     assert after["cells"] - before["cells"] < 1.5 * height * width
-    same = page.evaluate(
-        """() => {
-          const r = window.neurofield.renderer;
-          const shown = r.pixels.slice();
-          r.compose();  // everything again
-          return shown.every((v, k) => v === r.pixels[k]);
-        }"""
-    )
-    assert same
+    assert page.evaluate(COMPOSED_AS_FULL), "the composed cells differ from a full composition"
     assert page.errors == []
     page.context.close()
 
@@ -679,15 +680,7 @@ def test_a_playing_wave_recomposes_its_front_and_matches_a_full_composition(brow
     # recomposes the front's words (the reached square is 401 x 401 cells at tick 200)
     assert after["full"] - before["full"] <= 1
     assert after["cells"] - before["cells"] < height * width + (tick - 200) * 40 * 4 * 460
-    same = page.evaluate(
-        """() => {
-          const r = window.neurofield.renderer;
-          const shown = r.pixels.slice();
-          r.compose();  // everything again
-          return shown.every((v, k) => v === r.pixels[k]);
-        }"""
-    )
-    assert same
+    assert page.evaluate(COMPOSED_AS_FULL), "the composed cells differ from a full composition"
     assert page.errors == []
     page.context.close()
 
