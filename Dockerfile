@@ -27,7 +27,7 @@ ENV PIP_CONSTRAINT=/app/.ci/constraints.txt
 RUN python3 -m venv /app/.venv && /app/.venv/bin/pip install -e .
 # Compile core's kernels into numba's cache now (core/__pycache__), so a container's start
 # loads them instead of compiling (the cache is reused when the host CPU matches the build's).
-RUN /app/.venv/bin/python -c "import core; core.warm_up()"
+RUN /app/.venv/bin/python -c "import neurofield.core as nf; nf.warm_up()"
 
 ENV PATH=/app/.venv/bin:$PATH
 VOLUME ["/data"]

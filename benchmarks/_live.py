@@ -14,8 +14,7 @@ from contextlib import contextmanager
 from pathlib import Path
 
 import numpy as np
-
-from core.maps import format_rows
+from neurofield.core.maps import format_rows
 
 ROOT = Path(__file__).resolve().parents[1]
 

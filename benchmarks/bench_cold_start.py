@@ -32,10 +32,10 @@ import urllib.request
 from pathlib import Path
 
 import numpy as np
+from neurofield.core.maps import format_rows
 
-import core
 from benchmarks._live import free_port, request
-from core.maps import format_rows
+from neurofield import core
 
 ROOT = Path(__file__).resolve().parents[1]
 SIZE = 256

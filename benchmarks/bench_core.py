@@ -32,9 +32,7 @@ import tracemalloc
 from pathlib import Path
 
 import numpy as np
-
-from benchmarks._table import best_time, print_table
-from core import (
+from neurofield.core import (
     MOVES,
     NeuralField,
     coupling_masks,
@@ -43,6 +41,8 @@ from core import (
     random_map,
     reference_step,
 )
+
+from benchmarks._table import best_time, print_table
 
 MOVINGAI = Path(__file__).resolve().parents[1] / "tests" / "data" / "movingai"
 
@@ -67,7 +67,7 @@ def _nearest_free(free, cell):
 
 
 def maze_case():
-    from core.maps import read_movingai_map, read_movingai_scen
+    from neurofield.core.maps import read_movingai_map, read_movingai_scen
 
     free = read_movingai_map(MOVINGAI / "maze512-1-0.map")
     s = max(read_movingai_scen(MOVINGAI / "maze512-1-0.map.scen"), key=lambda s: s.optimal_length)
@@ -223,7 +223,7 @@ def bench_field(name, case, repeat, rows, quick):
 # parent's size at fork time).
 MEMORY_PROBE = """
 import sys, numpy as np
-from core import NeuralField
+from neurofield.core import NeuralField
 def hwm():
     for line in open("/proc/self/status"):
         if line.startswith("VmHWM:"):

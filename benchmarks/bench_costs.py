@@ -35,9 +35,17 @@ import sys
 import time
 
 import numpy as np
+from neurofield.core import (
+    NeuralField,
+    exact_distance,
+    far_apart_pair,
+    moves,
+    plan,
+    plan_many,
+    random_map,
+)
 
 from benchmarks._table import best_time, print_table
-from core import NeuralField, exact_distance, far_apart_pair, moves, plan, plan_many, random_map
 
 SQRT2 = math.sqrt(2.0)
 

@@ -23,8 +23,7 @@ import math
 import time
 
 import numpy as np
-
-from core.cspace import PlanarArm
+from neurofield.core.cspace import PlanarArm
 
 TWO_PI = 2 * math.pi
 

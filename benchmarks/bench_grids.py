@@ -21,12 +21,12 @@ import tempfile
 import time
 
 import numpy as np
+from neurofield.core.maps import format_rows
+from neurofield.server import bodies, grids
+from neurofield.server.schemas import MapPut
 
-import core
 from benchmarks._live import live_server, request
-from core.maps import format_rows
-from server import bodies, grids
-from server.schemas import MapPut
+from neurofield import core
 
 MAX_CELLS = 4096 * 4096
 

@@ -36,10 +36,9 @@ import os
 import time
 
 import numpy as np
-
-from core import IncrementalDistance, NeuralField, random_map
-from core._closed_form import closed_form_lta
-from core.maps import inflate, traversal_cost
+from neurofield.core import IncrementalDistance, NeuralField, random_map
+from neurofield.core._closed_form import closed_form_lta
+from neurofield.core.maps import inflate, traversal_cost
 
 OCTILE23 = np.array([[3.0, 2.0, 3.0], [2.0, 0.0, 2.0], [3.0, 2.0, 3.0]])
 FIELDS = ("chebyshev", "octile23", "costmap")

@@ -27,11 +27,11 @@ from __future__ import annotations
 import argparse
 
 import numpy as np
+from neurofield.server.sessions import SessionManager
+from neurofield.server.sessions._robot import RobotState
 from scipy import ndimage
 
-import core
-from server.sessions import SessionManager
-from server.sessions._robot import RobotState
+from neurofield import core
 
 DENSITIES = (2, 6, 12)
 MAX_TICKS = 4000

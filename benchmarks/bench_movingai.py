@@ -37,9 +37,13 @@ import time
 from pathlib import Path
 
 import numpy as np
-
-from core import PathFinder, exact_distance, plan
-from core.maps import length_matches, read_movingai_map, read_movingai_scen, sample_evenly
+from neurofield.core import PathFinder, exact_distance, plan
+from neurofield.core.maps import (
+    length_matches,
+    read_movingai_map,
+    read_movingai_scen,
+    sample_evenly,
+)
 
 ROOT = Path(__file__).resolve().parents[1]
 SQRT2 = math.sqrt(2.0)

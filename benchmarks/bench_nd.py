@@ -27,9 +27,7 @@ import subprocess
 import sys
 
 import numpy as np
-
-from benchmarks._table import best_time, print_table
-from core import (
+from neurofield.core import (
     NeuralField,
     exact_distance,
     far_apart_pair,
@@ -38,6 +36,8 @@ from core import (
     random_building,
     random_map,
 )
+
+from benchmarks._table import best_time, print_table
 
 
 def far_case(free, periodic=False):
@@ -139,7 +139,7 @@ def bench_field(name, case, repeat, rows):
 # Peak RSS from /proc (VmHWM belongs to this process image).
 MEMORY_PROBE = """
 import sys, numpy as np
-from core import NeuralField
+from neurofield.core import NeuralField
 def hwm():
     for line in open("/proc/self/status"):
         if line.startswith("VmHWM:"):

@@ -42,8 +42,8 @@ from pathlib import Path
 import httpx
 import numpy as np
 
-import core
 from benchmarks._live import live_server
+from neurofield import core
 
 ROOT = Path(__file__).resolve().parents[1]
 CHROMIUM = os.environ.get("NEUROFIELD_CHROMIUM", "/usr/bin/chromium")

@@ -30,10 +30,10 @@ from pathlib import Path
 
 import numpy as np
 import psutil
+from neurofield.core.maps import format_rows
 
-import core
 from benchmarks._live import live_server
-from core.maps import format_rows
+from neurofield import core
 
 SIZE = 256
 POOL = 64

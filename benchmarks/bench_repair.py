@@ -53,8 +53,7 @@ import os
 import time
 
 import numpy as np
-
-from core import IncrementalDistance, exact_distance, random_building, random_map
+from neurofield.core import IncrementalDistance, exact_distance, random_building, random_map
 
 FRACTIONS = (0.01, 0.10, 0.50)
 METRICS = ("chebyshev", "octile")

@@ -44,10 +44,11 @@ def _client(port: int, session_id: str, seconds: float, out, inbox) -> None:
 
 
 def measure(side: int, seconds: float = SECONDS) -> dict:
-    import core
-    from server.scene import start_scene
-    from server.scene._surface import display_factor
-    from server.sessions import SessionManager
+    from neurofield.server.scene import start_scene
+    from neurofield.server.scene._surface import display_factor
+    from neurofield.server.sessions import SessionManager
+
+    from neurofield import core
 
     manager = SessionManager(max_cells=4096 * 4096)
     free = core.random_map((side, side), 0.2, seed=1, keep_free=[(0, 0), (side - 1, side - 1)])

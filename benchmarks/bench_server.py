@@ -26,11 +26,11 @@ import urllib.request
 
 import numpy as np
 import psutil
+from neurofield.core.maps import format_rows
 from websockets.sync.client import connect
 
-import core
 from benchmarks._live import create_session, live_server
-from core.maps import format_rows
+from neurofield import core
 
 
 def post(conn: http.client.HTTPConnection, path: str, body: bytes) -> tuple[int, bytes]:
@@ -58,7 +58,7 @@ def bench_plan(port: int, n_requests: int) -> list[tuple]:
         core.plan(free, start, goal)
         peer.append((time.perf_counter() - t) * 1e3)
     peer_p50, peer_p99 = percentiles(peer)
-    rows = [("core.plan in-process (peer)", 1, peer_p50, peer_p99, 1.0)]
+    rows = [("neurofield.core.plan in-process (peer)", 1, peer_p50, peer_p99, 1.0)]
     for clients in (1, 16):
         per_client = max(5, n_requests // clients)
         latencies: list[float] = []

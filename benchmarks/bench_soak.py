@@ -24,9 +24,9 @@ import tempfile
 import time
 
 import numpy as np
+from neurofield.core.maps import format_rows
 
 from benchmarks._live import live_server, request, rss_mib
-from core.maps import format_rows
 
 SIDE = 2048
 TARGET_MIB = 50.0

@@ -30,8 +30,8 @@ from pathlib import Path
 import psutil
 from websockets.sync.client import connect
 
-import core
 from benchmarks._live import create_session, live_server
+from neurofield import core
 
 ROOT = Path(__file__).resolve().parents[1]
 

@@ -5,7 +5,7 @@ Grids are ``bool`` arrays of any ndim >= 1, ``True`` = free space; a cell is a t
 one int per axis.  2-D grids are indexed ``(row, col)`` with the lowest element (0, 0) at
 the top-left.  Nothing here reads the environment, prints or plots.
 
-Names load on first use (PEP 562): ``from core import METRIC_PRESETS`` imports no numba.
+Names load on first use (PEP 562): ``from neurofield.core import METRIC_PRESETS`` imports no numba.
 """
 
 from __future__ import annotations

@@ -49,7 +49,7 @@ def heuristic_weights(costs: np.ndarray, ndim: int) -> np.ndarray:
 
     ``costs`` are the move costs in ``moves(ndim)`` order (inf = forbidden).
 
-    >>> from core._metrics import metric_kernel, move_costs
+    >>> from neurofield.core._metrics import metric_kernel, move_costs
     >>> heuristic_weights(move_costs(metric_kernel("octile")), 2).round(4).tolist()
     [1.0, 0.4142]
     >>> heuristic_weights(move_costs(metric_kernel("manhattan", 3)), 3).tolist()
@@ -688,8 +688,8 @@ def astar_path(
 
     Examples
     --------
-    >>> from core._lattice import Lattice
-    >>> from core._metrics import metric_kernel, move_costs
+    >>> from neurofield.core._lattice import Lattice
+    >>> from neurofield.core._metrics import metric_kernel, move_costs
     >>> free = np.array([[True, True, True], [False, False, True], [True, True, True]])
     >>> lat = Lattice(free, (False, False), corner_cutting=False)
     >>> path, cost = astar_path(lat, (0, 0), [(2, 0)], move_costs(metric_kernel("octile")))

@@ -33,7 +33,7 @@ def max_delay(kernel: np.ndarray, cost: np.ndarray | None, free: np.ndarray) -> 
     checking that every delay is a whole number of ticks; else ``ValueError`` naming
     ``cost`` (non-integer costs) or ``metric`` (non-integer move costs).
 
-    >>> from core import metric_kernel
+    >>> from neurofield.core import metric_kernel
     >>> max_delay(metric_kernel("diagonal"), None, np.ones((2, 2), bool))
     3
     >>> max_delay(metric_kernel("chebyshev"), np.full((2, 2), 4.0), np.ones((2, 2), bool))

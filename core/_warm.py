@@ -18,8 +18,7 @@ from __future__ import annotations
 import time
 
 import numpy as np
-
-from core._constants import METRIC_PRESETS
+from neurofield.core._constants import METRIC_PRESETS
 
 #: The groups of :func:`warm_up`, in the order a server needs them: ``plan``, what
 #: ``/api/plan`` and the page's plan button reach with their defaults (chebyshev and
@@ -36,7 +35,7 @@ def _grid():
 
 
 def _plan_calls():
-    from core._plan import plan
+    from neurofield.core._plan import plan
 
     free, start, goal = _grid(), (0, 0), (5, 5)
     for metric, cut in (("chebyshev", True), ("octile", False), ("octile", True)):
@@ -45,7 +44,7 @@ def _plan_calls():
 
 
 def _more_calls():
-    from core._plan import plan
+    from neurofield.core._plan import plan
 
     free, start, goal = _grid(), (0, 0), (5, 5)
     for metric in METRIC_PRESETS:
@@ -69,9 +68,9 @@ def _more_calls():
 
 
 def _field_calls():
-    from core._exact import exact_distance
-    from core._field import NeuralField
-    from core._plan import plan
+    from neurofield.core._exact import exact_distance
+    from neurofield.core._field import NeuralField
+    from neurofield.core._plan import plan
 
     free = _grid()
     for cut in (True, False):

@@ -19,10 +19,10 @@ import shutil
 from pathlib import Path
 
 import numpy as np
+from neurofield.core.maps import write_map, write_ros_map
 from PIL import Image
 
-import core
-from core.maps import write_map, write_ros_map
+from neurofield import core
 
 HERE = Path(__file__).resolve().parent
 

@@ -14,18 +14,18 @@ from __future__ import annotations
 
 import importlib
 
-from experiments._config import FIGURES, FULL, QUICK, Config, get_config
+from neurofield.experiments._config import FIGURES, FULL, QUICK, Config, get_config
 
 # public name -> private module that defines it (imported on first access)
 _LAZY = {
-    "reproduce": "experiments._pipeline",
-    "normalize_figures": "experiments._pipeline",
-    "ExperimentRuns": "experiments._runs",
-    "LocalDask": "experiments._sweep",
-    "RemoteDask": "experiments._sweep",
-    "Task": "experiments._sweep",
-    "run_tasks": "experiments._sweep",
-    "task_seed": "experiments._sweep",
+    "reproduce": "neurofield.experiments._pipeline",
+    "normalize_figures": "neurofield.experiments._pipeline",
+    "ExperimentRuns": "neurofield.experiments._runs",
+    "LocalDask": "neurofield.experiments._sweep",
+    "RemoteDask": "neurofield.experiments._sweep",
+    "Task": "neurofield.experiments._sweep",
+    "run_tasks": "neurofield.experiments._sweep",
+    "task_seed": "neurofield.experiments._sweep",
 }
 
 __all__ = ["FIGURES", "FULL", "QUICK", "Config", "get_config", *_LAZY]

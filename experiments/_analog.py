@@ -12,9 +12,8 @@ from __future__ import annotations
 import math
 
 import numpy as np
-
-from core.analog import AnalogField, climb
-from experiments._tasks import paper_map
+from neurofield.core.analog import AnalogField, climb
+from neurofield.experiments._tasks import paper_map
 
 STA_FULL_SCALE = 10.0  # 3**2 - 1 + 2y with y = 1
 _MOVES = [(dr, dc) for dr in (-1, 0, 1) for dc in (-1, 0, 1) if (dr, dc) != (0, 0)]

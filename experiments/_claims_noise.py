@@ -9,7 +9,7 @@ from __future__ import annotations
 
 import math
 
-from experiments._claims_paper import f, fig4_basis
+from neurofield.experiments._claims_paper import f, fig4_basis
 
 PAPER_BITS = 3.0
 SUCCESS = 0.95  # "works" in the analog summaries: success rate at least this

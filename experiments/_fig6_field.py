@@ -14,16 +14,16 @@ from __future__ import annotations
 from pathlib import Path
 
 import numpy as np
+from neurofield.experiments._files import cells, write_json
 
-import core
-from experiments._files import cells, write_json
+from neurofield import core
 
 NAME = "fig6_field"
 
 
 def run(out: Path, free, start, goal) -> dict:
     """Run the delayed field on the fig. 6 trip, write ``fig6_field.{json,png}``."""
-    from experiments import _figures_cost
+    from neurofield.experiments import _figures_cost
 
     field = core.NeuralField(free, goal, metric="diagonal")
     fired = field.run_until_active(start)

@@ -5,8 +5,7 @@ from __future__ import annotations
 from pathlib import Path
 
 import numpy as np
-
-from experiments._figures import _grid_axes, _mark, _save, new_figure, styled
+from neurofield.experiments._figures import _grid_axes, _mark, _save, new_figure, styled
 
 
 @styled

@@ -6,9 +6,8 @@ import math
 from pathlib import Path
 
 import numpy as np
-
-from experiments._figures import MODEL_COLOURS, MODELS, _col, _save, new_figure, styled
-from experiments._scaling_rows import PAPER_BITS, PAPER_TICKS
+from neurofield.experiments._figures import MODEL_COLOURS, MODELS, _col, _save, new_figure, styled
+from neurofield.experiments._scaling_rows import PAPER_BITS, PAPER_TICKS
 
 
 def _bits_label(bits) -> str:

@@ -7,13 +7,13 @@ from collections.abc import Iterable
 from pathlib import Path
 
 import numpy as np
+from neurofield.experiments import _sweeps_noise, _sweeps_paper, _tasks
+from neurofield.experiments._config import FIELDS, FIGURES, fields_of, get_config, shared_fields
+from neurofield.experiments._files import cells, write_json
+from neurofield.experiments._sweep import Progress, RunContext, run_tasks
+from neurofield.experiments._tasks import map_seed
 
-import core
-from experiments import _sweeps_noise, _sweeps_paper, _tasks
-from experiments._config import FIELDS, FIGURES, fields_of, get_config, shared_fields
-from experiments._files import cells, write_json
-from experiments._sweep import Progress, RunContext, run_tasks
-from experiments._tasks import map_seed
+from neurofield import core
 
 SWEEPS = {**_sweeps_paper.SWEEPS, **_sweeps_noise.SWEEPS}
 
@@ -35,7 +35,7 @@ def normalize_figures(figures: Iterable[str] | None) -> tuple[str, ...]:
 
 
 def _fig12(out: Path, seed: int, figures) -> dict:
-    from experiments import _figures as F
+    from neurofield.experiments import _figures as F
 
     free, start, goal, dist = _tasks.paper_map(map_seed(seed, 0))
     reach = np.isfinite(dist) & free
@@ -101,7 +101,7 @@ def straight_start(free, goal, dist, target=(10, 10)) -> tuple[int, int]:
 
 
 def _fig56(out: Path, seed: int, figures) -> dict:
-    from experiments import _figures as F
+    from neurofield.experiments import _figures as F
 
     free, _, goal, dist = _tasks.paper_map(map_seed(seed, 0))
     start = straight_start(free, goal, dist)
@@ -141,7 +141,7 @@ def _fig56(out: Path, seed: int, figures) -> dict:
         )
         F.fig56_metric_path(free, start, goal, p, label, out / f"{name}.png")
     if "fig6_field" in figures:
-        from experiments import _fig6_field
+        from neurofield.experiments import _fig6_field
 
         summary["fig6_field"] = _fig6_field.run(out, free, start, goal)
     return summary
@@ -218,7 +218,7 @@ def reproduce(
     every experiment's seeds depend only on (seed, experiment, index), so the report is
     the one a single run of all of them would write.
     """
-    from experiments import _report
+    from neurofield.experiments import _report
 
     if isinstance(seed, bool) or int(seed) != seed or seed < 0 or seed >= 2**32:
         raise ValueError(f"seed must be an integer in [0, 2**32), got {seed!r}")

@@ -13,13 +13,13 @@ import json
 import re
 from pathlib import Path
 
-from experiments import _claims_noise, _claims_paper
-from experiments._config import FULL, SIZES, fields_of
+from neurofield.experiments import _claims_noise, _claims_paper
+from neurofield.experiments._config import FULL, SIZES, fields_of
 
 
 def claims(s: dict) -> list[dict]:
     """The paper's claims that this run measured, each with our number and a verdict."""
-    from experiments import _fig6_field
+    from neurofield.experiments import _fig6_field
 
     return _claims_paper.claims(s) + _fig6_field.claims(s) + _claims_noise.claims(s)
 

@@ -142,7 +142,7 @@ class ExperimentRuns:
     # -- running -------------------------------------------------------------------------
     def start(self, *, quick: bool, seed: int, figures: list[str] | None) -> dict:
         """Queue a run and return it (``ValueError`` for bad input, ``LimitError`` if full)."""
-        from experiments._pipeline import normalize_figures
+        from neurofield.experiments._pipeline import normalize_figures
 
         if isinstance(seed, bool) or not isinstance(seed, int) or not 0 <= seed < 2**32:
             raise ValueError(f"seed: must be an integer in [0, 2**32), got {seed!r}")
@@ -234,7 +234,7 @@ class ExperimentRuns:
             thread.join(timeout)
 
     def _run(self, run_id: str) -> None:
-        from experiments._pipeline import reproduce
+        from neurofield.experiments._pipeline import reproduce
 
         row = self._row(run_id)
         self._set(run_id, status="running", stage="sweeps")

@@ -16,9 +16,9 @@ from functools import lru_cache
 
 import numba
 import numpy as np
+from neurofield.core._constants import STATE_LTA_NOISE_MODELS
 
-import core
-from core._constants import STATE_LTA_NOISE_MODELS
+from neurofield import core
 
 MODELS = ("state", "state_positive", "readout")
 MODEL_KEY = {"state": 0, "state_positive": 1, "readout": 2}  # stable seed keys

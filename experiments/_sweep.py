@@ -13,8 +13,7 @@ from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
-
-from experiments._config import SWEEP
+from neurofield.experiments._config import SWEEP
 
 # A progress callback receives (tasks done, tasks in total).
 Progress = Callable[[int, int], None]

@@ -2,13 +2,13 @@
 
 from __future__ import annotations
 
-from experiments import _analog, _scaling
-from experiments._analog_rows import analog_rows
-from experiments._config import SWEEP, Config
-from experiments._files import write_csv
-from experiments._scaling_rows import scaling_rows
-from experiments._sweep import RunContext, Sweep, Task, task_seed
-from experiments._tasks import map_seed
+from neurofield.experiments import _analog, _scaling
+from neurofield.experiments._analog_rows import analog_rows
+from neurofield.experiments._config import SWEEP, Config
+from neurofield.experiments._files import write_csv
+from neurofield.experiments._scaling_rows import scaling_rows
+from neurofield.experiments._sweep import RunContext, Sweep, Task, task_seed
+from neurofield.experiments._tasks import map_seed
 
 # ---------------------------------------------------------------- noise_scaling
 
@@ -33,7 +33,7 @@ def _scaling_tasks(cfg: Config, seed: int) -> list[Task]:
 
 
 def _scaling_finish(ctx: RunContext, tasks, results) -> dict:
-    from experiments import _figures_noise as F
+    from neurofield.experiments import _figures_noise as F
 
     cfg = ctx.cfg
     runs: dict = {}
@@ -126,7 +126,7 @@ def _analog_tasks(cfg: Config, seed: int) -> list[Task]:
 
 
 def _analog_finish(ctx: RunContext, tasks, results) -> dict:
-    from experiments import _figures_noise as F
+    from neurofield.experiments import _figures_noise as F
 
     rows = analog_rows(tasks, results)
     write_csv(ctx.out / "analog.csv", rows)

@@ -7,14 +7,14 @@ numbers scaled (common random numbers), so curves are smooth in bits.
 from __future__ import annotations
 
 import numpy as np
+from neurofield.experiments import _aggregate as agg
+from neurofield.experiments import _tasks
+from neurofield.experiments._config import SWEEP, Config
+from neurofield.experiments._files import cells, write_csv, write_json
+from neurofield.experiments._sweep import RunContext, Sweep, Task, task_seed
+from neurofield.experiments._tasks import map_seed
 
-import core
-from experiments import _aggregate as agg
-from experiments import _tasks
-from experiments._config import SWEEP, Config
-from experiments._files import cells, write_csv, write_json
-from experiments._sweep import RunContext, Sweep, Task, task_seed
-from experiments._tasks import map_seed
+from neurofield import core
 
 # stable seed keys of the LTA-noise models (a model added later keeps the others' numbers)
 MODEL_KEY = {"state": 0, "readout": 1, "state_positive": 2}
@@ -54,7 +54,7 @@ def _fig3_tasks(cfg: Config, seed: int) -> list[Task]:
 
 
 def _fig3_finish(ctx: RunContext, tasks, results) -> dict:
-    from experiments import _figures as F
+    from neurofield.experiments import _figures as F
 
     cfg = ctx.cfg
     free, start, goal, dist = _tasks.paper_map(map_seed(ctx.seed, 0))
@@ -117,7 +117,7 @@ def _fig4_tasks(cfg: Config, seed: int) -> list[Task]:
 
 
 def _fig4_finish(ctx: RunContext, tasks, results) -> dict:
-    from experiments import _figures as F
+    from neurofield.experiments import _figures as F
 
     cfg = ctx.cfg
     keys = fig4_keys(cfg)
@@ -156,7 +156,7 @@ def _inhibition_tasks(cfg: Config, seed: int) -> list[Task]:
 
 
 def _inhibition_finish(ctx: RunContext, tasks, results) -> dict:
-    from experiments import _figures as F
+    from neurofield.experiments import _figures as F
 
     values = ctx.cfg.inhibition_values
     rows = agg.inhibition_rows(values, grouped(tasks, results, len(values)))
@@ -180,7 +180,7 @@ def _sta_noise_tasks(cfg: Config, seed: int) -> list[Task]:
 
 
 def _sta_noise_finish(ctx: RunContext, tasks, results) -> dict:
-    from experiments import _figures as F
+    from neurofield.experiments import _figures as F
 
     bits = ctx.cfg.sta_bits
     rows = agg.sta_noise_rows(bits, grouped(tasks, results, len(bits)))

@@ -9,10 +9,10 @@ from __future__ import annotations
 from functools import lru_cache
 
 import numpy as np
+from neurofield.experiments._config import SWEEP
+from neurofield.experiments._sweep import task_seed
 
-import core
-from experiments._config import SWEEP
-from experiments._sweep import task_seed
+from neurofield import core
 
 
 def map_seed(seed: int, m: int) -> int:

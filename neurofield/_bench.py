@@ -18,7 +18,7 @@ PROGRESS_MIN_SCENARIOS = 500
 
 
 def configure(parser: argparse.ArgumentParser) -> None:
-    from core import METRIC_PRESETS  # constants only: no numba is loaded
+    from neurofield.core import METRIC_PRESETS  # constants only: no numba is loaded
 
     sub = parser.add_subparsers(dest="suite", required=True, metavar="SUITE")
     p = sub.add_parser(
@@ -89,7 +89,7 @@ def run_movingai(args: argparse.Namespace) -> int:
     if not scen_paths:
         raise ValueError(f"DIR {args.dir!r} has no *.map.scen files")
 
-    from core.maps import bench_movingai_scen, read_movingai_scen, sample_evenly
+    from neurofield.core.maps import bench_movingai_scen, read_movingai_scen, sample_evenly
 
     counts = [len(sample_evenly(len(read_movingai_scen(p)), args.limit)) for p in scen_paths]
     show = args.progress
@@ -153,7 +153,7 @@ def _run_here(args, scen_paths, total, bench) -> list[dict]:
 
 def map_task(params: dict) -> dict:
     """One map's benchmark on a Dask worker (compiles the kernels there first)."""
-    from core.maps import bench_movingai_scen
+    from neurofield.core.maps import bench_movingai_scen
 
     options = {k: params[k] for k in ("metric", "engine", "corner_cutting")}
     _warm_up(options)
@@ -162,7 +162,7 @@ def map_task(params: dict) -> dict:
 
 def _run_on_cluster(args, scen_paths, show: bool) -> list[dict]:
     """Every map as one task on the cluster at ``--scheduler`` (results in map order)."""
-    from experiments import RemoteDask, Task, run_tasks
+    from neurofield.experiments import RemoteDask, Task, run_tasks
 
     tasks = [
         Task(map_task, {**_options(args), "scen": str(p.resolve()), "limit": args.limit})
@@ -181,7 +181,7 @@ def _warm_up(options: dict) -> None:
     """Compile the engines' kernels once so the first map's times are not JIT time."""
     import numpy as np
 
-    from core import PathFinder, exact_distance, plan
+    from neurofield.core import PathFinder, exact_distance, plan
 
     free = np.ones((3, 3), dtype=bool)
     metric, cut = options["metric"], options["corner_cutting"]

@@ -23,8 +23,8 @@ NEGATIVE_PAIR = re.compile(rf"^-(\d+\.?\d*|\.\d+)([eE][-+]?\d+)?(,{_NUMBER})?$")
 
 
 def configure(parser: argparse.ArgumentParser) -> None:
-    from core import ENGINES, METRIC_PRESETS  # constants only: no numba is loaded
-    from core.maps import READ_FORMATS
+    from neurofield.core import ENGINES, METRIC_PRESETS  # constants only: no numba is loaded
+    from neurofield.core.maps import READ_FORMATS
 
     parser.description = (
         "Plan a path on a map file: text rows (.txt; 3-D: slices with a blank line between), "
@@ -169,8 +169,8 @@ def _cell_from_xy(data, text: str, option: str) -> tuple[int, int]:
 
 
 def run(args: argparse.Namespace) -> int:
-    from core import plan
-    from core.maps import read_map
+    from neurofield.core import plan
+    from neurofield.core.maps import read_map
 
     data = read_map(
         args.map,

@@ -6,7 +6,7 @@ import argparse
 import sys
 import time
 
-from experiments import FIGURES
+from neurofield.experiments import FIGURES
 
 
 def _seed(text: str) -> int:
@@ -98,7 +98,7 @@ def run(args: argparse.Namespace) -> int:
 
     from tqdm import tqdm
 
-    from experiments import LocalDask, RemoteDask, reproduce
+    from neurofield.experiments import LocalDask, RemoteDask, reproduce
 
     if args.scheduler:
         cluster = RemoteDask(args.scheduler)
@@ -121,8 +121,8 @@ def run(args: argparse.Namespace) -> int:
     t0 = time.monotonic()
     size = "quick" if args.quick else (args.size or "full")
     if args.keep:  # a mismatch is a usage error (exit 2), before any cluster starts
-        from experiments._config import get_config
-        from experiments._pipeline import _kept, normalize_figures
+        from neurofield.experiments._config import get_config
+        from neurofield.experiments._pipeline import _kept, normalize_figures
 
         _kept(Path(args.out), get_config(size=size), args.seed, normalize_figures(args.only))
     with cluster as client:

@@ -45,9 +45,9 @@ def _urls(app) -> list[str]:
 def run(args: argparse.Namespace) -> int:
     import uvicorn
 
-    from server.app import create_app
-    from server.limits import guarded_http_protocol
-    from server.settings import Settings
+    from neurofield.server.app import create_app
+    from neurofield.server.limits import guarded_http_protocol
+    from neurofield.server.settings import Settings
 
     overrides = {
         k: v

@@ -22,18 +22,17 @@ from fastapi import FastAPI
 from fastapi.openapi.docs import get_redoc_html, get_swagger_ui_html
 from fastapi.responses import FileResponse, HTMLResponse, JSONResponse
 from fastapi.staticfiles import StaticFiles
-
-from experiments import ExperimentRuns
-from server import __version__, bodies, errors, memory, offload
-from server.db import Database
-from server.fastplan import PlanShortcut
-from server.library import PAPER_DEMO, MapLibrary
-from server.limits import BodyLimit
-from server.routers import arm, experiments, health, map_files, maps, plan, sessions
-from server.security import OriginGuard
-from server.sessions import SessionManager
-from server.settings import Settings, get_settings
-from server.warmup import WarmUp
+from neurofield.experiments import ExperimentRuns
+from neurofield.server import __version__, bodies, errors, memory, offload
+from neurofield.server.db import Database
+from neurofield.server.fastplan import PlanShortcut
+from neurofield.server.library import PAPER_DEMO, MapLibrary
+from neurofield.server.limits import BodyLimit
+from neurofield.server.routers import arm, experiments, health, map_files, maps, plan, sessions
+from neurofield.server.security import OriginGuard
+from neurofield.server.sessions import SessionManager
+from neurofield.server.settings import Settings, get_settings
+from neurofield.server.warmup import WarmUp
 
 log = logging.getLogger("neurofield.server")
 
@@ -119,7 +118,7 @@ def create_app(
 
     @asynccontextmanager
     async def lifespan(app: FastAPI):
-        from server.scene import SceneHandle, start_scene
+        from neurofield.server.scene import SceneHandle, start_scene
 
         running = threading.Event()  # set from start-up complete to the lifespan's end
 

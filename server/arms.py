@@ -12,10 +12,9 @@ import dataclasses
 import math
 
 import numpy as np
-
-from core.cspace import CSpace, PlanarArm
-from server import grids, planning
-from server.errors import TooLarge
+from neurofield.core.cspace import CSpace, PlanarArm
+from neurofield.server import grids, planning
+from neurofield.server.errors import TooLarge
 
 # core's argument names -> the request's field names
 _CORE_NAMES = {

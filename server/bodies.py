@@ -26,12 +26,9 @@ import re
 import numpy as np
 from fastapi import Request
 from fastapi.exceptions import RequestValidationError
-from pydantic import BaseModel, ValidationError
-from starlette.requests import ClientDisconnect
-
-from server.errors import Cancelled, json_error_reason
-from server.offload import heavy
-from server.schemas import (
+from neurofield.server.errors import Cancelled, json_error_reason
+from neurofield.server.offload import heavy
+from neurofield.server.schemas import (
     Grid,
     MapPut,
     PaintRequest,
@@ -40,6 +37,8 @@ from server.schemas import (
     SessionCreate,
     SessionPatch,
 )
+from pydantic import BaseModel, ValidationError
+from starlette.requests import ClientDisconnect
 
 SMALL_BYTES = 64 * 1024  # below this a body is parsed on the loop
 #: Below this a body is parsed by pydantic's JSON parser in one call (which holds the GIL

@@ -10,12 +10,13 @@ from __future__ import annotations
 import copy
 import math
 
-import core
-from server import __version__, wire
-from server.library import BUILTIN_MAPS, NAME_PATTERN
-from server.planning import DEFAULT_PARAMS
-from server.sessions import ARM_LINKS as ARM_SESSION_LINKS
-from server.settings import Settings
+from neurofield.server import __version__, wire
+from neurofield.server.library import BUILTIN_MAPS, NAME_PATTERN
+from neurofield.server.planning import DEFAULT_PARAMS
+from neurofield.server.sessions import ARM_LINKS as ARM_SESSION_LINKS
+from neurofield.server.settings import Settings
+
+from neurofield import core
 
 #: Slider ranges of the page and the scene. ``initial`` is where a noise slider starts
 #: when the user switches that noise on (noise itself is off, null, by default).

@@ -21,8 +21,7 @@ import math
 from collections.abc import Iterator, Sequence
 
 import numpy as np
-
-from server.grids import check_cell, decode_base64
+from neurofield.server.grids import check_cell, decode_base64
 
 #: Packed cost dtypes and their little-endian numpy types.
 COST_DTYPES = {"uint8": "|u1", "uint16": "<u2", "float32": "<f4", "float64": "<f8"}

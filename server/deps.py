@@ -6,12 +6,11 @@ from typing import Annotated
 
 import numpy as np
 from fastapi import Depends, Request
-
-from server import grids
-from server.library import MapLibrary
-from server.schemas import Grid
-from server.sessions import SessionManager
-from server.settings import Settings
+from neurofield.server import grids
+from neurofield.server.library import MapLibrary
+from neurofield.server.schemas import Grid
+from neurofield.server.sessions import SessionManager
+from neurofield.server.settings import Settings
 
 
 # async on purpose: FastAPI calls an async dependency on the loop, a plain one in a worker

@@ -45,7 +45,7 @@ class NotFound(KeyError):
 
 def error_responses(*codes: int) -> dict[int, dict]:
     """OpenAPI ``responses=`` entries for the listed error codes."""
-    from server.schemas import ErrorResponse  # schemas imports this module
+    from neurofield.server.schemas import ErrorResponse  # schemas imports this module
 
     text = {
         400: "malformed request, or a Host this server does not serve",

@@ -16,8 +16,8 @@ is the route's own; the plan's errors are found before anything is planned).
 
 from __future__ import annotations
 
-from server.offload import in_plan_pool, json_response
-from server.routers.plan import _plan_json  # the route's own work
+from neurofield.server.offload import in_plan_pool, json_response
+from neurofield.server.routers.plan import _plan_json  # the route's own work
 
 PATH = "/api/plan"
 

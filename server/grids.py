@@ -19,10 +19,9 @@ import math
 from collections.abc import Iterator, Sequence
 
 import numpy as np
-
-from core.maps import format_rows, parse_rows, rows_to_free
-from server.errors import TooLarge
-from server.wire import MAX_SIDE
+from neurofield.core.maps import format_rows, parse_rows, rows_to_free
+from neurofield.server.errors import TooLarge
+from neurofield.server.wire import MAX_SIDE
 
 #: Largest ndim a grid may have unless the settings say otherwise (``max_ndim``).
 DEFAULT_MAX_NDIM = 4
@@ -310,7 +309,7 @@ def with_later(body: bytes, later: list) -> Iterator[bytes]:
     """``body`` with what ``later`` holds in its placeholders, in pieces: ``("rows", free)``
     for the first ``grid``'s ``ROWS_LATER``, ``("cost", cost)`` for the ``data`` of the
     ``"cost"`` object (``costs.COST_LATER``)."""
-    from server import costs  # costs imports this module
+    from neurofield.server import costs  # costs imports this module
 
     spans = []
     for kind, values in later:

@@ -23,11 +23,11 @@ from collections.abc import Callable
 from typing import Any
 
 import numpy as np
+from neurofield.server.db import Database
+from neurofield.server.errors import Conflict
+from neurofield.server.grids import plane
 
-import core
-from server.db import Database
-from server.errors import Conflict
-from server.grids import plane
+from neurofield import core
 
 log = logging.getLogger("neurofield.server")
 
@@ -35,7 +35,7 @@ NAME_PATTERN = r"^[A-Za-z0-9][A-Za-z0-9_.-]{0,63}$"
 _NAME = re.compile(NAME_PATTERN)
 _EXISTS = "name: a map named {name!r} already exists; send overwrite=true to replace it"
 PAPER_DEMO = "paper-demo"
-PAPER_DEMO_SOURCE = "core.paper_setup(seed=0)"
+PAPER_DEMO_SOURCE = "neurofield.core.paper_setup(seed=0)"
 
 
 BUILDING_3D = "building-3d"
@@ -53,7 +53,7 @@ def _building_3d() -> tuple[np.ndarray, tuple, tuple, dict]:
     free = core.random_building(BUILDING_SHAPE, seed=1)
     start, goal = core.far_apart_pair(free)
     meta = {
-        "source": f"core.random_building({BUILDING_SHAPE}, seed=1)",
+        "source": f"neurofield.core.random_building({BUILDING_SHAPE}, seed=1)",
         "axes": "0 up (storeys of 6 cells), 1-2 the floor plan (row, col)",
     }
     return free, start, goal, meta
@@ -62,7 +62,10 @@ def _building_3d() -> tuple[np.ndarray, tuple, tuple, dict]:
 def _torus_demo() -> tuple[np.ndarray, tuple, tuple, dict]:
     free = core.random_map(TORUS_SHAPE, 0.3, seed=4)
     start, goal = core.far_apart_pair(free, periodic=True)
-    meta = {"source": f"core.random_map({TORUS_SHAPE}, 0.3, seed=4)", "periodic": [True, True]}
+    meta = {
+        "source": f"neurofield.core.random_map({TORUS_SHAPE}, 0.3, seed=4)",
+        "periodic": [True, True],
+    }
     return free, start, goal, meta
 
 

@@ -7,9 +7,9 @@ import math
 from typing import Any
 
 import numpy as np
+from neurofield.server import wire
 
-import core
-from server import wire
+from neurofield import core
 
 DEFAULT_NOISE: dict[str, Any] = {
     "selection_bits": None,

@@ -14,6 +14,10 @@ import json
 from typing import Annotated, Any, Literal
 
 import numpy as np
+from neurofield.server.grids import MAX_NDIM
+from neurofield.server.library import NAME_PATTERN
+from neurofield.server.planning import DEFAULT_NOISE, DEFAULT_PARAMS
+from neurofield.server.sessions import DEFAULT_MAX_STEP_TICKS
 from pydantic import (
     BaseModel,
     ConfigDict,
@@ -26,12 +30,7 @@ from pydantic import (
     model_validator,
 )
 
-import core
-import experiments
-from server.grids import MAX_NDIM
-from server.library import NAME_PATTERN
-from server.planning import DEFAULT_NOISE, DEFAULT_PARAMS
-from server.sessions import DEFAULT_MAX_STEP_TICKS
+from neurofield import core, experiments
 
 Cell = Annotated[
     list[Annotated[int, Field(ge=0, le=65535)]],

@@ -11,12 +11,11 @@ from pathlib import Path
 from typing import Annotated
 
 import platformdirs
+from neurofield.core.maps import DEFAULT_MAX_CELLS
+from neurofield.server.grids import DEFAULT_MAX_NDIM, MAX_NDIM
+from neurofield.server.sessions import DEFAULT_MAX_STEP_TICKS
 from pydantic import Field, field_validator
 from pydantic_settings import BaseSettings, NoDecode, SettingsConfigDict
-
-from core.maps import DEFAULT_MAX_CELLS
-from server.grids import DEFAULT_MAX_NDIM, MAX_NDIM
-from server.sessions import DEFAULT_MAX_STEP_TICKS
 
 ROOT = Path(__file__).resolve().parents[1]
 

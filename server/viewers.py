@@ -17,8 +17,7 @@ import time
 from collections import deque
 
 from fastapi import WebSocket
-
-from server import wire
+from neurofield.server import wire
 
 
 class Viewer:

@@ -13,7 +13,7 @@ from __future__ import annotations
 import logging
 import threading
 
-import core
+from neurofield import core
 
 log = logging.getLogger("neurofield.warmup")
 

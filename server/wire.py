@@ -35,8 +35,7 @@ from collections.abc import Iterator
 from typing import Any
 
 import numpy as np
-
-from server.errors import json_error_reason  # the words REST uses for the same bodies
+from neurofield.server.errors import json_error_reason  # the words REST uses for the same bodies
 
 FRAME_MAGIC = b"STA1"
 FRAME_HEADER = struct.Struct("<4sIHH")

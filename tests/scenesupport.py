@@ -27,11 +27,11 @@ import numpy as np
 import viser
 import websockets.sync.client
 import zstandard
+from neurofield.server.scene import _surface, start_scene
+from neurofield.server.sessions import SessionManager
 from viser import _messages
 
-import core
-from server.scene import _surface, start_scene
-from server.sessions import SessionManager
+from neurofield import core
 
 
 def wait_until(predicate, *, timeout: float = 10.0, what: str = "condition", poll: float = 0.05):

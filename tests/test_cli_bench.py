@@ -7,8 +7,8 @@ import shutil
 from pathlib import Path
 
 import pytest
+from neurofield.core.maps import sample_evenly as sample
 
-from core.maps import sample_evenly as sample
 from neurofield.cli import main
 
 # The MovingAI sample shipped with the tests (tests/data/movingai/README.md).
@@ -104,7 +104,7 @@ def test_astar_engine_matches_every_scenario_of_a_map(data_dir, tmp_path, capsys
 
 
 def test_maps_spread_over_a_dask_cluster_give_the_same_answers(data_dir, tmp_path, capsys):
-    from experiments import LocalDask
+    from neurofield.experiments import LocalDask
 
     d = _copy(data_dir, tmp_path, "den312d", "arena", "maze512-1-0")
     here = json.loads(_bench(capsys, d, "--engine", "astar", "--limit", "30", "--json")[1])

@@ -10,9 +10,9 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from neurofield.core.maps import parse_rows, write_map, write_ros_map
 from PIL import Image
 
-from core.maps import parse_rows, write_map, write_ros_map
 from neurofield.cli import main
 
 ROWS = [

@@ -10,9 +10,9 @@ import sys
 
 import numpy as np
 import pytest
+from neurofield.core.maps import write_map
 
-import core
-from core.maps import write_map
+from neurofield import core
 from neurofield.cli import main
 
 

@@ -10,9 +10,8 @@ import sys
 from pathlib import Path
 
 import numpy as np
+from neurofield.core.maps import read_map
 from PIL import Image
-
-from core.maps import read_map
 
 ROOT = Path(__file__).resolve().parents[1]
 EXAMPLES = ROOT / "examples"

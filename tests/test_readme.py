@@ -35,7 +35,7 @@ def test_the_readme_names_no_file_outside_the_repository():
 def test_the_readme_says_selection_noise_from_0_bits_changes_the_path_not_its_length():
     import numpy as np
 
-    import core
+    from neurofield import core
 
     text = " ".join((ROOT / "README.md").read_text().split())
     assert "cannot change the path" not in text

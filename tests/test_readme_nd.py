@@ -14,7 +14,7 @@ from pathlib import Path
 import httpx
 import numpy as np
 
-import core
+from neurofield import core
 
 ROOT = Path(__file__).resolve().parents[1]
 SECTION = (ROOT / "README.md").read_text().split("<!-- section:nd -->")[1].split("<!-- section:")[0]

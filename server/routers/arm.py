@@ -10,18 +10,17 @@ rebuilds the C-space and restarts the wave.
 from __future__ import annotations
 
 from fastapi import APIRouter, Request
-
-from server import arms, offload, planning
-from server.deps import SessionsDep, SettingsDep
-from server.errors import error_responses
-from server.schemas import (
+from neurofield.server import arms, offload, planning
+from neurofield.server.deps import SessionsDep, SettingsDep
+from neurofield.server.errors import error_responses
+from neurofield.server.schemas import (
     ArmPlanRequest,
     ArmPlanResponse,
     ArmSessionCreate,
     ArmSessionPatch,
     SessionOut,
 )
-from server.sessions import ArmSession, arm_state
+from neurofield.server.sessions import ArmSession, arm_state
 
 router = APIRouter(prefix="/api/arm", tags=["arm"])
 

@@ -10,10 +10,9 @@ from typing import Annotated
 
 from fastapi import APIRouter, Depends, Path, Request
 from fastapi.responses import FileResponse
-
-from experiments import ExperimentRuns
-from server.errors import LimitReached, NotFound, error_responses
-from server.schemas import Experiment, ExperimentStart
+from neurofield.experiments import ExperimentRuns
+from neurofield.server.errors import LimitReached, NotFound, error_responses
+from neurofield.server.schemas import Experiment, ExperimentStart
 
 router = APIRouter(prefix="/api/experiments", tags=["experiments"])
 

@@ -4,11 +4,10 @@ from __future__ import annotations
 
 from fastapi import APIRouter, Request
 from fastapi.responses import JSONResponse
-
-from server import __version__
-from server.config import public_config
-from server.deps import SettingsDep
-from server.schemas import Config, Health
+from neurofield.server import __version__
+from neurofield.server.config import public_config
+from neurofield.server.deps import SettingsDep
+from neurofield.server.schemas import Config, Health
 
 router = APIRouter(prefix="/api", tags=["health"])
 

@@ -21,14 +21,13 @@ from pathlib import Path
 from typing import Annotated, Literal
 
 from fastapi import APIRouter, File, Form, Query, Request, Response, UploadFile
-
-from core.maps import MapTooLarge, encode_map, read_map
-from server import grids
-from server.deps import LibraryDep, SettingsDep
-from server.errors import NotFound, TooLarge, error_responses
-from server.offload import heavy
-from server.routers.maps import Name
-from server.schemas import ImportedMap
+from neurofield.core.maps import MapTooLarge, encode_map, read_map
+from neurofield.server import grids
+from neurofield.server.deps import LibraryDep, SettingsDep
+from neurofield.server.errors import NotFound, TooLarge, error_responses
+from neurofield.server.offload import heavy
+from neurofield.server.routers.maps import Name
+from neurofield.server.schemas import ImportedMap
 
 router = APIRouter(prefix="/api/maps", tags=["maps"])
 

@@ -6,15 +6,14 @@ from typing import Annotated, Literal
 
 from fastapi import APIRouter, Path, Query, Request, Response
 from fastapi.responses import StreamingResponse
+from neurofield.server import costs, grids
+from neurofield.server.bodies import openapi_body, read_body
+from neurofield.server.deps import LibraryDep, SettingsDep, grid_to_free
+from neurofield.server.errors import NotFound, error_responses
+from neurofield.server.library import NAME_PATTERN
+from neurofield.server.offload import heavy, json_bytes, json_response
+from neurofield.server.schemas import MapInfo, MapOut, MapPut
 from starlette.concurrency import run_in_threadpool
-
-from server import costs, grids
-from server.bodies import openapi_body, read_body
-from server.deps import LibraryDep, SettingsDep, grid_to_free
-from server.errors import NotFound, error_responses
-from server.library import NAME_PATTERN
-from server.offload import heavy, json_bytes, json_response
-from server.schemas import MapInfo, MapOut, MapPut
 
 router = APIRouter(prefix="/api/maps", tags=["maps"])
 

@@ -3,14 +3,14 @@
 from __future__ import annotations
 
 from fastapi import APIRouter, Request, Response
+from neurofield.server import costs, grids, planning
+from neurofield.server.bodies import openapi_body, parse, read_raw
+from neurofield.server.deps import grid_to_free
+from neurofield.server.errors import error_responses
+from neurofield.server.offload import json_bytes, json_response, planned
+from neurofield.server.schemas import PlanManyRequest, PlanManyResponse, PlanRequest, PlanResponse
 
-import core
-from server import costs, grids, planning
-from server.bodies import openapi_body, parse, read_raw
-from server.deps import grid_to_free
-from server.errors import error_responses
-from server.offload import json_bytes, json_response, planned
-from server.schemas import PlanManyRequest, PlanManyResponse, PlanRequest, PlanResponse
+from neurofield import core
 
 router = APIRouter(prefix="/api", tags=["plan"])
 _PARAM_KEYS = frozenset(planning.DEFAULT_PARAMS) & frozenset(PlanRequest.model_fields)

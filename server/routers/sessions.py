@@ -11,15 +11,12 @@ from typing import Annotated, Literal
 import anyio
 from fastapi import APIRouter, Body, Query, Request, Response, WebSocket
 from fastapi.responses import StreamingResponse
-from starlette.concurrency import run_in_threadpool
-
-import core
-from server import grids, wire
-from server.bodies import openapi_body, read_body
-from server.deps import LibraryDep, SessionsDep, SettingsDep, grid_to_free
-from server.errors import Conflict, NotFound, error_responses
-from server.offload import heavy, json_bytes, json_response, until_done_or_gone
-from server.schemas import (
+from neurofield.server import grids, wire
+from neurofield.server.bodies import openapi_body, read_body
+from neurofield.server.deps import LibraryDep, SessionsDep, SettingsDep, grid_to_free
+from neurofield.server.errors import Conflict, NotFound, error_responses
+from neurofield.server.offload import heavy, json_bytes, json_response, until_done_or_gone
+from neurofield.server.schemas import (
     DemoRequest,
     InflateRequest,
     LtaOut,
@@ -38,9 +35,12 @@ from server.schemas import (
     SessionSummary,
     StepRequest,
 )
-from server.sessions import Session
-from server.viewers import Viewer
-from server.wire import lta_base64_chunks, lta_json_chunks
+from neurofield.server.sessions import Session
+from neurofield.server.viewers import Viewer
+from neurofield.server.wire import lta_base64_chunks, lta_json_chunks
+from starlette.concurrency import run_in_threadpool
+
+from neurofield import core
 
 router = APIRouter(prefix="/api/sessions", tags=["sessions"])
 

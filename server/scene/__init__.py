@@ -18,8 +18,7 @@ import threading
 from dataclasses import dataclass, field
 
 import viser
-
-from server.scene import _viser_private
+from neurofield.server.scene import _viser_private
 
 __all__ = ["SceneHandle", "start_scene"]
 
@@ -74,7 +73,7 @@ def start_scene(
     """
     if port is None:
         return SceneHandle(port=None)
-    from server.scene._view import ClientView
+    from neurofield.server.scene._view import ClientView
 
     if viser.__version__ != _viser_private.VISER_VERSION:
         log.warning(
@@ -92,9 +91,9 @@ def start_scene(
     handle = SceneHandle(port=server.get_port(), server=server)
     if port and handle.port != port:
         log.warning("3-D scene: port %s is taken, viser bound %s instead", port, handle.port)
-    from server import security
-    from server.config import public_config
-    from server.settings import get_settings
+    from neurofield.server import security
+    from neurofield.server.config import public_config
+    from neurofield.server.settings import get_settings
 
     # The bound port, not the one asked for: the scene's own page is an allowed origin.
     settings = (settings or get_settings()).model_copy(update={"viser_port": handle.port})

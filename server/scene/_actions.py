@@ -9,8 +9,8 @@ from __future__ import annotations
 
 import time
 
-from server.errors import LimitReached
-from server.scene import _gui
+from neurofield.server.errors import LimitReached
+from neurofield.server.scene import _gui
 
 
 class PanelActions:
@@ -70,7 +70,7 @@ class PanelActions:
         self.require().update(params=patch)
 
     def new_demo_session(self) -> None:
-        import core
+        from neurofield import core
 
         free, start, goal = core.paper_setup(seed=0)
         session = self.view.manager.create(free, start=start, goal=goal)
@@ -78,7 +78,7 @@ class PanelActions:
 
     def new_building_session(self) -> None:
         """A 3-D session on the library's built-in building (shown as voxels)."""
-        from server.library import BUILDING_3D, BUILTIN_MAPS
+        from neurofield.server.library import BUILDING_3D, BUILTIN_MAPS
 
         free, start, goal, _ = BUILTIN_MAPS[BUILDING_3D]()
         session = self.view.manager.create(free, start=start, goal=goal)

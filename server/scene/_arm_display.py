@@ -12,10 +12,9 @@ from __future__ import annotations
 
 import numpy as np
 import viser
-
-from core.cspace import PlanarArm
-from server.scene._arm_geometry import ArmFrame, ArmWalk, link_pose
-from server.scene._arm_torus import TorusNodes
+from neurofield.core.cspace import PlanarArm
+from neurofield.server.scene._arm_geometry import ArmFrame, ArmWalk, link_pose
+from neurofield.server.scene._arm_torus import TorusNodes
 
 ROOT = "/neurofield/arm"
 TABLE_RGB = (205, 210, 218)

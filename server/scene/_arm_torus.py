@@ -12,8 +12,7 @@ import math
 
 import numpy as np
 import viser
-
-from server.scene import _surface
+from neurofield.server.scene import _surface
 
 ROOT = "/neurofield/arm/torus"
 MAX_SIDE = 120

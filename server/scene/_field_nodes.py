@@ -9,8 +9,7 @@ from __future__ import annotations
 
 import numpy as np
 import viser
-
-from server.scene import _surface
+from neurofield.server.scene import _surface
 
 START_RGB = (40, 200, 90)
 GOAL_RGB = (250, 190, 30)

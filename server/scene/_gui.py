@@ -11,7 +11,7 @@ from dataclasses import dataclass
 
 import viser
 
-import core
+from neurofield import core
 
 MODES = ("view", "paint", "erase", "set start", "set goal")
 NO_SESSION = "(no session)"

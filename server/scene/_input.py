@@ -11,10 +11,9 @@ from __future__ import annotations
 import threading
 
 import numpy as np
-
-from server.errors import NotFound
-from server.scene import _surface, _voxels
-from server.scene._field_nodes import FieldNodes
+from neurofield.server.errors import NotFound
+from neurofield.server.scene import _surface, _voxels
+from neurofield.server.scene._field_nodes import FieldNodes
 
 PAINT_MODES = ("paint", "erase")
 

@@ -4,7 +4,7 @@ as the map changes (the page draws them too)."""
 
 from __future__ import annotations
 
-from server.scene._field_nodes import FieldNodes
+from neurofield.server.scene._field_nodes import FieldNodes
 
 STATE_RGB = {
     "walking": (90, 210, 255),

@@ -20,17 +20,16 @@ import threading
 import time
 
 import viser
-
-from server import planning
-from server.scene import _gui, _viser_private
-from server.scene._actions import PanelActions
-from server.scene._arm_display import ArmDisplay
-from server.scene._field_nodes import FieldNodes
-from server.scene._input import PAINT_MODES, PointerInput
-from server.scene._live_display import LiveDisplay
-from server.scene._pending import Inbox, Pending
-from server.scene._voxel_nodes import VoxelNodes, VoxelWalkDisplay
-from server.scene._walk_display import WalkDisplay
+from neurofield.server import planning
+from neurofield.server.scene import _gui, _viser_private
+from neurofield.server.scene._actions import PanelActions
+from neurofield.server.scene._arm_display import ArmDisplay
+from neurofield.server.scene._field_nodes import FieldNodes
+from neurofield.server.scene._input import PAINT_MODES, PointerInput
+from neurofield.server.scene._live_display import LiveDisplay
+from neurofield.server.scene._pending import Inbox, Pending
+from neurofield.server.scene._voxel_nodes import VoxelNodes, VoxelWalkDisplay
+from neurofield.server.scene._walk_display import WalkDisplay
 
 log = logging.getLogger("neurofield.scene")
 

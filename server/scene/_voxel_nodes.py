@@ -14,12 +14,11 @@ from __future__ import annotations
 
 import numpy as np
 import viser
-
-from server import wire
-from server.scene import _voxels
-from server.scene._field_nodes import CUBE_FACES, CUBE_VERTICES, GOAL_RGB, START_RGB
-from server.scene._robot import Walk
-from server.scene._walk_display import PATH_RGB, ROBOT_RGB, trail_colours
+from neurofield.server import wire
+from neurofield.server.scene import _voxels
+from neurofield.server.scene._field_nodes import CUBE_FACES, CUBE_VERTICES, GOAL_RGB, START_RGB
+from neurofield.server.scene._robot import Walk
+from neurofield.server.scene._walk_display import PATH_RGB, ROBOT_RGB, trail_colours
 
 FRONT_RGB = (255, 140, 30)
 PREFIX = "/neurofield/voxels"

@@ -23,8 +23,7 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
-
-from server.scene import _surface
+from neurofield.server.scene import _surface
 
 MAX_VOXEL_BLOCKS = 150_000
 OBSTACLE_LOW_RGB = np.array([38, 40, 48], dtype=np.float64)

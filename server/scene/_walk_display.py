@@ -4,9 +4,8 @@ marks where it stopped early and replanned (the walk's clock is ``_robot.Walk``)
 from __future__ import annotations
 
 import numpy as np
-
-from server.scene._field_nodes import FieldNodes
-from server.scene._robot import Walk
+from neurofield.server.scene._field_nodes import FieldNodes
+from neurofield.server.scene._robot import Walk
 
 ROBOT_RGB = (230, 40, 60)
 PATH_RGB = (235, 235, 235)

@@ -10,9 +10,9 @@ everyone watching it.
 - ``_arm.ArmSession``: a session whose world is an arm among obstacles (its C-space torus).
 """
 
-from server.sessions._arm import ARM_LINKS, ArmSession, ArmState, arm_state
-from server.sessions._manager import DEFAULT_MAX_STEP_TICKS, SessionManager
-from server.sessions._session import Session, Snapshot, World
+from neurofield.server.sessions._arm import ARM_LINKS, ArmSession, ArmState, arm_state
+from neurofield.server.sessions._manager import DEFAULT_MAX_STEP_TICKS, SessionManager
+from neurofield.server.sessions._session import Session, Snapshot, World
 
 __all__ = [
     "ARM_LINKS",

@@ -17,9 +17,9 @@ from __future__ import annotations
 
 import dataclasses
 
-from core.cspace import CSpace
-from server import arms, planning, wire
-from server.sessions._session import _UNSET, Session, World
+from neurofield.core.cspace import CSpace
+from neurofield.server import arms, planning, wire
+from neurofield.server.sessions._session import _UNSET, Session, World
 
 ARM_LINKS = 2  # sessions stream 2-D frames: a 2-link arm's C-space
 

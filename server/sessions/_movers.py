@@ -18,8 +18,7 @@ from __future__ import annotations
 import dataclasses
 
 import numpy as np
-
-from server import wire
+from neurofield.server import wire
 
 MAX_MOVERS = 64
 MAX_PERIOD = 1000

@@ -6,8 +6,9 @@ the plan runs without the lock; a world that changed meanwhile keeps its viewers
 
 from __future__ import annotations
 
-import core
-from server import planning, wire
+from neurofield.server import planning, wire
+
+from neurofield import core
 
 
 class Planning:

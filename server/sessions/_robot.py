@@ -23,8 +23,7 @@ from __future__ import annotations
 import dataclasses
 
 import numpy as np
-
-from server import grids, wire
+from neurofield.server import grids, wire
 
 STATES = ("idle", "walking", "reached", "stopped", "blocked")
 MAX_SPEED = 120.0  # [cells/s]; a step a tick at the fastest ticker

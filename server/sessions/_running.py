@@ -13,10 +13,10 @@ import threading
 import time
 
 import numpy as np
+from neurofield.server import wire
+from neurofield.server.errors import Cancelled, Interrupted
 
-import core
-from server import wire
-from server.errors import Cancelled, Interrupted
+from neurofield import core
 
 log = logging.getLogger("neurofield.server")
 

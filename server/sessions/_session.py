@@ -16,16 +16,16 @@ from collections.abc import Iterable
 from typing import Any
 
 import numpy as np
+from neurofield.server import costs, grids, planning, wire
+from neurofield.server.errors import NotFound
+from neurofield.server.sessions._events import Listener, Listeners, TurnLock
+from neurofield.server.sessions._movers import Movers
+from neurofield.server.sessions._planning import Planning
+from neurofield.server.sessions._robot import Robot
+from neurofield.server.sessions._running import Running
+from neurofield.server.sessions._ticker import Ticker
 
-import core
-from server import costs, grids, planning, wire
-from server.errors import NotFound
-from server.sessions._events import Listener, Listeners, TurnLock
-from server.sessions._movers import Movers
-from server.sessions._planning import Planning
-from server.sessions._robot import Robot
-from server.sessions._running import Running
-from server.sessions._ticker import Ticker
+from neurofield import core
 
 log = logging.getLogger("neurofield.server")
 
@@ -495,7 +495,7 @@ class Session(Running, Planning, Robot, Movers):
         """The cost layer becomes the obstacles' inflation (``core.maps.inflate`` with 1 m
         cells, ``core.maps.traversal_cost`` with the start's ways out of the inscribed
         zone); the running field follows it (``edit`` reason ``cost``)."""
-        from core.maps import inflate, traversal_cost
+        from neurofield.core.maps import inflate, traversal_cost
 
         with self.lock:
             world = self._world

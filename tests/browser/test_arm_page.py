@@ -10,9 +10,8 @@ import math
 import httpx
 import numpy as np
 import pytest
-
-import core.maps
-from core.cspace import PlanarArm
+from neurofield.core import maps as core_maps
+from neurofield.core.cspace import PlanarArm
 
 pytestmark = pytest.mark.browser
 VIEW = {"width": 1400, "height": 900}
@@ -86,7 +85,7 @@ def test_dragging_an_obstacle_updates_the_c_space(browser, live_server, artifact
     cs = PlanarArm(served["arm"]["links"]).cspace(
         circles=served["arm"]["circles"], resolution=served["arm"]["resolution"]
     )
-    assert after["rows"] == core.maps.format_rows(cs.free) == served["grid"]["rows"]
+    assert after["rows"] == core_maps.format_rows(cs.free) == served["grid"]["rows"]
     assert after["rows"] != before["rows"]
     page.screenshot(path=str(artifacts_dir / "arm-obstacle-dragged.png"))
     assert page.errors == []

@@ -98,7 +98,7 @@ def test_the_inhibition_bound_shows_by_its_slider_and_warnings_show_below_it(bro
 def test_the_kernel_editors_preset_costs_are_cores_kernels(browser, live_server):
     import math
 
-    import core
+    from neurofield import core
 
     config = httpx.get(f"{live_server.url}/api/config", timeout=30).json()
     assert sorted(config["kernels"]) == sorted(config["metrics"])  # one for every preset

@@ -11,9 +11,9 @@ import json
 import httpx
 import numpy as np
 import pytest
+from neurofield.core.maps import inflate, parse_rows, traversal_cost
 
-import core
-from core.maps import inflate, parse_rows, traversal_cost
+from neurofield import core
 from tests.pagesupport import (
     LAPTOP,
     blank_rows,

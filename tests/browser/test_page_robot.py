@@ -7,9 +7,9 @@ import itertools
 import time
 
 import pytest
+from neurofield.core import exact_distance
+from neurofield.core.maps import parse_rows
 
-from core import exact_distance
-from core.maps import parse_rows
 from tests.pagesupport import (
     blank_rows,
     cell_xy,

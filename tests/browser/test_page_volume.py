@@ -9,7 +9,7 @@ import httpx
 import numpy as np
 import pytest
 
-import core
+from neurofield import core
 from tests.pagesupport import LAPTOP, drag, open_page, settle, state
 
 pytestmark = pytest.mark.browser

@@ -11,11 +11,11 @@ import time
 import httpx
 import numpy as np
 import pytest
+from neurofield.server.scene import start_scene
+from neurofield.server.scene._field_nodes import camera_pose
+from neurofield.server.sessions import SessionManager
 from viser import transforms as vtf
 
-from server.scene import start_scene
-from server.scene._field_nodes import camera_pose
-from server.sessions import SessionManager
 from tests.scenesupport import wait_until
 
 pytestmark = pytest.mark.browser

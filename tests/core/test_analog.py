@@ -1,4 +1,5 @@
-"""core.analog: the physical field reduces to Eq. 4-5 and each non-ideality does what it says."""
+"""neurofield.core.analog: the physical field reduces to Eq. 4-5 and each non-ideality does
+what it says."""
 
 import doctest
 
@@ -7,10 +8,10 @@ import pytest
 from coresupport import grids, hop_distance
 from hypothesis import assume, given, settings
 from hypothesis import strategies as st
+from neurofield.core import NeuralField, inhibition_bound, period_two_holds, plan
+from neurofield.core.analog import AnalogField, climb, quantize
 
-import core.analog
-from core import NeuralField, inhibition_bound, period_two_holds, plan
-from core.analog import AnalogField, climb, quantize
+from neurofield import core
 
 SETTINGS = settings(max_examples=30, deadline=None)
 

@@ -9,13 +9,12 @@ import pytest
 from coresupport import cost_to_goal, grids, kernels, move_ok, nd_cases, preset_kernel
 from hypothesis import given, settings
 from hypothesis import strategies as st
+from neurofield.core import METRIC_PRESETS, metric_kernel, plan
+from neurofield.core._astar import HEURISTIC_SLACK, _scratch, astar_path, heuristic_weights
+from neurofield.core._jps import jps_applies, jps_path
+from neurofield.core._lattice import Lattice, moves
+from neurofield.core._metrics import move_costs
 from test_plan import assert_legal, move_of
-
-from core import METRIC_PRESETS, metric_kernel, plan
-from core._astar import HEURISTIC_SLACK, _scratch, astar_path, heuristic_weights
-from core._jps import jps_applies, jps_path
-from core._lattice import Lattice, moves
-from core._metrics import move_costs
 
 
 def kernel_path_cost(path, kernel, shape, periodic=False):
@@ -267,7 +266,7 @@ def test_plans_on_one_layout_share_move_tables_only_under_the_same_metric_and_co
     """The move tables A* keeps per grid layout and metric: plans alternating metrics and
     corner rules on same-shaped grids each get their own (optimal, legal paths), and two
     grids of one shape and metric share them."""
-    from core._astar import _ring, astar_setup
+    from neurofield.core._astar import _ring, astar_setup
 
     rng = np.random.default_rng(4)
     maps = [rng.random((14, 14)) > 0.3 for _ in range(3)]
@@ -323,7 +322,7 @@ def test_plan_uses_jump_point_search_exactly_where_it_applies():
 def test_jump_point_search_on_a_movingai_map_matches_the_published_lengths():
     from pathlib import Path
 
-    from core.maps import length_matches, read_movingai_map, read_movingai_scen
+    from neurofield.core.maps import length_matches, read_movingai_map, read_movingai_scen
 
     data = Path(__file__).parents[1] / "data" / "movingai"
     free = read_movingai_map(data / "den312d.map")
@@ -356,7 +355,7 @@ def test_ties_in_f_go_deep_an_open_grid_closes_only_the_path(metric):
     corner_cutting=st.booleans(),
 )
 def test_whole_number_kernels_on_the_bucket_ring_equal_dijkstra(grid, kernel, corner_cutting):
-    from core._astar import _ring
+    from neurofield.core._astar import _ring
 
     assert _ring(move_costs(kernel), heuristic_weights(move_costs(kernel), 2), 1.0, 1.0, None)
     free, goal, start = grid

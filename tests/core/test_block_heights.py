@@ -6,10 +6,9 @@ import numpy as np
 from coresupport import grids, periodic_flags
 from hypothesis import given, settings
 from hypothesis import strategies as st
+from neurofield.core import NeuralField
+from neurofield.core._block_heights import EditedPlanes, dilate
 from test_repair import apply, edits
-
-from core import NeuralField
-from core._block_heights import EditedPlanes, dilate
 
 
 def block_max(lta, factor):

@@ -7,12 +7,17 @@ import pytest
 from coresupport import grids, nd_cases
 from hypothesis import given, settings
 from hypothesis import strategies as st
-
-from core import count_spurious_maxima, exact_distance, maxnet_winner, metric_kernel, plan
-from core._ascent_fast import ascend_compiled
-from core._controller import ascend
-from core._lattice import Lattice, check_periodic
-from core._metrics import move_costs
+from neurofield.core import (
+    count_spurious_maxima,
+    exact_distance,
+    maxnet_winner,
+    metric_kernel,
+    plan,
+)
+from neurofield.core._ascent_fast import ascend_compiled
+from neurofield.core._controller import ascend
+from neurofield.core._lattice import Lattice, check_periodic
+from neurofield.core._metrics import move_costs
 
 
 @settings(max_examples=200, deadline=None)

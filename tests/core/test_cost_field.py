@@ -23,8 +23,7 @@ from coresupport import (
 )
 from hypothesis import given, settings
 from hypothesis import strategies as st
-
-from core import NeuralField, exact_distance, inhibition_bound, plan
+from neurofield.core import NeuralField, exact_distance, inhibition_bound, plan
 
 SETTINGS = settings(max_examples=25, deadline=None)
 

@@ -9,10 +9,8 @@ import numpy as np
 import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
-from PIL import Image
-
-from core import exact_distance, plan, plan_many
-from core.maps import (
+from neurofield.core import exact_distance, plan, plan_many
+from neurofield.core.maps import (
     inflate,
     read_map,
     read_ros_costmap,
@@ -22,6 +20,7 @@ from core.maps import (
     write_map,
     write_ros_map,
 )
+from PIL import Image
 
 EXAMPLES = Path(__file__).resolve().parents[2] / "examples"
 

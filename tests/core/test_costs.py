@@ -8,8 +8,7 @@ import pytest
 from coresupport import cell_costs, cost_to_goal, nd_cases, path_cost, preset_kernel
 from hypothesis import given, settings
 from hypothesis import strategies as st
-
-from core import (
+from neurofield.core import (
     METRIC_PRESETS,
     NeuralField,
     exact_distance,

@@ -1,4 +1,4 @@
-"""core.cspace: forward kinematics, the C-space rule against independent checks, planning
+"""neurofield.core.cspace: forward kinematics, the C-space rule against independent checks, planning
 across the seam, enclosed goals and joint limits."""
 
 from __future__ import annotations
@@ -8,9 +8,8 @@ import math
 
 import numpy as np
 import pytest
-
-from core import plan
-from core.cspace import PlanarArm, grid_rectangles
+from neurofield.core import plan
+from neurofield.core.cspace import PlanarArm, grid_rectangles
 
 TWO_PI = 2 * math.pi
 
@@ -359,7 +358,9 @@ def test_bad_cspace_arguments_are_refused_naming_them(kwargs, message):
         PlanarArm([1.0, 0.8]).cspace(**kwargs)
 
 
-@pytest.mark.parametrize("name", ["core.cspace._arm", "core.cspace._obstacles"])
+@pytest.mark.parametrize(
+    "name", ["neurofield.core.cspace._arm", "neurofield.core.cspace._obstacles"]
+)
 def test_docstring_examples_hold(name):
     import doctest
     import importlib

@@ -8,11 +8,16 @@ import pytest
 from coresupport import cost_to_goal, grids, hop_distance, kernels, nd_cases, preset_kernel
 from hypothesis import given, settings
 from hypothesis import strategies as st
-
-from core import METRIC_PRESETS, exact_distance, metric_kernel
-from core._exact import NO_CELL_COST, bfs_hops, dijkstra_buckets, dijkstra_heap, hops_field
-from core._lattice import Lattice, check_periodic
-from core._metrics import move_costs
+from neurofield.core import METRIC_PRESETS, exact_distance, metric_kernel
+from neurofield.core._exact import (
+    NO_CELL_COST,
+    bfs_hops,
+    dijkstra_buckets,
+    dijkstra_heap,
+    hops_field,
+)
+from neurofield.core._lattice import Lattice, check_periodic
+from neurofield.core._metrics import move_costs
 
 SETTINGS = settings(max_examples=40, deadline=None)
 
@@ -182,7 +187,7 @@ def test_bfs_from_several_sources_is_the_distance_to_the_nearest():
 
 
 def test_the_moore_moves_are_lexicographic_and_the_2d_order_is_unchanged():
-    from core import MOVES, moves
+    from neurofield.core import MOVES, moves
 
     assert (
         MOVES == moves(2) == ((-1, -1), (-1, 0), (-1, 1), (0, -1), (0, 1), (1, -1), (1, 0), (1, 1))

@@ -8,8 +8,7 @@ import pytest
 from coresupport import grids, hop_distance, literal_tick, nd_cases
 from hypothesis import given, settings
 from hypothesis import strategies as st
-
-from core import (
+from neurofield.core import (
     NeuralField,
     coupling_masks,
     default_inhibition,

@@ -13,8 +13,7 @@ import math
 import numpy as np
 import pytest
 from coresupport import hop_distance
-
-from core import NeuralField
+from neurofield.core import NeuralField
 
 
 def maze(rows, cols, seed, braid=0.1):

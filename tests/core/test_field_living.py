@@ -11,11 +11,11 @@ import pytest
 from coresupport import cell_costs, grids, nd_cases
 from hypothesis import given, settings
 from hypothesis import strategies as st
+from neurofield.core import IncrementalDistance, NeuralField
+from neurofield.core._closed_form import closed_form_lta
 from test_repair import apply, edits
 
-import core
-from core import IncrementalDistance, NeuralField
-from core._closed_form import closed_form_lta
+from neurofield import core
 
 
 def settle(field, limit):
@@ -389,7 +389,7 @@ def test_bad_edits_change_nothing():
 @settings(max_examples=60, deadline=None)
 @given(st.lists(st.integers(0, 499), max_size=300))
 def test_sorted_unique_is_np_unique(cells):
-    from core._field_binary import sorted_unique
+    from neurofield.core._field_binary import sorted_unique
 
     got = sorted_unique(np.asarray(cells, dtype=np.int64), 500)
     assert got.dtype == np.int64

@@ -8,8 +8,7 @@ import pytest
 from coresupport import cell_costs, cost_to_goal, nd_cases, path_cost, preset_kernel
 from hypothesis import given, settings
 from hypothesis import strategies as st
-
-from core import NeuralField, exact_distance, plan, plan_many
+from neurofield.core import NeuralField, exact_distance, plan, plan_many
 
 SETTINGS = settings(max_examples=25, deadline=None)
 

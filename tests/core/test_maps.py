@@ -7,8 +7,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-
-from core.maps import (
+from neurofield.core.maps import (
     Scenario,
     format_rows,
     length_matches,

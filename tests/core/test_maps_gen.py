@@ -1,8 +1,7 @@
 """Seeded generators: random_map and the paper's setup."""
 
 import numpy as np
-
-from core import exact_distance, far_apart_pair, paper_setup, random_building, random_map
+from neurofield.core import exact_distance, far_apart_pair, paper_setup, random_building, random_map
 
 
 def test_random_map_is_seeded_and_has_the_asked_density():

@@ -8,9 +8,7 @@ import zlib
 
 import numpy as np
 import pytest
-from PIL import Image
-
-from core.maps import (
+from neurofield.core.maps import (
     MapData,
     decode_image,
     detect_format,
@@ -22,6 +20,7 @@ from core.maps import (
     write_map,
     write_text_map,
 )
+from PIL import Image
 
 
 def _random_free(shape=(9, 13), seed=0):
@@ -248,7 +247,7 @@ def test_postscript_never_reaches_pillows_eps_plugin(tmp_path):
 def test_no_pillow_plugin_outside_the_allow_list_is_even_asked(monkeypatch):
     # Every plugin Pillow would try (its accept test, then its parser) is replaced by a spy:
     # a file of any other format, named or not, must be refused without one being consulted.
-    from core.maps._image import IMAGE_FORMATS
+    from neurofield.core.maps._image import IMAGE_FORMATS
 
     Image.init()
     asked: list[str] = []

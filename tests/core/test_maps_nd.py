@@ -9,9 +9,7 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 from hypothesis.extra.numpy import arrays
-
-import core
-from core.maps import (
+from neurofield.core.maps import (
     FORMAT_NDIM,
     MapTooLarge,
     decode_npy_map,
@@ -24,6 +22,8 @@ from core.maps import (
     read_map,
     write_map,
 )
+
+from neurofield import core
 
 
 def nd_maps(min_dims=1, max_dims=4, max_side=6):

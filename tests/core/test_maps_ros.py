@@ -9,15 +9,14 @@ import numpy as np
 import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
-from PIL import Image
-
-from core.maps import (
+from neurofield.core.maps import (
     cell_to_world,
     read_map,
     read_ros_map,
     world_to_cell,
     write_ros_map,
 )
+from PIL import Image
 
 # An occupancy grid in ROS order: data[j][i] with j = 0 the BOTTOM row; -1 unknown.
 # Drawn top row first here for readability, then flipped.
@@ -91,7 +90,7 @@ def test_world_coordinates_have_origin_at_the_lower_left_pixel(tmp_path):
 
 
 def test_path_planned_in_metres_goes_around_the_wall(tmp_path):
-    from core import plan
+    from neurofield.core import plan
 
     data = read_map(_map_saver(tmp_path))
     start = tuple(data.world_to_cell((-0.9, 3.2)))  # top-left corner cell

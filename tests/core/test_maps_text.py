@@ -8,8 +8,7 @@ import numpy as np
 import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
-
-from core.maps import _text, parse_rows, parse_text_map, rows_to_free
+from neurofield.core.maps import _text, parse_rows, parse_text_map, rows_to_free
 
 
 @st.composite

@@ -8,9 +8,8 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-
-from core import exact_distance, plan
-from core.maps import read_movingai_map, read_movingai_scen
+from neurofield.core import exact_distance, plan
+from neurofield.core.maps import read_movingai_map, read_movingai_scen
 
 DATA = Path(__file__).resolve().parents[1] / "data" / "movingai"
 SMALL = ["arena", "den312d"]

@@ -10,14 +10,13 @@ import pytest
 from coresupport import cost_to_goal, grids, kernels, nd_cases, periodic_flags, preset_kernel
 from hypothesis import given, settings
 from hypothesis import strategies as st
+from neurofield.core import METRIC_PRESETS, PathFinder, metric_kernel, plan
+from neurofield.core._jps import jps_run, jump_tables, landmark_slack
+from neurofield.core._lattice import Lattice
+from neurofield.core._pathfinder import build_landmarks
+from neurofield.core.maps import length_matches, read_movingai_map, read_movingai_scen
 from test_astar import kernel_path_cost
 from test_plan import assert_legal
-
-from core import METRIC_PRESETS, PathFinder, metric_kernel, plan
-from core._jps import jps_run, jump_tables, landmark_slack
-from core._lattice import Lattice
-from core._pathfinder import build_landmarks
-from core.maps import length_matches, read_movingai_map, read_movingai_scen
 
 DATA = Path(__file__).parents[1] / "data" / "movingai"
 OCTILE = preset_kernel("octile", 2)
@@ -129,7 +128,7 @@ def test_a_finder_answers_what_plan_answers_for_every_metric(grid, metric, corne
 
 
 def test_maps_too_big_for_jump_tables_or_landmarks_scan_and_get_the_same_paths(monkeypatch):
-    import core._pathfinder as pathfinder
+    import neurofield.core._pathfinder as pathfinder
 
     free = read_movingai_map(DATA / "den312d.map")
     scenarios = read_movingai_scen(DATA / "den312d.map.scen")[::16]

@@ -9,8 +9,7 @@ import pytest
 from coresupport import cost_to_goal, grids, move_ok, nd_cases, preset_kernel
 from hypothesis import given, settings
 from hypothesis import strategies as st
-
-from core import (
+from neurofield.core import (
     METRIC_PRESETS,
     NeuralField,
     PlanResult,
@@ -358,7 +357,7 @@ def test_a_field_below_the_inhibition_bound_says_so_in_its_warnings():
 def test_an_engine_in_the_table_is_one_function_and_may_route_by_itself(monkeypatch):
     # the pipeline's contract for followers (A*, costs): an engine is a function in
     # ENGINE_TABLE; one that returns a path (and no LTA) skips the controller
-    from core import _constants, _engines, _plan
+    from neurofield.core import _constants, _engines, _plan
 
     def straight(problem, cell, memo):
         path = np.array([cell, (0, 1), problem.goals[0]], dtype=np.int64)

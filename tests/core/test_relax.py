@@ -4,8 +4,7 @@ import numpy as np
 from coresupport import cost_to_goal, grids, hop_distance, kernels, nd_cases, preset_kernel
 from hypothesis import given, settings
 from hypothesis import strategies as st
-
-from core import METRIC_PRESETS, exact_distance, metric_kernel, relaxation_fixpoint
+from neurofield.core import METRIC_PRESETS, exact_distance, metric_kernel, relaxation_fixpoint
 
 SETTINGS = settings(max_examples=30, deadline=None)
 

@@ -1,4 +1,4 @@
-"""core.IncrementalDistance (the support/lower repair): after any sequence of edits the
+"""neurofield.core.IncrementalDistance (the support/lower repair): after any sequence of edits the
 repaired distances are the distances a search from scratch (core.exact_distance) finds."""
 
 import math
@@ -8,9 +8,8 @@ import pytest
 from coresupport import cell_costs, grids, kernels, nd_cases
 from hypothesis import given, settings
 from hypothesis import strategies as st
-
-from core import METRIC_PRESETS, IncrementalDistance, exact_distance
-from core._repair import REPAIR_LIMIT, REPAIR_STEP, REPAIR_STEP_MIN
+from neurofield.core import METRIC_PRESETS, IncrementalDistance, exact_distance
+from neurofield.core._repair import REPAIR_LIMIT, REPAIR_STEP, REPAIR_STEP_MIN
 
 
 @st.composite

@@ -6,8 +6,14 @@ import numpy as np
 import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
-
-from core import NeuralField, count_spurious_maxima, exact_distance, metric_kernel, plan, random_map
+from neurofield.core import (
+    NeuralField,
+    count_spurious_maxima,
+    exact_distance,
+    metric_kernel,
+    plan,
+    random_map,
+)
 
 FREE = np.ones((4, 5), dtype=bool)
 FREE[1, 1] = False
@@ -209,7 +215,8 @@ def test_core_constants_load_without_numba_or_numpy():
     import sys
 
     code = (
-        "import sys, core; names = (core.METRIC_PRESETS, core.ENGINES, core.SELECTIONS, "
+        "import sys; import neurofield.core as core; "
+        "names = (core.METRIC_PRESETS, core.ENGINES, core.SELECTIONS, "
         "core.LTA_NOISE_MODELS, core.inhibition_bound(3, 0.5), core.default_inhibition(3)); "
         "print(names, 'numba' in sys.modules, 'numpy' in sys.modules)"
     )
@@ -219,7 +226,7 @@ def test_core_constants_load_without_numba_or_numpy():
         "('auto', 'field', 'relaxation', 'exact', 'astar')" in out.stdout
         and "27.0, 54.0" in out.stdout
     )
-    import core
+    from neurofield import core
 
     assert set(core.__all__) <= set(dir(core))
     with pytest.raises(AttributeError, match="no attribute 'nope'"):
@@ -235,7 +242,7 @@ def test_core_constants_load_without_numba_or_numpy():
 )
 def test_the_plain_int_cell_check_agrees_with_the_general_one(r, c, as_list, allow_blocked):
     # (r, c) of plain ints takes check_cell's short path; numpy ints take the general one
-    from core._validate import check_cell, check_goals
+    from neurofield.core._validate import check_cell, check_goals
 
     cell = [r, c] if as_list else (r, c)
     general = (np.int64(r), np.int64(c))

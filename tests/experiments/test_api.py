@@ -6,9 +6,8 @@ import time
 
 import pytest
 from fastapi.testclient import TestClient
-
-from server.app import create_app
-from server.settings import Settings
+from neurofield.server.app import create_app
+from neurofield.server.settings import Settings
 
 from .conftest import SEED
 

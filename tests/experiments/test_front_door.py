@@ -7,8 +7,7 @@ import sys
 
 import pytest
 
-import experiments
-from neurofield import _reproduce
+from neurofield import _reproduce, experiments
 from neurofield.cli import build_parser
 
 from .conftest import ROOT
@@ -22,7 +21,10 @@ def test_every_name_other_packages_use_is_public():
 
 
 def test_importing_the_package_loads_no_numpy():
-    code = "import sys, experiments; print(sorted({'numpy', 'core'} & set(sys.modules)))"
+    code = (
+        "import sys, neurofield.experiments; "
+        "print(sorted({'numpy', 'neurofield.core'} & set(sys.modules)))"
+    )
     out = subprocess.run(
         [sys.executable, "-c", code], cwd=ROOT, capture_output=True, text=True, check=True
     )

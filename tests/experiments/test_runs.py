@@ -5,9 +5,8 @@ from __future__ import annotations
 import time
 
 import pytest
-
-from experiments import ExperimentRuns
-from server.db import Database
+from neurofield.experiments import ExperimentRuns
+from neurofield.server.db import Database
 
 
 def _insert(db: Database, run_id: str, status: str, created: float = 1000.0) -> None:

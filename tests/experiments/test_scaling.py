@@ -7,10 +7,10 @@ import math
 
 import numpy as np
 import pytest
+from neurofield.experiments import _aggregate, _analog, _analog_rows, _config, _pipeline, _scaling
+from neurofield.experiments._scaling_rows import fit_line, scaling_rows
 
-import core
-from experiments import _aggregate, _analog, _analog_rows, _config, _pipeline, _scaling
-from experiments._scaling_rows import fit_line, scaling_rows
+from neurofield import core
 
 
 @pytest.mark.parametrize("model", _scaling.MODELS)

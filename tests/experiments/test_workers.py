@@ -6,8 +6,7 @@ import json
 import time
 
 import pytest
-
-from experiments import LocalDask, Task, run_tasks, task_seed
+from neurofield.experiments import LocalDask, Task, run_tasks, task_seed
 
 from .conftest import SEED, run_cli
 
@@ -142,9 +141,9 @@ def test_keep_refuses_a_run_of_another_seed_or_other_sizes(tmp_path):
 
 
 def test_keep_takes_experiments_of_another_size_and_the_report_names_each_size(tmp_path):
-    from experiments import _report
-    from experiments._config import FULL, MEDIUM
-    from experiments._pipeline import _kept
+    from neurofield.experiments import _report
+    from neurofield.experiments._config import FULL, MEDIUM
+    from neurofield.experiments._pipeline import _kept
 
     config = MEDIUM.to_dict()
     del config["analog_thresholds"]  # a run older than the theta sweep

@@ -29,7 +29,7 @@ def app_settings(**kwargs):
     ``testserver`` (a Host the server does not serve by default).  No start-up warm-up:
     in-process apps share the test process, whose kernels compile on first use anyway
     (test_warmup.py tests the warm-up, on real servers), no frozen heap."""
-    from server.settings import Settings
+    from neurofield.server.settings import Settings
 
     kwargs.setdefault("allowed_hosts", ["testserver"])
     kwargs.setdefault("warm_up", False)

@@ -9,12 +9,12 @@ import math
 import numpy as np
 import pytest
 from fastapi.testclient import TestClient
+from neurofield.core.cspace import PlanarArm
+from neurofield.server import wire
+from neurofield.server.app import create_app
 from serversupport import app_settings
 
-import core
-from core.cspace import PlanarArm
-from server import wire
-from server.app import create_app
+from neurofield import core
 
 TWO_PI = 2 * math.pi
 ARM = {"links": [1.0, 0.8], "circles": [[0.0, 1.3, 0.25]], "resolution": 60}
@@ -272,9 +272,9 @@ def test_two_changes_at_once_both_apply(settings, monkeypatch):
     that lands meanwhile must not be lost when the rebuilt arm is swapped in."""
     import threading
 
-    from server import arms
-    from server.sessions import SessionManager, arm_state
-    from server.sessions import _arm as arm_module
+    from neurofield.server import arms
+    from neurofield.server.sessions import SessionManager, arm_state
+    from neurofield.server.sessions import _arm as arm_module
 
     manager = SessionManager()
     spec = arms.ArmSpec.from_body(ARM)

@@ -1,4 +1,4 @@
-"""server.bodies: the numpy path for big bodies gives what the ordinary path gives (the
+"""neurofield.server.bodies: the numpy path for big bodies gives what the ordinary path gives (the
 same model, the same arrays, the same error), or defers to it."""
 
 from __future__ import annotations
@@ -10,11 +10,10 @@ import pytest
 from fastapi.exceptions import RequestValidationError
 from hypothesis import given, settings
 from hypothesis import strategies as st
-
-from core.maps import format_rows, parse_rows
-from server import bodies
-from server.errors import validation_detail
-from server.schemas import PaintRequest, PlanRequest, SessionPatch
+from neurofield.core.maps import format_rows, parse_rows
+from neurofield.server import bodies
+from neurofield.server.errors import validation_detail
+from neurofield.server.schemas import PaintRequest, PlanRequest, SessionPatch
 
 
 def ordinary(model, raw: bytes):

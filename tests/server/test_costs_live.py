@@ -13,10 +13,10 @@ import urllib.request
 
 import numpy as np
 import pytest
+from neurofield.core.maps import format_rows
 from websockets.sync.client import connect
 
-import core
-from core.maps import format_rows
+from neurofield import core
 
 SQRT2 = math.sqrt(2.0)
 BASE = {"chebyshev": lambda d: 1.0, "octile": lambda d: SQRT2 if d == 2 else 1.0}

@@ -1,4 +1,4 @@
-"""server.fastplan: ``POST /api/plan`` answered past FastAPI's routing gives exactly the
+"""neurofield.server.fastplan: ``POST /api/plan`` answered past FastAPI's routing gives exactly the
 route's answer (status, headers, body), and everything it does not answer itself reaches
 the route with the body intact."""
 
@@ -13,12 +13,12 @@ import pytest
 from fastapi.testclient import TestClient
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
+from neurofield.core.maps import format_rows
+from neurofield.server.app import create_app
+from neurofield.server.fastplan import PlanShortcut
 from serversupport import app_settings
 
-import core
-from core.maps import format_rows
-from server.app import create_app
-from server.fastplan import PlanShortcut
+from neurofield import core
 
 SHORTCUT = {"content-type": "application/json"}
 ROUTE = {"content-type": "application/json; charset=utf-8"}  # the shortcut passes it on

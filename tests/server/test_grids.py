@@ -1,4 +1,4 @@
-"""server.grids: the one validator every grid and cell passes on its way in."""
+"""neurofield.server.grids: the one validator every grid and cell passes on its way in."""
 
 from __future__ import annotations
 
@@ -7,10 +7,9 @@ import re
 
 import numpy as np
 import pytest
-
-from server import grids
-from server.errors import TooLarge
-from server.schemas import Grid
+from neurofield.server import grids
+from neurofield.server.errors import TooLarge
+from neurofield.server.schemas import Grid
 
 
 @pytest.mark.parametrize(
@@ -147,7 +146,7 @@ def test_periodic_is_one_flag_per_axis_and_a_ring_has_three_cells():
 def test_rows_in_pieces_are_the_json_of_format_rows(shape, monkeypatch):
     import json
 
-    from core.maps import format_rows
+    from neurofield.core.maps import format_rows
 
     monkeypatch.setattr(grids, "ROWS_PIECE_BYTES", 4096)  # many pieces even for small grids
     free = np.random.default_rng(sum(shape)).random(shape) < 0.7
@@ -171,7 +170,7 @@ def test_a_body_with_rows_later_gets_them_in_place():
 def test_a_cost_layer_in_pieces_is_the_base64_of_cost_json(monkeypatch):
     import json
 
-    from server import costs
+    from neurofield.server import costs
 
     monkeypatch.setattr(costs, "_COST_PIECE_VALUES", 6)  # a multiple of 3: whole groups
     cost = np.random.default_rng(0).uniform(1, 9, size=(7, 5))

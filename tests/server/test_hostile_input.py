@@ -7,9 +7,8 @@ import json
 
 import pytest
 from fastapi.testclient import TestClient
+from neurofield.server.app import create_app
 from serversupport import app_settings
-
-from server.app import create_app
 
 ROWS = ["....", ".##.", "....", "...."]
 

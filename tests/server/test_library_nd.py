@@ -9,11 +9,11 @@ import sqlite3
 import numpy as np
 import pytest
 from fastapi.testclient import TestClient
+from neurofield.server.app import create_app
+from neurofield.server.db import Database
 from serversupport import app_settings, packed
 
-import core
-from server.app import create_app
-from server.db import Database
+from neurofield import core
 
 # The maps table as libraries before N-D maps wrote it (no shape column).
 OLD_SCHEMA = """

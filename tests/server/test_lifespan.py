@@ -9,11 +9,10 @@ import sys
 import time
 
 from fastapi.testclient import TestClient
+from neurofield.server import memory
+from neurofield.server.app import create_app
+from neurofield.server.db import Database
 from serversupport import app_settings
-
-from server import memory
-from server.app import create_app
-from server.db import Database
 
 
 def test_lifespan_creates_and_closes_the_experiment_runs_and_limiters(tmp_path):

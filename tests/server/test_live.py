@@ -12,11 +12,10 @@ import urllib.request
 
 import numpy as np
 import pytest
+from neurofield.core.maps import format_rows, parse_rows
+from neurofield.server import wire
 from serversupport import hop_distance
 from websockets.sync.client import connect
-
-from core.maps import format_rows, parse_rows
-from server import wire
 
 pytestmark = pytest.mark.slow
 

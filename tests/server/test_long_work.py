@@ -11,8 +11,7 @@ import time
 
 import numpy as np
 import pytest
-
-from core.maps import format_rows
+from neurofield.core.maps import format_rows
 
 pytestmark = pytest.mark.slow
 

@@ -10,11 +10,10 @@ import zlib
 import numpy as np
 import pytest
 from fastapi.testclient import TestClient
+from neurofield.core.maps import encode_map, format_rows, parse_rows
+from neurofield.server.app import create_app
 from PIL import Image
 from serversupport import app_settings
-
-from core.maps import encode_map, format_rows, parse_rows
-from server.app import create_app
 
 ROWS = ["......", ".####.", ".#....", "......"]
 FREE = parse_rows(ROWS)

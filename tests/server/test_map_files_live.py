@@ -7,8 +7,7 @@ import zipfile
 
 import httpx
 import numpy as np
-
-from core.maps import format_rows, read_map, write_ros_map
+from neurofield.core.maps import format_rows, read_map, write_ros_map
 
 
 def test_ros_upload_plan_in_the_library_and_zip_export(live_server, tmp_path):

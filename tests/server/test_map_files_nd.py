@@ -10,11 +10,11 @@ import httpx
 import numpy as np
 import pytest
 from fastapi.testclient import TestClient
+from neurofield.core.maps import encode_map, format_voxel_map, parse_text_map, parse_voxel_map
+from neurofield.server.app import create_app
 from serversupport import app_settings
 
-import core
-from core.maps import encode_map, format_voxel_map, parse_text_map, parse_voxel_map
-from server.app import create_app
+from neurofield import core
 
 
 def _unpack(grid):

@@ -10,10 +10,10 @@ import time
 
 import numpy as np
 import pytest
+from neurofield.server.sessions import SessionManager
+from neurofield.server.sessions._robot import RobotState
 
-import core
-from server.sessions import SessionManager
-from server.sessions._robot import RobotState
+from neurofield import core
 
 
 def scenario(seed, movers=4, side=24, density=0.1):

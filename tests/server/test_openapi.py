@@ -9,15 +9,14 @@ import urllib.request
 import pytest
 import schemathesis
 from hypothesis import HealthCheck, settings
+from neurofield.server.app import create_app
+from neurofield.server.settings import Settings
 from schemathesis.checks import not_a_server_error
 from schemathesis.specs.openapi.checks import (
     content_type_conformance,
     response_schema_conformance,
     status_code_conformance,
 )
-
-from server.app import create_app
-from server.settings import Settings
 
 pytestmark = pytest.mark.slow
 

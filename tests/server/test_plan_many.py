@@ -8,10 +8,10 @@ import base64
 import numpy as np
 import pytest
 from fastapi.testclient import TestClient
+from neurofield.server.app import create_app
 from serversupport import app_settings
 
-import core
-from server.app import create_app
+from neurofield import core
 
 
 @pytest.fixture(scope="module")

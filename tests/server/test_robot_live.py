@@ -10,13 +10,13 @@ import time
 
 import numpy as np
 import pytest
+from neurofield.core import exact_distance
+from neurofield.core.maps import format_rows
+from neurofield.server import wire
 from test_live import create_session, http
 from websockets.sync.client import connect
 
-import core
-from core import exact_distance
-from core.maps import format_rows
-from server import wire
+from neurofield import core
 
 pytestmark = pytest.mark.slow
 

@@ -9,14 +9,14 @@ import re
 import numpy as np
 import pytest
 from fastapi.testclient import TestClient
+from neurofield.core.maps import format_rows, parse_rows
+from neurofield.server import wire
+from neurofield.server.app import create_app
+from neurofield.server.db import Database
+from neurofield.server.settings import Settings
 from serversupport import app_settings, hop_distance
 
-import core
-from core.maps import format_rows, parse_rows
-from server import wire
-from server.app import create_app
-from server.db import Database
-from server.settings import Settings
+from neurofield import core
 
 ROWS = ["....", ".##.", "....", "...."]
 BUILTINS = [("building-3d", True), ("paper-demo", True), ("torus-demo", True)]
@@ -632,8 +632,8 @@ def test_big_sessions_and_maps_are_answered_as_before_in_pieces(tmp_path, monkey
     # The grid of a big session or map was turned into text and JSON on the event loop
     # (FastAPI renders a response_model there): a 4096² GET held it ~0.4 s. Above
     # STREAM_CELLS the rows now go out in pieces built off the loop; the answer is the same.
-    from server import grids
-    from server.schemas import MapOut, SessionOut
+    from neurofield.server import grids
+    from neurofield.server.schemas import MapOut, SessionOut
 
     monkeypatch.setattr(grids, "STREAM_CELLS", 100)
     monkeypatch.setattr(grids, "ROWS_PIECE_BYTES", 64)

@@ -8,15 +8,15 @@ import doctest
 import itertools
 import math
 
+import neurofield.server.scene._arm_geometry as geometry
+import neurofield.server.scene._arm_torus as torus
 import numpy as np
+from neurofield.core.cspace import PlanarArm
+from neurofield.server import arms
+from neurofield.server.scene._arm_geometry import ArmFrame, ArmWalk, link_pose, rotate
+from neurofield.server.sessions import arm_state
+from neurofield.server.settings import Settings
 
-import server.scene._arm_geometry as geometry
-import server.scene._arm_torus as torus
-from core.cspace import PlanarArm
-from server import arms
-from server.scene._arm_geometry import ArmFrame, ArmWalk, link_pose, rotate
-from server.sessions import arm_state
-from server.settings import Settings
 from tests.scenesupport import running_scene, wait_until
 
 CIRCLES = ((0.0, 1.35, 0.28), (1.25, -0.75, 0.22), (-1.2, 0.3, 0.25))

@@ -7,8 +7,8 @@ import math
 
 import numpy as np
 import pytest
+from neurofield.server.scene import _surface
 
-from server.scene import _surface
 from tests.scenesupport import running_scene
 
 

@@ -8,9 +8,8 @@ import numpy as np
 import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
-
-from server import wire
-from server.scene import _surface
+from neurofield.server import wire
+from neurofield.server.scene import _surface
 
 
 def test_display_factor_keeps_the_longest_side_within_the_limit():

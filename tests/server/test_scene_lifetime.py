@@ -6,8 +6,9 @@ import json
 import socket
 import urllib.request
 
-from server.scene import start_scene
-from server.sessions import SessionManager
+from neurofield.server.scene import start_scene
+from neurofield.server.sessions import SessionManager
+
 from tests.conftest import port_is_free
 from tests.scenesupport import (
     ViserProtocolClient,

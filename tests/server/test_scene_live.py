@@ -7,9 +7,9 @@ import time
 
 import numpy as np
 import pytest
+from neurofield.server.scene import _surface
+from neurofield.server.scene._robot import stop_indices
 
-from server.scene import _surface
-from server.scene._robot import stop_indices
 from tests.scenesupport import (
     down_ray,
     paper_session,

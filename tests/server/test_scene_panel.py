@@ -6,10 +6,10 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from neurofield.server.config import public_config
+from neurofield.server.settings import Settings
 
-import core
-from server.config import public_config
-from server.settings import Settings
+from neurofield import core
 from tests.scenesupport import paper_session, running_scene, wait_until
 
 

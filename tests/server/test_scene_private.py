@@ -10,11 +10,11 @@ from pathlib import Path
 import viser
 import websockets.exceptions
 import websockets.sync.client
+from neurofield.server.scene import _viser_private, start_scene
+from neurofield.server.sessions import SessionManager
+from neurofield.server.settings import Settings
 from viser import _messages
 
-from server.scene import _viser_private, start_scene
-from server.sessions import SessionManager
-from server.settings import Settings
 from tests.conftest import free_port
 from tests.scenesupport import paper_session
 

@@ -11,9 +11,9 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 from hypothesis.extra.numpy import arrays
+from neurofield.server.scene import _surface, _voxels
 
-import core
-from server.scene import _surface, _voxels
+from neurofield import core
 from tests.scenesupport import paper_session, running_scene, wait_until
 
 OBSTACLES = "/neurofield/voxels/obstacles"

@@ -4,9 +4,8 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-
-from server.scene._robot import Walk, stop_indices, stop_pause
-from server.scene._walk_display import trail_colours
+from neurofield.server.scene._robot import Walk, stop_indices, stop_pause
+from neurofield.server.scene._walk_display import trail_colours
 
 
 def test_walk_enters_one_cell_per_step_time():

@@ -7,11 +7,10 @@ import json
 import socket
 
 import pytest
+from neurofield.server.security import allowed_origins, host_allowed, origin_allowed
+from neurofield.server.settings import Settings
 from websockets.exceptions import InvalidStatus
 from websockets.sync.client import connect
-
-from server.security import allowed_origins, host_allowed, origin_allowed
-from server.settings import Settings
 
 
 def settings(**kwargs) -> Settings:

@@ -9,11 +9,11 @@ import weakref
 
 import numpy as np
 import pytest
+from neurofield.server import wire
+from neurofield.server.errors import LimitReached, NotFound, TooLarge
+from neurofield.server.sessions import SessionManager
 
-import core
-from server import wire
-from server.errors import LimitReached, NotFound, TooLarge
-from server.sessions import SessionManager
+from neurofield import core
 
 
 def grid(h=6, w=6) -> np.ndarray:

@@ -8,10 +8,9 @@ import struct
 import numpy as np
 import pytest
 from fastapi.testclient import TestClient
+from neurofield.server import wire
+from neurofield.server.app import create_app
 from serversupport import app_settings, hop_distance_nd, packed
-
-from server import wire
-from server.app import create_app
 
 
 @pytest.fixture

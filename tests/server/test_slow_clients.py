@@ -13,8 +13,7 @@ import urllib.request
 
 import numpy as np
 import pytest
-
-from core.maps import format_rows
+from neurofield.core.maps import format_rows
 
 pytestmark = pytest.mark.slow
 

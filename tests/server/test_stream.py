@@ -6,11 +6,10 @@ import time
 
 import pytest
 from fastapi.testclient import TestClient
+from neurofield.server import wire
+from neurofield.server.app import create_app
 from serversupport import app_settings
 from starlette.websockets import WebSocketDisconnect
-
-from server import wire
-from server.app import create_app
 
 ROWS = ["......", "......", "......"]
 

@@ -13,11 +13,11 @@ from pathlib import Path
 import numpy as np
 import pytest
 from fastapi.testclient import TestClient
+from neurofield.server.app import create_app
+from neurofield.server.warmup import WarmUp
 from serversupport import app_settings
 
-import core
-from server.app import create_app
-from server.warmup import WarmUp
+from neurofield import core
 
 ROOT = Path(__file__).resolve().parents[2]
 
@@ -27,7 +27,7 @@ _PROBE = textwrap.dedent(
     """
     import json, sys, tempfile
     import numba
-    import core
+    from neurofield import core
 
     def signatures():
         out = {}
@@ -42,9 +42,9 @@ _PROBE = textwrap.dedent(
     core.warm_up()
     before = signatures()
     from fastapi.testclient import TestClient
-    from core.maps import format_rows
-    from server.app import create_app
-    from server.settings import Settings
+    from neurofield.core.maps import format_rows
+    from neurofield.server.app import create_app
+    from neurofield.server.settings import Settings
 
     free = core.random_map((48, 48), 0.2, seed=3, keep_free=[(0, 0), (47, 47)])
     rows = format_rows(free)
@@ -92,7 +92,11 @@ def test_warm_up_compiles_every_kernel_the_first_requests_use():
     report = json.loads(out.stdout.strip().splitlines()[-1])
     assert report["new"] == []  # nothing compiled on a user's request
     compiled = {k for k, n in report["before"].items() if n > 0}
-    for kernel in ("core._jps.jps_search", "core._astar.astar_search", "core._exact.bfs_hops"):
+    for kernel in (
+        "neurofield.core._jps.jps_search",
+        "neurofield.core._astar.astar_search",
+        "neurofield.core._exact.bfs_hops",
+    ):
         assert kernel in compiled
 
 

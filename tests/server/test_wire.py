@@ -4,8 +4,7 @@ import struct
 
 import numpy as np
 import pytest
-
-from server import wire
+from neurofield.server import wire
 
 
 def test_frame_header_and_bits_follow_the_contract():
