@@ -32,6 +32,7 @@ plugins:
             docstring_style: numpy
             extensions:
               - docs/hooks/griffe_namespace.py:Namespace
+              - docs/hooks/griffe_namespace.py:DoctestBlocks
             show_source: false
             show_root_heading: true
             show_root_full_path: true
@@ -64,10 +65,25 @@ validation:
 
 nav:
   - Home: index.md
-  - Design: design.md
-  - Notes:
-      - inhibition_nd.md
-      - cost_field.md
-      - report.md
+  - User guide:
+      - Python API: python.md
+      - 3-D worlds and tori: nd.md
+      - Costmaps, goals, many robots: costmaps.md
+      - Living maps: living.md
+      - A planar arm: arm.md
+      - Maps and the command line: maps.md
+      - The page: page.md
+      - The 3-D scene: scene.md
+  - REST and websocket: rest.md
+  - Design and contracts: design.md
+  - The paper:
+      - Reproducing the paper: reproduce.md
+      - The reproduction report: report.md
+      - "Note: inhibition in N dimensions": inhibition_nd.md
+      - "Note: costs as conduction delays": cost_field.md
+  - Benchmarks: benchmarks.md
   - API reference:
       - neurofield.core: reference/core.md
+      - neurofield.core.cspace: reference/cspace.md
+      - neurofield.core.maps: reference/maps.md
+      - neurofield.server: reference/server.md

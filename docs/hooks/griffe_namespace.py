@@ -20,3 +20,32 @@ class Namespace(griffe.Extension):
         for name in MOUNTED:
             if name not in pkg.members:
                 pkg.set_member(name, loader.load(name))
+
+
+class DoctestBlocks(griffe.Extension):
+    """Show a docstring's ``>>>`` examples as code: outside a fence their output, such as
+    ``[[1.0, 0.0]]``, would read as Markdown (a reference link that resolves nowhere)."""
+
+    def on_instance(self, *, obj: griffe.Object, **kwargs) -> None:
+        if obj.docstring is not None:
+            obj.docstring.value = fence_doctests(obj.docstring.value)
+
+
+def fence_doctests(text: str) -> str:
+    """``text`` with each run of ``>>>`` lines and their output (up to a blank line) fenced."""
+    out: list[str] = []
+    lines = text.split("\n")
+    i = 0
+    while i < len(lines):
+        line = lines[i]
+        if not line.lstrip().startswith(">>>"):
+            out.append(line)
+            i += 1
+            continue
+        indent = line[: len(line) - len(line.lstrip())]
+        block = []
+        while i < len(lines) and lines[i].strip():
+            block.append(lines[i].removeprefix(indent))
+            i += 1
+        out += [f"{indent}```pycon", *(indent + b for b in block), f"{indent}```"]
+    return "\n".join(out)
