@@ -1,4 +1,4 @@
-"""Benchmark of per-cell costs (DESIGN §10) against their peers, all measured in one run.
+"""Benchmark of per-cell costs (docs/design.md §10.4) against their peers, all measured in one run.
 
 Run: ``.venv/bin/python -m benchmarks.bench_costs [--quick] [--repeat N]``
 (where ``OPENBLAS_CORETYPE`` / ``OPENBLAS_L2_SIZE`` are set, unset them for this command

@@ -1,4 +1,4 @@
-"""Benchmark of grids on the wire: packed (DESIGN §10) against text rows.
+"""Benchmark of grids on the wire: packed (docs/design.md §10.2) against text rows.
 
 Run: ``.venv/bin/python -m benchmarks.bench_grids [--quick]``
 

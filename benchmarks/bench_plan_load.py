@@ -11,7 +11,7 @@ CPU second), so the load generator, which shares the machine, does not count.
 
 ``--before DIR`` also starts the server of another checkout (e.g. a worktree of an older
 commit) and interleaves its runs with ours, so both see the same load; ``--format`` picks
-the grid encoding (``rows``, the text rows; ``packed``, base64 of packbits, DESIGN §10).
+the grid encoding (``rows``, the text rows; ``packed``, base64 of packbits, docs/design.md §10.2).
 """
 
 from __future__ import annotations

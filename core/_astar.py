@@ -1,4 +1,4 @@
-"""A*: the cheapest path from one start to the nearest goal (DESIGN.md §10 "Point-to-point").
+"""A*: the cheapest path from one start to the nearest goal (docs/design.md §10.6).
 
 It searches forward from the start on the padded flat layout of
 :class:`~core._lattice.Lattice` (the moves, periodic ghosts and corner rule every engine

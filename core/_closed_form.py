@@ -1,4 +1,4 @@
-"""The field's theorem in closed form (DESIGN.md §1): after ``n`` ticks from rest, with
+"""The field's theorem in closed form (docs/design.md §1.3): after ``n`` ticks from rest, with
 ``rho`` the coupled hop distance from the goal (``< 0`` = never reached),
 
 * LTA ``w = max(0, n - rho)`` (0 where unreached);

@@ -1,4 +1,4 @@
-"""The robot's controller: generalised Eq. 7 ascent of the LTA (DESIGN.md §4).
+"""The robot's controller: generalised Eq. 7 ascent of the LTA (docs/design.md §4).
 
 From cell ``p`` the robot scores every legal neighbour ``m`` by ``w_m - c(p, m) + v_m``
 and itself by ``w_p - c_min + v_p`` (waiting costs one cheapest move, so with the
@@ -167,7 +167,7 @@ def ascend(
 
     ``costs`` are the move costs in ``moves(ndim)`` order, ``goals`` a list of cells.
     ``cell_cost`` (grid-shaped, or None) multiplies the cost of a move into each cell
-    (DESIGN.md §10); the walk ends within ``sqrt(tolerance2)`` (Euclidean, wrapped on
+    (docs/design.md §10.4); the walk ends within ``sqrt(tolerance2)`` (Euclidean, wrapped on
     periodic axes) of a goal.
     """
     table = move_table(costs, free.ndim)

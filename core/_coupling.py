@@ -1,5 +1,5 @@
 """Which neighbours are coupled (numpy, for the reference loops): the Moore moves of any
-ndim, wrapped on periodic axes, minus corner-cutting moves if asked (DESIGN.md §10)."""
+ndim, wrapped on periodic axes, minus corner-cutting moves if asked (docs/design.md §3, §10.1)."""
 
 from __future__ import annotations
 

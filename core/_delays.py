@@ -1,5 +1,5 @@
 """Costs as conduction delays: how the oscillatory field itself realises per-cell costs and
-general integer metrics (DESIGN.md §10, ``docs/cost_field.md``).
+general integer metrics (docs/design.md §10.4, ``docs/cost_field.md``).
 
 Neuron ``m``'s output reaches a coupled neighbour ``k`` after ``delay(k, m) = base(m - k) *
 cost[m]`` ticks, the cost the robot pays to move from ``k`` into ``m`` (the wave pays it as

@@ -1,4 +1,4 @@
-"""The engines ``plan`` can climb (DESIGN.md §2): one small function each, in one table.
+"""The engines ``plan`` can climb (docs/design.md §2): one small function each, in one table.
 
 An engine gets the checked :class:`~core._problem.Problem`, the robot's cell and a per-plan
 ``memo`` (shared across replans) and returns a :class:`Reading`: the LTA the controller

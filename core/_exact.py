@@ -1,4 +1,4 @@
-"""Exact engines: BFS for equal move costs and Dijkstra for any kernel (DESIGN.md §2).
+"""Exact engines: BFS for equal move costs and Dijkstra for any kernel (docs/design.md §2).
 
 Dijkstra runs on a bucket queue when the move costs are within a factor 64 of each other
 (octile, diagonal, most custom kernels) and on an indexed binary heap otherwise.
@@ -8,7 +8,7 @@ from cell ``k`` *to* the nearest goal (moves may be anisotropic).  They run on t
 flat layout of :class:`~core._lattice.Lattice`: a move ``k -> m = k + d`` is found from
 ``m`` as ``k = m - offset[d]`` (through ``canon`` on periodic grids), and without corner
 cutting it needs every ``m - s`` free, ``s`` a move changing a non-empty proper subset of
-the axes ``d`` changes (the cells ``k + s`` of DESIGN.md §10, written from ``m``).
+the axes ``d`` changes (the cells ``k + s`` of docs/design.md §3, written from ``m``).
 """
 
 from __future__ import annotations
@@ -147,7 +147,7 @@ def dijkstra_heap(pfree, canon, wrap, off, side_start, side_off, cost, sources, 
     """Cheapest cost to the nearest source (flat padded float64, inf = unreachable).
 
     The move ``j`` from ``k`` into ``m`` costs ``cost[j]``, times ``pcost[m]`` when
-    ``percell`` (DESIGN.md §10).  An indexed binary heap with decrease-key keeps memory at
+    ``percell`` (docs/design.md §10.4).  An indexed binary heap with decrease-key keeps memory at
     O(cells).
     """
     n = pfree.size
@@ -306,7 +306,7 @@ def cost_field_padded(
     allowed move costs the same, else the bucket queue, or the heap for very uneven costs.
 
     ``pcost`` (flat padded, finite on the lattice's free cells) multiplies the cost of
-    every move into a cell (DESIGN.md §10); ``None`` = 1 everywhere."""
+    every move into a cell (docs/design.md §10.4); ``None`` = 1 everywhere."""
     costs = move_costs(kernel)
     allowed = np.isfinite(costs)
     off, start, sides = lat.table(allowed)
@@ -347,7 +347,7 @@ def exact_distance(
         Wrap every axis, or the axes flagged; a periodic axis needs >= 3 cells.
     cost : array_like of ``free``'s shape, or None
         Per-cell costs ``>= 1`` (``inf`` = blocked): a move from ``k`` into ``m`` costs
-        the metric's move cost times ``cost[m]`` (DESIGN.md §10).
+        the metric's move cost times ``cost[m]`` (docs/design.md §10.4).
 
     Returns
     -------

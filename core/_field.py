@@ -1,4 +1,4 @@
-"""The oscillatory neural field: Eq. 4 (STA) and Eq. 5 (LTA), synchronous (DESIGN.md §1, §10).
+"""The oscillatory neural field: Eq. 4 (STA) and Eq. 5 (LTA), synchronous (docs/design.md §1).
 
 ``reference_step`` is the literal numpy transcription of the two equations and the
 reference every fast path is tested against.  Grids of any ndim >= 1; the neighbourhood

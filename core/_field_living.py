@@ -7,7 +7,7 @@ a door opened leaves the cells beyond it unreached.  Restarting the wave from ti
 both but throws away what the field knows everywhere else.
 
 What the field knows is its phase: a neuron first fired at tick ``rho + 1`` (``rho`` its
-distance from the goal, DESIGN.md §1) and reads ``w = n - rho``; ``E = n - w`` is its
+distance from the goal, docs/design.md §1.3) and reads ``w = n - rho``; ``E = n - w`` is its
 apparent distance, what its LTA says relative to the goal's own count ``n``.  After an
 edit the field follows the change by re-initialising the affected region and letting the
 wave refill it, with two local rules (each neuron looks only at its coupled neighbours):

@@ -1,5 +1,5 @@
 """Goals as robots use them: a tolerance around the goals, and the nearest reachable cell
-when no goal can be reached (DESIGN.md §10)."""
+when no goal can be reached (docs/design.md §10.4)."""
 
 from __future__ import annotations
 

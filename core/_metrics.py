@@ -1,4 +1,4 @@
-"""Path metrics: the cost of each Moore move as a ``(3,) * ndim`` kernel (DESIGN.md §3, §10).
+"""Path metrics: the cost of each Moore move as a ``(3,) * ndim`` kernel (docs/design.md §3, §10.1).
 
 ``kernel[tuple(1 + d)]`` is the cost of the move ``d`` (in 2-D ``kernel[1 + d_row,
 1 + d_col]``); ``inf`` means the move is forbidden and the centre is unused (0).

@@ -1,4 +1,4 @@
-"""``PathFinder``: many start-goal queries on one map, the map prepared once (DESIGN.md §10).
+"""``PathFinder``: many start-goal queries on one map, the map prepared once (docs/design.md §10.6).
 
 ``plan(engine="astar")`` checks the grid, pads it and sets A* up on every call: on a
 MovingAI map that fixed cost is larger than the search.  A ``PathFinder`` does it once,

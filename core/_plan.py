@@ -1,4 +1,4 @@
-"""``plan``: check, choose an engine, read its LTA, climb it, build the result (DESIGN.md §2-6).
+"""``plan``: check, choose an engine, read its LTA, climb it, build the result (docs/design.md §6).
 
 Each step is a small function: :func:`make_problem`, :func:`choose_engine`, :func:`walk`
 (engine run + readout noise + controller, repeated on replans) and
@@ -95,7 +95,7 @@ def plan(
         ``A`` and ``y`` of the field engine (``inhibition=None``: ``2 * 3**ndim``).
     cost : array_like of ``free``'s shape, or None
         Per-cell costs ``>= 1``, ``inf`` = blocked: a move from ``k`` into ``m`` costs the
-        metric's move cost times ``cost[m]`` (DESIGN.md §10), in the engines, the
+        metric's move cost times ``cost[m]`` (docs/design.md §10.4), in the engines, the
         controller and ``PlanResult.cost``.
     goal_tolerance : float or None
         The walk ends (reached) once the robot is within this Euclidean distance [cells]

@@ -34,7 +34,7 @@ class Problem:
     ``free`` is the grid the engines see: obstacles and cells of infinite ``cost``
     blocked.  ``cost`` (grid-shaped float64, or None = 1 everywhere) and ``pcost`` (the
     same on the lattice's padded flat layout, 1 on blocked cells and ghosts) price a move
-    from ``k`` into ``m`` at ``costs[move] * cost[m]`` (DESIGN.md §10)."""
+    from ``k`` into ``m`` at ``costs[move] * cost[m]`` (docs/design.md §10.4)."""
 
     free: np.ndarray
     lat: Lattice

@@ -3,7 +3,7 @@ instead of planning it again from scratch.
 
 The field kept is what :func:`~core.exact_distance` answers: the cost of the cheapest path
 from every cell to the nearest goal, under the metric kernels, corner rule, wrapped axes
-and per-cell costs ``core`` uses (DESIGN.md §3, §10), on the padded flat layout of
+and per-cell costs ``core`` uses (docs/design.md §3, §10.4), on the padded flat layout of
 :class:`~core._lattice.Lattice` (one move table for every engine).
 
 The repair has two phases, each touching only the cells whose distance changes and their

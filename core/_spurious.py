@@ -1,4 +1,4 @@
-"""Spurious maxima of an LTA distribution (DESIGN.md §4)."""
+"""Spurious maxima of an LTA distribution (docs/design.md §4.2)."""
 
 from __future__ import annotations
 

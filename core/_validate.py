@@ -179,7 +179,7 @@ def check_cost(cost, free: np.ndarray, name: str = "cost") -> np.ndarray | None:
     """Per-cell traversal costs: ``None``, or a float64 array of ``free``'s shape with every
     value ``>= 1`` or ``inf`` (blocked); else raise.  Obstacle cells may hold anything.
 
-    A move ``k -> m`` costs ``base(m - k) * cost[m]`` (DESIGN.md §10).
+    A move ``k -> m`` costs ``base(m - k) * cost[m]`` (docs/design.md §10.4).
     """
     if cost is None:
         return None

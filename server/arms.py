@@ -137,7 +137,7 @@ def check_pose(cs: CSpace, name: str, q) -> tuple[float, ...]:
 
 
 def packed_cspace(cs: CSpace) -> dict:
-    """The C-space as a packed grid (DESIGN §10: shape + base64 bits, C order, 1 = free)."""
+    """The C-space as a packed grid (docs/design.md §10.2: base64 bits, C order, 1 = free)."""
     return grids.packed_grid(cs.free)
 
 

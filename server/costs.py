@@ -1,4 +1,4 @@
-"""The one place per-cell costs and goal lists are checked on their way in (DESIGN §10).
+"""The one place per-cell costs and goal lists are checked on their way in (docs/design.md §10.4).
 
 A cost layer has the grid's shape; a move into cell ``m`` costs the metric's move cost
 times ``cost[m]``; every value is ``>= 1`` or blocked. It travels as

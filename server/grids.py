@@ -5,7 +5,7 @@ over a limit is a ``TooLarge`` (HTTP 413) wherever it comes from, and a bad cell
 the same everywhere. Shapes and cells have any number of axes (up to ``max_ndim``);
 sessions ask for 2 or 3.
 
-A grid arrives as text rows (2-D) or packed (DESIGN §10, any ndim):
+A grid arrives as text rows (2-D) or packed (docs/design.md §10.2, any ndim):
 ``{"shape": [d0, d1, ...], "packed": base64 of np.packbits(free.ravel(), bitorder="little")}``,
 C order, bit 1 = free. :func:`grid_from_packed` checks the shape (no zero, ndim, cells,
 sides) and the text's length before it decodes or allocates anything.
@@ -233,7 +233,7 @@ def _cells_words(ndim: int) -> str:
 
 
 def packed_grid(free: np.ndarray) -> dict:
-    """``free`` as a packed grid (DESIGN §10): ``{"shape", "packed"}``, the base64 of
+    """``free`` as a packed grid (docs/design.md §10.2): ``{"shape", "packed"}``, the base64 of
     ``np.packbits(free.ravel(), bitorder="little")`` in C order, bit 1 = free."""
 
     bits = np.packbits(np.ascontiguousarray(free, dtype=bool).ravel(), bitorder="little")
@@ -246,7 +246,7 @@ GRID_FORMS = ("rows", "packed")
 
 
 def grid_json(free: np.ndarray, form: str | None = None, *, field: str = "grid") -> dict:
-    """``free`` as an answer's ``grid``: text rows (2-D) or packed (DESIGN §10)."""
+    """``free`` as an answer's ``grid``: text rows (2-D) or packed (docs/design.md §10.2)."""
     if form is None:
         form = "rows" if free.ndim == 2 else "packed"
     if form == "packed":

@@ -49,7 +49,7 @@ def _goal_kind(value: Any) -> str:
     return "Cells" if many else "Cell"
 
 
-# One goal cell or several (DESIGN §10: one disturbance each; the robot goes to the
+# One goal cell or several (docs/design.md §10.4: one disturbance each; the robot goes to the
 # cheapest). A callable discriminator, so a bad cell reports one branch's error only.
 Goal = Annotated[
     Annotated[Cell, Tag("Cell")]
@@ -97,7 +97,7 @@ class _Body(BaseModel):
 
 class Grid(_Body):
     """A grid as text rows (2-D: ``.`` free, ``#`` or ``@`` obstacle, all rows equally
-    long), or packed (any ndim, DESIGN §10): ``shape`` and ``packed``, the base64 of
+    long), or packed (any ndim, docs/design.md §10.2): ``shape`` and ``packed``, the base64 of
     ``np.packbits(free.ravel(), bitorder="little")``, C order, bit 1 = free."""
 
     rows: (
@@ -202,7 +202,7 @@ class Noise(_Body):
 
 
 class CostPacked(_Body):
-    """A cost layer as bytes (DESIGN §10): ``shape`` (the grid's), ``dtype`` and ``data``,
+    """A cost layer as bytes (docs/design.md §10.2): ``shape`` (the grid's), ``dtype`` and ``data``,
     the base64 of the little-endian values in C order (``inf`` = blocked in float dtypes)."""
 
     shape: list[int] = Field(min_length=1, description="the grid's shape")
@@ -219,7 +219,7 @@ def _cost_kind(value: Any) -> str:
     return "Packed" if isinstance(value, dict | CostPacked) else "Nested"
 
 
-# Per-cell costs (DESIGN §10): a move into m costs base(move) * cost[m]; values >= 1,
+# Per-cell costs (docs/design.md §10.4): a move into m costs base(move) * cost[m]; values >= 1,
 # checked (and named) by server.costs.
 CostLayer = Annotated[
     Annotated[list[Any], Tag("Nested")] | Annotated[CostPacked, Tag("Packed")],
@@ -637,7 +637,7 @@ class ParamsOut(BaseModel):
     nearest_reachable: bool = False
 
 
-# -- arms (core.cspace; DESIGN.md §10) ---------------------------------------------------
+# -- arms (core.cspace; docs/design.md §10.3) ----------------------------------------------
 Finite = Annotated[float, Field(allow_inf_nan=False, ge=-1e6, le=1e6)]
 Circle = Annotated[
     list[Finite],
@@ -707,8 +707,8 @@ class ArmPlanRequest(_Body):
 
 
 class PackedGrid(BaseModel):
-    """A grid as bits (DESIGN §10): base64 of ``np.packbits(free.ravel(), bitorder="little")``,
-    C order, bit 1 = free."""
+    """A grid as bits (docs/design.md §10.2): base64 of
+    ``np.packbits(free.ravel(), bitorder="little")``, C order, bit 1 = free."""
 
     shape: list[int]
     packed: str

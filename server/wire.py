@@ -1,4 +1,4 @@
-"""Everything that travels on the websocket, in one place (DESIGN.md §7).
+"""Everything that travels on the websocket, in one place (docs/design.md §7.3).
 
 Server -> client
     binary STA frame of a 2-D session: ``struct.pack("<4sIHH", b"STA1", tick, height,

@@ -275,7 +275,7 @@ def pause(session_id: str, sessions: SessionsDep) -> dict:
 
 @router.post("/{session_id}/robot", response_model=SessionSummary, responses=E404_422)
 def robot(session_id: str, body: RobotRequest, sessions: SessionsDep) -> dict:
-    """Drive the session's robot (DESIGN §10): ``walk`` at ``speed`` cells a second,
+    """Drive the session's robot (docs/design.md §10.5): ``walk`` at ``speed`` cells a second,
     ``stop``, or ``place`` it on ``cell``.  It climbs the field one cell a step, waits for
     the wave, never steps onto an obstacle, and is ``blocked`` while no way leads to the
     goal; every step is a ``robot`` event for every viewer."""

@@ -7,7 +7,7 @@ from the default camera (as on the 2-D page, where row 0 is the top).
 Large grids are shown downsampled by an integer ``factor``: display block ``(i, j)``
 covers cells ``[i*f, (i+1)*f) x [j*f, (j+1)*f)``. A block is an obstacle when most of its
 cells are; its LTA is the largest LTA of its free cells and it is active when any of its
-cells is active; its cost (a session's cost layer, DESIGN §10) is the largest cost of its
+cells is active; its cost (a session's cost layer, docs/design.md §10.4) is the largest cost of its
 free cells.
 """
 
@@ -89,7 +89,7 @@ def block_any(mask: np.ndarray, factor: int) -> np.ndarray:
 
 
 def frame_blocks(frame: bytes, factor: int) -> tuple[tuple[int, int], np.ndarray]:
-    """``(shape, active blocks)`` of a binary STA frame (DESIGN.md §7) without a bool copy
+    """``(shape, active blocks)`` of a binary STA frame (docs/design.md §7.3) without a bool copy
     of the full grid: the block reduction runs on the unpacked bits."""
     magic, _tick, h, w = struct.unpack_from("<4sIHH", frame)
     if magic != b"STA1":

@@ -1,4 +1,4 @@
-"""A robot that lives on a session (DESIGN.md §10 "a robot on the server").
+"""A robot that lives on a session (docs/design.md §10.5).
 
 Mixed into :class:`~server.sessions._session.Session`. The robot walks on the session's
 ticker: the field ticks while it walks (playing or paused), and every tick the robot

@@ -111,7 +111,7 @@ class Running:
         return self.tick
 
     def run(self, max_ticks: int | None = None, *, cancel: threading.Event | None = None) -> bool:
-        """Tick until the start neuron fires (DESIGN §1 stop rule) — after an edit, in the
+        """Tick until the start neuron fires (docs/design.md §1.2 stop rule) — after an edit, in the
         field that is right again (``settled``); False if it never does within
         ``max_ticks`` (default: until it provably cannot)."""
         if max_ticks is not None:

@@ -43,7 +43,7 @@ class World:
     version: int = 0  # bumps on every change, so work on an older world can tell
     periodic: bool | tuple = False  # wrapped axes (a torus, an arm's joint angles)
     arm: Any = None  # an arm session's arm (server.sessions._arm.ArmState): free is its C-space
-    extra_goals: tuple = ()  # goals after ``goal`` (DESIGN §10: the robot goes to the cheapest)
+    extra_goals: tuple = ()  # goals after ``goal`` (docs/design.md §10.4; the cheapest wins)
     cost: np.ndarray | None = None  # per-cell costs (read-only); None: every cost is 1
 
     @property

@@ -1,4 +1,4 @@
-// REST client for the neurofield API (DESIGN.md §7). Every failure becomes an ApiError whose
+// REST client for the neurofield API (docs/design.md §7). Every failure becomes an ApiError whose
 // message is plain words taken from the server's `detail`.
 
 export class ApiError extends Error {

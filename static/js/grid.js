@@ -1,5 +1,5 @@
 // The occupancy grid on the page: (row, col), (0, 0) top-left, 1 = free, 0 = obstacle.
-// Wire format (DESIGN.md §7): {"rows": ["..#.", ...]}, '.' free, '#' or '@' obstacle.
+// Wire format (docs/design.md §7.1): {"rows": ["..#.", ...]}, '.' free, '#' or '@' obstacle.
 
 export class Grid {
   constructor(height, width, free = null) {

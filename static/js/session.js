@@ -20,7 +20,7 @@ export const MAX_LTA_CELLS = 1024 * 1024;
 
 const clone = (x) => JSON.parse(JSON.stringify(x));
 
-// A session's cost layer ({"shape", "dtype": "float32", "data": base64}, DESIGN §10) as a
+// A session's cost layer ({"shape", "dtype": "float32", "data": base64}, docs/design.md §10.2) as a
 // Float32Array in row-major order (Infinity = blocked), or null.
 export function decodeCost(packed, height, width) {
   if (!packed || packed.dtype !== "float32" || typeof packed.data !== "string") return null;

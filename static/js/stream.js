@@ -1,6 +1,6 @@
 // Websocket client for /api/sessions/{id}/stream: binary STA frames and JSON events.
 //
-// Frame layout (DESIGN.md §7): 12-byte little-endian header struct "<4sIHH" =
+// Frame layout (docs/design.md §7.3): 12-byte little-endian header struct "<4sIHH" =
 // b"STA1", tick (uint32), height (uint16), width (uint16); then the active cells as
 // np.packbits(active.ravel(), bitorder="little"): cell k is bit (k & 7) of byte k >> 3.
 // The page opens the stream with ?frames=delta: after the first full frame most arrive as
@@ -8,7 +8,7 @@
 // previous frame received, 2 = the one before; its shape too), count; then count uint32
 // word indices and count uint32 XOR masks over the base's bits as little-endian words.
 
-// A 3-D session's frames (DESIGN.md §10): 14-byte header "<4sIHHH" = b"STA3", tick, depth,
+// A 3-D session's frames (docs/design.md §7.3): 14-byte header "<4sIHHH" = b"STA3", tick, depth,
 // height, width, then the (depth, height, width) cells packed the same way (deltas too).
 
 const MAGIC = [0x53, 0x54, 0x41, 0x31]; // "STA1"

@@ -492,7 +492,7 @@ def test_a_shared_link_shows_the_same_field_and_edits_to_every_viewer(browser, l
 
 @pytest.mark.parametrize("ticks", [1, 4, 7])
 def test_sta_frames_decode_to_the_closed_form_wavefront(browser, live_server, ticks):
-    # DESIGN.md §1: after n ticks a cell is active iff rho < n and (n - 1 - rho) is even,
+    # docs/design.md §1.3: after n ticks a cell is active iff rho < n and (n - 1 - rho) is even,
     # rho = hop (sup-norm) distance from the goal; 7 x 9 (63 cells) spans 8 frame bytes + 7 bits.
     height, width, goal = 7, 9, (3, 4)
     session_id = make_session(live_server, blank_rows(height, width), goal=list(goal))

@@ -1,6 +1,6 @@
 """Independent references and hypothesis strategies for the core tests.
 
-These are written from DESIGN.md (§1-§4, §10), separately from core/, so a shared bug
+These are written from docs/design.md (§1-§4, §10), separately from core/, so a shared bug
 cannot hide: plain Python over cell tuples, no padding, no flat indices.
 """
 
@@ -41,7 +41,7 @@ def neighbour(cell, d, shape, periodic):
 
 
 def move_ok(free, cell, d, corner_cutting=True, periodic=False):
-    """Whether the move ``cell -> cell + d`` is legal on ``free`` (DESIGN §10).
+    """Whether the move ``cell -> cell + d`` is legal on ``free`` (docs/design.md §3).
 
     Both cells free; without corner cutting a move changing k >= 2 axes needs every cell
     reached by changing a non-empty proper subset of those axes free.
@@ -92,7 +92,7 @@ def cost_to_goal(
 
     ``kernel[tuple(1 + d)]`` is the cost of the move ``d`` (inf = forbidden).  With
     ``cell_cost`` a move into ``m`` costs ``kernel[d] * cell_cost[m]`` and cells of infinite
-    cost are blocked (DESIGN §10); ``goals`` (a list of cells) replaces ``goal``: the cost
+    cost are blocked (docs/design.md §10.4); ``goals`` (a list of cells) replaces ``goal``: the cost
     to the nearest.
     """
     kernel = np.asarray(kernel, dtype=float)
@@ -126,7 +126,7 @@ def cost_to_goal(
 
 
 def preset_kernel(name, ndim):
-    """DESIGN §10's presets, for a move changing k axes: chebyshev 1, manhattan 1 if k == 1
+    """docs/design.md §3's presets, for a move changing k axes: chebyshev 1, manhattan 1 if k == 1
     else forbidden, octile sqrt(k), diagonal 3 if k == 1 else 1 (fig. 6 generalised)."""
     kernel = np.zeros((3,) * ndim)
     for d in steps(ndim):
@@ -141,7 +141,7 @@ def preset_kernel(name, ndim):
 
 
 def literal_tick(x, w, free, goal, inhibition, y, corner_cutting=True, periodic=False):
-    """One synchronous tick of Eq. 4 and Eq. 5, cell by cell (DESIGN §1): the neighbourhood
+    """One synchronous tick of Eq. 4 and 5, cell by cell (docs/design.md §1.2): the neighbourhood
     sum runs over the coupled Moore neighbours, D = 1 for them and -A for the neuron."""
     periodic = as_periodic(periodic, free.ndim)
     f = x > 0
@@ -221,7 +221,7 @@ def cell_costs(draw, shape, whole=True, top=5, blocked=0.1):
 
 
 def path_cost(path, kernel, cell_cost=None):
-    """DESIGN §10's cost of a walk: each move ``k -> m`` costs ``kernel[d] * cell_cost[m]``
+    """docs/design.md §10.4's cost of a walk: a move ``k -> m`` costs ``kernel[d] * cell_cost[m]``
     (a step of more than one cell is a move across the seam of a periodic axis)."""
     kernel = np.asarray(kernel, dtype=float)
     total = 0.0

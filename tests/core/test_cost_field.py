@@ -41,7 +41,7 @@ def expected_active(dist, n):
 
 
 def literal_delayed_tick(history, x, w, free, goals, inhibition, y, kernel, cost, periodic):
-    """One tick of the delayed Eq. 4-5, neuron by neuron, written from DESIGN §10: k's
+    """One tick of the delayed Eq. 4-5, neuron by neuron, written from docs/design.md §10.4: k's
     neighbourhood sum reads f_m(t - delay + 1), delay = kernel[m - k] * cost[m];
     ``history[t]`` is f at tick t (t = len(history) - 1 now)."""
     t = len(history) - 1
@@ -142,7 +142,7 @@ def test_run_until_active_jumps_to_the_tick_the_cost_says(case, data):
 
 
 def test_the_wave_pays_the_cost_as_it_leaves_a_cell():
-    # DESIGN §10's direction rule: D(goal's neighbour) = cost[goal]
+    # docs/design.md §10.4's direction rule: D(goal's neighbour) = cost[goal]
     free = np.ones(5, dtype=bool)
     cost = np.array([1.0, 1.0, 3.0, 1.0, 2.0])
     field = NeuralField(free, (2,), cost=cost)

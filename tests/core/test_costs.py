@@ -1,4 +1,4 @@
-"""Per-cell costs (DESIGN.md §10): a move from k into m costs base(m - k) * cost[m], in the
+"""Per-cell costs (docs/design.md §10.4): a move from k into m costs base(m - k) * cost[m], in the
 exact engines, the relaxation network, the controller and ``PlanResult.cost``."""
 
 import math

@@ -1,4 +1,4 @@
-"""The oscillatory field: Eq. 4-5 facts of DESIGN.md §1, fast path, corner rule, limits of A."""
+"""The oscillatory field: Eq. 4-5 facts (docs/design.md §1), fast path, corner rule, bounds on A."""
 
 import itertools
 import math
@@ -89,7 +89,8 @@ def test_lta_and_sta_follow_the_closed_form_in_n_d_and_on_tori(case, disturbance
     inhibition=st.sampled_from([None, 2.5, 9.0]),
 )
 def test_reference_step_is_eq_4_and_5_cell_by_cell(case, corner_cutting, inhibition):
-    # the numpy tick against a per-cell loop written from DESIGN §1, above and below the bound
+    # the numpy tick against a per-cell loop written from docs/design.md §1.2, above and below
+    # the bound
     free, periodic, goal = case
     kw = dict(corner_cutting=corner_cutting, periodic=periodic, implementation="reference")
     field = NeuralField(free, goal, inhibition=inhibition, disturbance=0.5, **kw)

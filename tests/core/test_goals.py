@@ -1,4 +1,4 @@
-"""Goals as robots use them (DESIGN.md §10): several goals, a tolerance, the nearest
+"""Goals as robots use them (docs/design.md §10.4): several goals, a tolerance, the nearest
 reachable cell, and many starts from one wave (``plan_many``)."""
 
 import math

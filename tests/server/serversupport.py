@@ -1,4 +1,4 @@
-"""Independent references shared by the server tests (written from DESIGN.md, not core/)."""
+"""Independent references shared by the server tests (written from docs/design.md, not core/)."""
 
 from __future__ import annotations
 
@@ -68,7 +68,7 @@ def hop_distance_nd(free: np.ndarray, goal, periodic=False) -> np.ndarray:
 
 
 def packed(free: np.ndarray) -> dict:
-    """A packed grid (DESIGN §10) built from numpy's own packbits, for request bodies."""
+    """A packed grid (docs/design.md §10.2) built from numpy's own packbits, for request bodies."""
     import base64
 
     bits = np.packbits(np.asarray(free, dtype=bool).ravel(), bitorder="little")

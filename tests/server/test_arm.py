@@ -174,7 +174,7 @@ def test_the_wave_runs_on_the_torus_and_wraps_at_the_seam(client):
         tick, active = wire.decode_frame(ws.receive_bytes())
     assert tick == 6 and active.shape == (60, 60)
     rho = np.where(np.isfinite(hops), hops, 10**6).astype(np.int64)
-    expected = (rho < 6) & ((6 - 1 - rho) % 2 == 0)  # DESIGN §1 closed form
+    expected = (rho < 6) & ((6 - 1 - rho) % 2 == 0)  # docs/design.md §1.3 closed form
     np.testing.assert_array_equal(active, expected)
     # the goal sits at q0 = 5.9 (cell 56): the wave has crossed to the cells at q0 ~ 0
     assert active[:3].any()

@@ -1,4 +1,4 @@
-"""Per-cell costs and the goal forms over real HTTP (DESIGN §10): /api/plan and sessions
+"""Per-cell costs and the goal forms over real HTTP (docs/design.md §10.4): /api/plan and sessions
 against a `neurofield serve` subprocess, the answers checked against ``core.exact_distance``
 (the exact cost Dijkstra) on random maps and costs."""
 

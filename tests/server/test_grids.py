@@ -78,7 +78,7 @@ def test_check_grid_copies_and_refuses_the_wrong_number_of_axes():
     assert grids.check_grid(np.ones((2, 2, 2)), max_cells=8, ndim=3).shape == (2, 2, 2)
 
 
-# -- packed grids (DESIGN §10) ---------------------------------------------------------
+# -- packed grids (docs/design.md §10.2) ------------------------------------------------------
 @pytest.mark.parametrize("shape", [(1,), (7,), (8,), (9,), (3, 5), (2, 3, 4), (3, 1, 2, 5)])
 def test_packed_grids_decode_to_what_numpy_packed_in_any_dimension(shape):
     free = np.random.default_rng(sum(shape)).random(shape) < 0.6

@@ -98,7 +98,7 @@ def test_the_3d_and_torus_builtins_are_read_only_and_built_from_core(client):
 
 
 def test_a_map_keeps_its_cost_layer_and_every_goal(client):
-    # DESIGN §10 cost layers: a saved map is the whole session, not only its grid
+    # docs/design.md §10.4 cost layers: a saved map is the whole session, not only its grid
     rows = ["....", "..#.", "...."]
     cost = [[1, 2, 3, 4], [5, 9, None, 1], [1, 1, 7, 1]]
     body = {"grid": {"rows": rows}, "start": [0, 0], "goal": [[2, 3], [0, 3]], "cost": cost}

@@ -34,7 +34,7 @@ def http(method: str, url: str, body=None, timeout: float = 30.0):
 
 
 def closed_form(n: int, rho: np.ndarray) -> np.ndarray:
-    """DESIGN §1: after n ticks a cell is active iff rho < n and n - 1 - rho is even."""
+    """docs/design.md §1.3: after n ticks a cell is active iff rho < n and n - 1 - rho is even."""
     return (rho >= 0) & (rho < n) & ((n - 1 - rho) % 2 == 0)
 
 
