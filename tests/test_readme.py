@@ -1,4 +1,4 @@
-"""The README's two commands are the ones CI and users run."""
+"""The README is the entry: the two commands CI and users run, one picture, links that resolve."""
 
 import re
 from pathlib import Path
@@ -28,40 +28,17 @@ def test_the_readme_names_no_file_outside_the_repository():
     text = (ROOT / "README.md").read_text()
     for outside in ("DESIGN", "STYLE.md", "../shared", "../"):
         assert outside not in text, outside
-    for target in re.findall(r"\]\(([^)#:]+)(?:#[^)]*)?\)", text):  # relative links
+    targets = re.findall(r"\]\(([^)#:]+)(?:#[^)]*)?\)", text)  # relative links
+    targets += re.findall(r'<img src="([^":]+)"', text)
+    assert len(targets) >= 10
+    for target in targets:
         assert (ROOT / target).exists(), target
 
 
-def test_the_readme_says_selection_noise_from_0_bits_changes_the_path_not_its_length():
-    import numpy as np
-
-    from neurofield import core
-
-    text = " ".join((ROOT / "README.md").read_text().split())
-    assert "cannot change the path" not in text
-    assert "(>= 0 bits) changes the path" in text and "but not its length" in text
-    free, start, goal = core.paper_setup(seed=0)
-    clean = core.plan(free, start, goal)
-    moved = 0
-    for seed in range(3):
-        noisy = core.plan(free, start, goal, selection_noise_bits=0, seed=seed)
-        assert noisy.reached and noisy.cost == clean.cost
-        moved += not np.array_equal(noisy.path, clean.path)
-    assert moved > 0
-
-
-def test_the_costmap_example_runs_and_prints_what_the_readme_says(capsys, monkeypatch):
+def test_the_readme_is_an_entry_that_links_into_every_guide_page():
     text = (ROOT / "README.md").read_text()
-    section = text.split("<!-- section:costmaps -->", 1)[1].split("<!-- section:", 1)[0]
-    code = re.search(r"```python\n(.*?)```", section, re.S).group(1)
-    monkeypatch.chdir(ROOT)
-    exec(compile(code, "README costmaps", "exec"), {})
-    printed = capsys.readouterr().out.splitlines()
-    # each print's comment in the README starts with what it prints
-    said = [line.split("# ", 1)[1] for line in code.splitlines() if line.startswith("print(")]
-    assert len(printed) == len(said) == 4
-    assert printed[0] == "True 196.63 [44, 84]" and said[0].startswith(printed[0])
-    assert printed[1] == said[1] == "True"
-    assert printed[2] == said[2] == "[196.63, 40.66, 185.77]"
-    assert printed[3].startswith("False goal (60, 99) is not reachable from start")
-    assert "(60, 97)" in printed[3]
+    assert len(text.splitlines()) <= 300
+    linked = set(re.findall(r"\]\(docs/([\w.]+\.md)", text))
+    guide = {"python.md", "nd.md", "costmaps.md", "living.md", "arm.md", "maps.md", "page.md",
+             "scene.md", "rest.md", "design.md", "reproduce.md", "benchmarks.md"}  # fmt: skip
+    assert guide <= linked, guide - linked

@@ -1,4 +1,4 @@
-"""The README's map commands work verbatim on the maps shipped in examples/."""
+"""docs/maps.md's commands work verbatim on the maps shipped in examples/."""
 
 from __future__ import annotations
 
@@ -17,8 +17,8 @@ ROOT = Path(__file__).resolve().parents[1]
 EXAMPLES = ROOT / "examples"
 
 
-def readme_commands() -> list[list[str]]:
-    text = (ROOT / "README.md").read_text()
+def page_commands() -> list[list[str]]:
+    text = (ROOT / "docs" / "maps.md").read_text()
     block = re.search(r"```console\n(.*?)```", text, re.DOTALL).group(1)
     return [
         shlex.split(line.removeprefix("$ "))
@@ -33,18 +33,18 @@ def run(argv: list[str], cwd: Path) -> subprocess.CompletedProcess:
     return subprocess.run(cmd, cwd=cwd, capture_output=True, text=True, timeout=300)
 
 
-def test_the_readme_shows_the_four_commands_on_files_in_the_repository():
-    commands = readme_commands()
+def test_the_page_shows_the_four_commands_on_files_in_the_repository():
+    commands = page_commands()
     assert [c[1] for c in commands] == ["plan", "plan", "plan", "bench"]
     for argv in commands:
         path = argv[2] if argv[1] == "plan" else argv[3]
         assert (ROOT / path).exists(), path
 
 
-def test_the_readme_plan_commands_reach_their_goals_verbatim(tmp_path):
+def test_the_page_plan_commands_reach_their_goals_verbatim(tmp_path):
     # run from a scratch folder that holds the repository's examples/, so --png lands there
     (tmp_path / "examples").symlink_to(EXAMPLES)
-    floor, arena, maze = (c for c in readme_commands() if c[1] == "plan")
+    floor, arena, maze = (c for c in page_commands() if c[1] == "plan")
     out = run(floor, tmp_path)
     assert out.returncode == 0, out.stderr
     assert "reached: yes" in out.stdout and "start [m]: (1.175, 0.425)" in out.stdout
@@ -62,8 +62,8 @@ def test_the_readme_plan_commands_reach_their_goals_verbatim(tmp_path):
     assert read_map(EXAMPLES / "maze.png").free.all()  # the default 0.5: grey walls are free
 
 
-def test_the_readme_bench_command_matches_every_sampled_scenario():
-    (bench,) = (c for c in readme_commands() if c[1] == "bench")
+def test_the_page_bench_command_matches_every_sampled_scenario():
+    (bench,) = (c for c in page_commands() if c[1] == "bench")
     out = run(bench, ROOT)
     assert out.returncode == 0, out.stderr
     assert out.stdout.rstrip().endswith("all scenarios match")

@@ -1,5 +1,6 @@
-"""The README's "3-D worlds and tori" section: its Python lines, REST bodies and CLI commands
-do what it says (the CLI verbatim on the maps in examples/, the REST bodies on a real server)."""
+"""docs/nd.md ("3-D worlds and tori"): its REST bodies and CLI commands do what it says (the
+CLI verbatim on the maps in examples/, the REST bodies on a real server; its Python lines
+run in tests/test_docs_examples.py)."""
 
 from __future__ import annotations
 
@@ -14,20 +15,8 @@ from pathlib import Path
 import httpx
 import numpy as np
 
-from neurofield import core
-
 ROOT = Path(__file__).resolve().parents[1]
-SECTION = (ROOT / "README.md").read_text().split("<!-- section:nd -->")[1].split("<!-- section:")[0]
-
-
-def test_the_python_lines_run_and_the_torus_goal_is_five_moves_away():
-    code = re.search(r"```python\n(.*?)```", SECTION, re.DOTALL).group(1)
-    scope: dict = {}
-    exec(compile(code, "README.md", "exec"), scope)  # the README's own example
-    assert scope["r"].reached and scope["r"].cost == 38.0  # the cylinder: columns wrap
-    torus = core.random_map((40, 60), 0.3, seed=4)
-    assert np.array_equal(torus, np.load(ROOT / "examples" / "torus.npy"))
-    assert core.plan(torus, (0, 0), (38, 55), periodic=True).cost == 5.0
+SECTION = (ROOT / "docs" / "nd.md").read_text()
 
 
 def test_the_rest_bodies_answer_what_the_readme_shows(live_server):
