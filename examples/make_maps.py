@@ -1,4 +1,4 @@
-"""Make the example maps the README's commands plan on (run it to regenerate them).
+"""Make the example maps that docs/maps.md and docs/nd.md plan on (run it to regenerate them).
 
 - ``floor.yaml`` + ``floor.pgm``: a ROS map_server floor plan, 5 m x 4 m at 0.05 m/cell:
   two rooms joined by a door, a corridor, and an unscanned (unknown) corner;
