@@ -16,7 +16,7 @@ TOP_FILES = ("README.md", "Dockerfile", "pyproject.toml", "mkdocs.yml", ".ci/run
 # "docs/design.md §2-§6", "§3, §10.1", "§1-§4 and §10", "§10.4's"
 SECTIONS = re.compile(r"design\.md\s*\(?((?:§\s*\d+(?:\.\d+)*(?:\s*(?:-|–|,|and)\s*)?)+)")
 ANCHOR = re.compile(r"design\.md#([A-Za-z0-9_-]+)")
-CONTRACT = re.compile(r"\bcontracts? (C[0-9]+(?:\s*[-–]\s*C[0-9]+)?)")
+CONTRACT = re.compile(r"\bcontracts? (C[0-9]+(?:\s*[-–]\s*C[0-9]+)?)|\((C[0-9]+)\)")
 # these two tests name the old file to check that nothing else does
 NAMES_THE_OLD_FILE = {Path(__file__).name, "test_readme.py"}
 
@@ -75,7 +75,8 @@ def references() -> list[tuple[str, int, str, str]]:
             for run in SECTIONS.findall(line):
                 found += [(rel, i, "section", n) for n in cited_numbers(run)]
             found += [(rel, i, "anchor", a) for a in ANCHOR.findall(line)]
-            for c in CONTRACT.findall(line):
+            for named, bare in CONTRACT.findall(line):
+                c = named or bare
                 bounds = [int(x) for x in re.findall(r"C(\d+)", c)]
                 found += [(rel, i, "section", f"C{n}") for n in range(bounds[0], bounds[-1] + 1)]
     return found
@@ -117,3 +118,8 @@ def test_the_reference_scanner_reads_ranges_lists_and_subsections():
     assert SECTIONS.findall("(docs/design.md §10.4's direction rule)") == ["§10.4"]
     assert slug("7.5 Service contracts C1-C5") == "75-service-contracts-c1-c5"
     assert slug("1. The model, exactly") == "1-the-model-exactly"
+    assert CONTRACT.findall("(contract C2) and contracts C1-C4, or (C5)") == [
+        ("C2", ""),
+        ("C1-C4", ""),
+        ("", "C5"),
+    ]

@@ -112,7 +112,7 @@ export class SessionModel extends EventTarget {
     this.ltaMax = 0;
     this.ltaTick = -1;
     this.plan = null;
-    this.warnings = []; // the server's warnings about the session's field (C2)
+    this.warnings = []; // the server's warnings about the session's field (contract C2)
     this.planCount = 0; // plans received so far (tests and the walk animation key on it)
     this.stream = null;
     this.paintSync = new PaintSync(() => this.id, async (err) => {
@@ -451,7 +451,7 @@ export class SessionModel extends EventTarget {
       case "error":
         this.onError(e.detail || "the server reported an error");
         break;
-      case "closed": // deleted, evicted after being idle, or the server stopping (C3)
+      case "closed": // deleted, evicted after being idle, or the server stopping (contract C3)
         this.stream?.close();
         this.closedReason = e.reason || "closed";
         this.emit("closed");
