@@ -24,6 +24,10 @@ _EXPORTS = {
     "MOVES": "_metrics",
     "metric_kernel": "_metrics",
     "moves": "_lattice",
+    "check_periodic": "_lattice",
+    "check_cell": "_validate",
+    "check_free": "_validate",
+    "check_goals": "_validate",
     "coupling_masks": "_coupling",
     "exact_distance": "_exact",
     "IncrementalDistance": "_repair",
@@ -31,6 +35,8 @@ _EXPORTS = {
     "period_two_holds": "_field",
     "reference_step": "_field",
     "PlanResult": "_result",
+    "PlanOptions": "_options",
+    "OptionError": "_errors",
     "PathFinder": "_pathfinder",
     "plan": "_plan",
     "plan_many": "_many",
@@ -52,8 +58,14 @@ __all__ = [
     "SELECTIONS",
     "IncrementalDistance",
     "NeuralField",
+    "OptionError",
     "PathFinder",
+    "PlanOptions",
     "PlanResult",
+    "check_cell",
+    "check_free",
+    "check_goals",
+    "check_periodic",
     "count_spurious_maxima",
     "coupling_masks",
     "default_inhibition",
@@ -99,16 +111,19 @@ if TYPE_CHECKING:  # pragma: no cover - for type checkers and IDEs only
     )
     from ._controller import maxnet_winner
     from ._coupling import coupling_masks
+    from ._errors import OptionError
     from ._exact import exact_distance
     from ._field import NeuralField, period_two_holds, reference_step
-    from ._lattice import moves
+    from ._lattice import check_periodic, moves
     from ._many import plan_many
     from ._maps_gen import far_apart_pair, paper_setup, random_building, random_map
     from ._metrics import MOVES, metric_kernel
+    from ._options import PlanOptions
     from ._pathfinder import PathFinder
     from ._plan import plan
     from ._relax import relaxation_fixpoint
     from ._repair import IncrementalDistance
     from ._result import PlanResult
     from ._spurious import count_spurious_maxima
+    from ._validate import check_cell, check_free, check_goals
     from ._warm import warm_up

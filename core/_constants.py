@@ -11,6 +11,12 @@ METRIC_PRESETS = ("chebyshev", "octile", "manhattan", "diagonal")
 #: ``plan(engine=...)`` choices; "auto" picks among the others.
 ENGINES = ("auto", "field", "relaxation", "exact", "astar")
 
+#: Engines that host the noise living in the field's dynamics (STA noise, state LTA noise).
+DYNAMICS_ENGINES = ("field",)
+
+#: Engines that find the path by themselves: no LTA, so no controller, noise or MAXNET on one.
+ROUTING_ENGINES = ("astar",)
+
 #: Winner-take-all of the controller.
 SELECTIONS = ("argmax", "maxnet")
 

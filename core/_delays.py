@@ -17,6 +17,7 @@ from __future__ import annotations
 import numpy as np
 
 from ._coupling import shifted
+from ._errors import OptionError
 from ._lattice import moves
 from ._metrics import move_costs
 
@@ -46,24 +47,27 @@ def max_delay(kernel: np.ndarray, cost: np.ndarray | None, free: np.ndarray) -> 
         values = np.ones(1)
     if not _whole(values):
         bad = values[values != np.round(values)][0]
-        raise ValueError(
+        raise OptionError(
+            "cost",
             "cost: the field realises costs as conduction delays of whole ticks, so it needs "
             f"whole-number costs (got {bad:g}); use engine='exact' or 'relaxation', or round "
-            "the costs"
+            "the costs",
         )
     products = np.multiply.outer(base, values)
     if not _whole(products):
         bad = base[[not _whole(p) for p in products]][0]
-        raise ValueError(
+        raise OptionError(
+            "metric",
             "metric: the field realises move costs as conduction delays of whole ticks, so "
             f"every move cost must be a whole number (got {bad:g}); use engine='exact' or "
-            "'relaxation' for this metric"
+            "'relaxation' for this metric",
         )
     longest = float(products.max())
     if longest > MAX_DELAY:
-        raise ValueError(
+        raise OptionError(
+            "cost",
             f"cost: the field's longest conduction delay would be {longest:g} ticks, more "
-            f"than {MAX_DELAY}; use engine='exact'"
+            f"than {MAX_DELAY}; use engine='exact'",
         )
     return int(longest)
 

@@ -5,7 +5,8 @@ An engine gets the checked :class:`~core._problem.Problem`, the robot's cell and
 climbs, on the padded flat layout of the problem's lattice, and the ticks it took.  An
 engine that routes by itself (e.g. A*) may return ``path``/``cost`` and ``lta=None``
 instead; then the controller does not run.  Adding an engine = one function + one row in
-``ENGINE_TABLE`` + its name in ``_constants.ENGINES``.
+``ENGINE_TABLE`` + its name in ``_constants.ENGINES`` (and in ``DYNAMICS_ENGINES`` or
+``ROUTING_ENGINES`` if it hosts the field's noise or finds the path by itself).
 """
 
 from __future__ import annotations
@@ -44,8 +45,6 @@ class Engine:
 
     run: Callable[[Problem, tuple, dict], Reading]
     any_metric: bool  # False: only what the field realises (whole-tick conduction delays)
-    dynamics_noise: bool  # hosts STA noise and state LTA noise (they live in the field)
-    routes: bool = False  # finds the path itself (no LTA, no controller, no noise to climb)
     # one reading for many cells (``plan_many``): the LTA every one of them can climb
     run_many: Callable[[Problem, list, dict], Reading] | None = None
 
@@ -87,20 +86,17 @@ def reachable(problem: Problem, memo: dict, cell=None) -> bool:
 
 def make_field(problem: Problem) -> NeuralField:
     """The oscillatory network of ``problem`` at rest (costs as conduction delays)."""
-    return NeuralField(
-        problem.free,
-        list(problem.goals),
+    kwargs = problem.options.field_kwargs()
+    if not problem.options.state_noise:  # readout LTA noise: the controller adds it
+        kwargs.update(lta_noise_bits=None, lta_noise_model="state")
+    kwargs.update(
         inhibition=problem.inhibition,
-        disturbance=problem.disturbance,
-        sta_noise_bits=problem.sta_noise_bits,
-        lta_noise_bits=problem.lta_noise_bits if problem.state_noise else None,
-        lta_noise_model=problem.lta_noise_model if problem.state_noise else "state",
-        corner_cutting=problem.lat.corner_cutting,
         periodic=problem.lat.periodic,
         seed=problem.rng,
         metric=problem.kernel,
         cost=problem.cost,
     )
+    return NeuralField(problem.free, list(problem.goals), **kwargs)
 
 
 def run_field(problem: Problem, cell, memo: dict) -> Reading:
@@ -178,8 +174,8 @@ def run_exact_many(problem: Problem, cells, memo: dict) -> Reading:
 
 
 ENGINE_TABLE: dict[str, Engine] = {
-    "field": Engine(run_field, any_metric=False, dynamics_noise=True, run_many=run_field_many),
-    "relaxation": Engine(run_relaxation, any_metric=True, dynamics_noise=False),
-    "exact": Engine(run_exact, any_metric=True, dynamics_noise=False, run_many=run_exact_many),
-    "astar": Engine(run_astar, any_metric=True, dynamics_noise=False, routes=True),
+    "field": Engine(run_field, any_metric=False, run_many=run_field_many),
+    "relaxation": Engine(run_relaxation, any_metric=True),
+    "exact": Engine(run_exact, any_metric=True, run_many=run_exact_many),
+    "astar": Engine(run_astar, any_metric=True),
 }

@@ -20,6 +20,7 @@ import itertools
 
 import numpy as np
 
+from ._errors import OptionError
 from ._validate import check_bool
 
 
@@ -45,8 +46,9 @@ def move_array(ndim: int) -> np.ndarray:
     return out
 
 
-def check_periodic(periodic, shape: tuple[int, ...]) -> tuple[bool, ...]:
-    """``periodic`` (a bool, or one bool per axis) as a tuple of bools, or raise.
+def check_periodic(periodic, shape: tuple[int, ...], name: str = "periodic") -> tuple[bool, ...]:
+    """``periodic`` (a bool, or one bool per axis) as a tuple of bools, or raise an
+    :class:`~core._errors.OptionError` naming ``name``.
 
     Each periodic axis must hold at least 3 cells (see the module docstring).
     """
@@ -54,20 +56,34 @@ def check_periodic(periodic, shape: tuple[int, ...]) -> tuple[bool, ...]:
     if isinstance(periodic, bool | np.bool_):
         flags = (bool(periodic),) * ndim
     else:
+        per_axis = f"expected true, false or one flag per axis ({ndim})"
         if isinstance(periodic, str | bytes) or not hasattr(periodic, "__len__"):
-            raise ValueError(
-                f"periodic must be a bool or one bool per axis ({ndim}), got {periodic!r}"
+            raise OptionError(
+                name,
+                f"{name} must be a bool or one bool per axis ({ndim}), got {periodic!r}",
+                wire="expected true, false or a list of flags",
             )
         if len(periodic) != ndim:
-            raise ValueError(
-                f"periodic must be a bool or one bool per axis ({ndim}), got {len(periodic)} values"
+            raise OptionError(
+                name,
+                f"{name} must be a bool or one bool per axis ({ndim}), got {len(periodic)} values",
+                wire=f"{per_axis}, got {list(periodic)!r}",
             )
-        flags = tuple(check_bool(p, "periodic") for p in periodic)
+        if not all(isinstance(p, bool | np.bool_) for p in periodic):
+            bad = next(p for p in periodic if not isinstance(p, bool | np.bool_))
+            raise OptionError(
+                name,
+                f"{name} must be True or False, got {bad!r}",
+                wire=f"{per_axis}, got {list(periodic)!r}",
+            )
+        flags = tuple(bool(p) for p in periodic)
     for axis, (wrap, n) in enumerate(zip(flags, shape, strict=True)):
         if wrap and n < 3:
-            raise ValueError(
-                f"periodic: axis {axis} has {n} cells; a periodic axis needs at least 3 "
-                "(on a shorter ring two moves reach the same neighbour)"
+            why = "(on a shorter ring two moves reach the same neighbour)"
+            raise OptionError(
+                name,
+                f"{name}: axis {axis} has {n} cells; a periodic axis needs at least 3 {why}",
+                wire=f"axis {axis} has {n} cells; a wrapped axis needs at least 3 {why}",
             )
     return flags
 

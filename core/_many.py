@@ -6,13 +6,16 @@ from __future__ import annotations
 from dataclasses import replace
 
 from ._engines import ENGINE_TABLE, reachable
-from ._plan import choose_engine, plan_problem
+from ._options import PlanOptions, make_options
+from ._plan import choose, plan_problem
 from ._problem import make_problem
 from ._result import PlanResult
 from ._validate import check_cell, check_free, check_not_blocked
 
 
-def plan_many(free, starts, goal, *, engine="auto", **options) -> list[PlanResult]:
+def plan_many(
+    free, starts, goal, options: PlanOptions | None = None, *, cost=None, **kwargs
+) -> list[PlanResult]:
     """Plan from each of ``starts`` to ``goal`` with one wave: :func:`core.plan` for many
     robots.
 
@@ -27,8 +30,10 @@ def plan_many(free, starts, goal, *, engine="auto", **options) -> list[PlanResul
     starts : sequence of cells
         Free cells, one int per axis each (``ValueError`` naming ``starts[i]``).
     goal : a cell or a list of cells
-    engine, **options
-        Every keyword of :func:`core.plan` (``metric``, ``cost``, ``goal_tolerance``, ...).
+    options, cost, **kwargs
+        As in :func:`core.plan` (the :class:`PlanOptions`, the per-cell costs, and
+        fields of the options as keywords); ``need_lta`` is taken as True (one LTA for
+        every robot is the point).
 
     Returns
     -------
@@ -44,13 +49,17 @@ def plan_many(free, starts, goal, *, engine="auto", **options) -> list[PlanResul
     if isinstance(starts, str | bytes) or not hasattr(starts, "__len__") or len(starts) == 0:
         raise ValueError("starts must be a non-empty list of cells")
     obstacles = check_free(free)
-    problem = make_problem(obstacles, starts[0], goal, **_with_defaults(options))
+    # one wave for every robot: an LTA is always read (need_lta cannot route them by A*)
+    options = make_options(options, **kwargs)
+    if not options.need_lta:
+        options = replace(options, need_lta=True)
+    problem = make_problem(obstacles, starts[0], goal, options, cost)
     cells = []
     for i, s in enumerate(starts):
         cell = check_cell(s, obstacles, f"starts[{i}]")
         cells.append(check_not_blocked(cell, problem.free, f"starts[{i}]"))
-    name = choose_engine(problem, engine)
-    spec = ENGINE_TABLE[name]
+    choice = choose(problem)
+    spec = ENGINE_TABLE[choice.name]
     memo: dict = {}
     first = None
     if spec.run_many is not None:
@@ -59,23 +68,4 @@ def plan_many(free, starts, goal, *, engine="auto", **options) -> list[PlanResul
             first = spec.run_many(problem, reach, memo)
             if first.lta is not None:
                 first.lta.flags.writeable = False
-    return [plan_problem(replace(problem, start=c), name, memo, first) for c in cells]
-
-
-def _with_defaults(options: dict) -> dict:
-    """``plan``'s keyword defaults under ``options`` (unknown keywords are refused)."""
-    import inspect
-
-    from ._plan import plan
-
-    params = inspect.signature(plan).parameters
-    out = {
-        k: p.default
-        for k, p in params.items()
-        if p.kind is inspect.Parameter.KEYWORD_ONLY and k != "engine"
-    }
-    unknown = set(options) - set(out)
-    if unknown:
-        raise TypeError(f"plan_many() got unexpected keyword arguments {sorted(unknown)}")
-    out.update(options)
-    return out
+    return [plan_problem(replace(problem, start=c), choice, memo, first) for c in cells]

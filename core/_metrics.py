@@ -19,6 +19,7 @@ import math
 import numpy as np
 
 from ._constants import METRIC_PRESETS
+from ._errors import OptionError
 from ._lattice import move_array, moves
 
 __all__ = ["METRIC_PRESETS", "MOVES", "metric_kernel", "move_costs"]
@@ -87,22 +88,23 @@ def metric_kernel(metric="chebyshev", ndim: int = 2) -> np.ndarray:
     array([1., 0., 1.])
     """
     if isinstance(ndim, bool) or not isinstance(ndim, int) or ndim < 1:
-        raise ValueError(f"ndim must be an integer >= 1, got {ndim!r}")
+        raise OptionError("ndim", f"ndim must be an integer >= 1, got {ndim!r}")
     want = (3,) * ndim
     shape_text = "(" + ", ".join("3" for _ in want) + ("," if ndim == 1 else "") + ")"
     if isinstance(metric, str):
         if metric not in METRIC_PRESETS:
             names = ", ".join(repr(n) for n in METRIC_PRESETS)
-            raise ValueError(
-                f"metric must be one of {names} or a kernel of shape {shape_text}, got {metric!r}"
+            raise OptionError(
+                "metric",
+                f"metric must be one of {names} or a kernel of shape {shape_text}, got {metric!r}",
             )
         return _preset(metric, ndim).copy()
     try:
         raw = np.array(metric, dtype=object)
     except (TypeError, ValueError) as exc:  # pragma: no cover - ragged input
-        raise ValueError(f"metric kernel must be a {shape_text} array: {exc}") from None
+        raise OptionError("metric", f"metric kernel must be a {shape_text} array: {exc}") from None
     if raw.shape != want:
-        raise ValueError(f"metric kernel must have shape {shape_text}, got {raw.shape}")
+        raise OptionError("metric", f"metric kernel must have shape {shape_text}, got {raw.shape}")
     kernel = np.empty(want, dtype=np.float64)
     centre = (1,) * ndim
     for index, v in np.ndenumerate(raw):
@@ -116,13 +118,15 @@ def metric_kernel(metric="chebyshev", ndim: int = 2) -> np.ndarray:
         try:
             kernel[index] = float(v)
         except (TypeError, ValueError):
-            raise ValueError(f"metric kernel entry {where} is not a number: {v!r}") from None
+            raise OptionError(
+                "metric", f"metric kernel entry {where} is not a number: {v!r}"
+            ) from None
         if math.isnan(kernel[index]) or kernel[index] <= 0:
-            raise ValueError(
-                f"metric kernel entry {where} must be a positive cost or inf, got {v!r}"
+            raise OptionError(
+                "metric", f"metric kernel entry {where} must be a positive cost or inf, got {v!r}"
             )
     if not np.isfinite(move_costs(kernel)).any():
-        raise ValueError("metric kernel forbids every move")
+        raise OptionError("metric", "metric kernel forbids every move")
     return kernel
 
 

@@ -18,11 +18,13 @@ with two inputs prepared for the map (see ``core._jps``):
 
 from __future__ import annotations
 
+import dataclasses
 import threading
 
 import numpy as np
 
 from ._astar import _scratch, astar_run, astar_setup, quantum
+from ._errors import OptionError
 from ._exact import cost_field_padded
 from ._jps import (
     NO_LANDMARKS,
@@ -35,6 +37,7 @@ from ._jps import (
 )
 from ._lattice import check_lattice_args
 from ._metrics import is_chebyshev, metric_kernel, move_costs
+from ._options import PlanOptions, choose_engine, make_options
 from ._result import UNREACHABLE, PlanResult, Walk, build_result
 from ._validate import check_cell, check_cost, check_free, check_goals, check_int, check_not_blocked
 
@@ -52,8 +55,15 @@ class PathFinder:
     free : bool ndarray, any ndim >= 1
         ``True`` = free space; 2-D grids are indexed ``(row, col)``.  The finder keeps its
         own copy: later changes to the array do not reach it (make a new finder).
-    metric, corner_cutting, periodic, cost
-        As in :func:`core.plan`.  ``cost`` is copied too.
+    options : PlanOptions, optional
+        As in :func:`core.plan`; a finder uses the metric, corner cutting and periodic
+        axes (``OptionError`` for an engine other than ``"auto"``/``"astar"``, noise,
+        MAXNET, ``max_steps``, ``goal_tolerance`` or ``nearest_reachable``: it finds
+        the path as ``engine="astar"`` does, without an LTA or a controller).
+    cost
+        As in :func:`core.plan`; copied too.
+    **kwargs
+        Fields of :class:`PlanOptions` (``metric=``, ``corner_cutting=``, ``periodic=``).
     landmarks : "auto" or int >= 0
         Landmarks for jump point search (MovingAI's rule only; ignored otherwise):
         ``"auto"`` builds ``LANDMARKS`` of them once queries have expanded ``AUTO_AFTER``
@@ -74,13 +84,15 @@ class PathFinder:
     def __init__(
         self,
         free,
+        options: PlanOptions | None = None,
         *,
-        metric="chebyshev",
-        corner_cutting=True,
-        periodic=False,
         cost=None,
         landmarks="auto",
+        **kwargs,
     ) -> None:
+        options = finder_options(make_options(options, **kwargs))
+        self.options = options
+        self._choice = choose_engine(options, hops=False)
         obstacles = np.array(check_free(free), dtype=bool)  # a copy: the caller may edit theirs
         cost = check_cost(cost, obstacles)
         if cost is not None:
@@ -90,8 +102,8 @@ class PathFinder:
         grid.flags.writeable = False
         self._obstacles = obstacles
         self.free = grid
-        kernel = metric_kernel(metric, grid.ndim)
-        self._lat = lat = check_lattice_args(grid, periodic, corner_cutting)
+        kernel = metric_kernel(options.metric, grid.ndim)
+        self._lat = lat = check_lattice_args(grid, options.periodic, options.corner_cutting)
         self._costs = move_costs(kernel)
         if cost is not None and np.all(cost[grid] == 1.0):
             cost = None  # as plan: unit cell costs change nothing
@@ -161,12 +173,12 @@ class PathFinder:
         if path is None or along.size == 0:
             out.reason = UNREACHABLE
             out.ticks = None
-            return build_result(out, "astar")
+            return build_result(out, self._choice)
         out.add(path)
         out.cost = float(along[-1])
         out.ticks = round(out.cost) + 1 if self._hops else None
         out.reached = True
-        return build_result(out, "astar")
+        return build_result(out, self._choice)
 
     def _jump(self, start: int, goal: int):
         """Jump point search between padded cells: ``(cells, g along)`` or ``(None, [])``."""
@@ -195,6 +207,22 @@ class PathFinder:
                         self._use_landmarks(build_landmarks(lat, self._kernel, LANDMARKS))
                         self._auto = False
         return (cells if along.size else None), along
+
+
+def finder_options(options: PlanOptions) -> PlanOptions:
+    """``options`` for A* (``engine="astar"``), refusing what a finder does not do."""
+    for name in ("max_steps", "goal_tolerance"):
+        if getattr(options, name) is not None:
+            raise OptionError(name, f"{name}: a PathFinder does not take it; use plan")
+    if options.nearest_reachable:
+        raise OptionError(
+            "nearest_reachable", "nearest_reachable: a PathFinder does not take it; use plan"
+        )
+    if options.engine not in ("auto", "astar"):
+        raise OptionError(
+            "engine", f"engine: a PathFinder runs A* ('astar'), not {options.engine!r}"
+        )
+    return dataclasses.replace(options, engine="astar")  # refuses noise and MAXNET
 
 
 def build_landmarks(lat, kernel: np.ndarray, count: int) -> np.ndarray:

@@ -1,6 +1,6 @@
 """``plan``: check, choose an engine, read its LTA, climb it, build the result (docs/design.md §6).
 
-Each step is a small function: :func:`make_problem`, :func:`choose_engine`, :func:`walk`
+Each step is a small function: :func:`make_problem`, :func:`choose`, :func:`walk`
 (engine run + readout noise + controller, repeated on replans) and
 :func:`~core._result.build_result`.
 """
@@ -12,42 +12,20 @@ from dataclasses import replace
 import numpy as np
 
 from ._ascent_fast import ascend_compiled
-from ._constants import ENGINES
+from ._constants import ROUTING_ENGINES
 from ._controller import Ascent, ascend
 from ._delays import max_delay
 from ._engines import ENGINE_TABLE, Engine, reachable
 from ._goals import nearest_reachable_cell, squared_distances, within_tolerance
+from ._options import EngineChoice, PlanOptions, choose_engine, make_options
 from ._problem import Problem, make_problem
 from ._result import UNREACHABLE, PlanResult, Walk, build_result
-from ._validate import check_bool, check_choice
 
-__all__ = ["ENGINES", "PlanResult", "plan"]
+__all__ = ["PlanOptions", "PlanResult", "plan"]
 
 
 def plan(
-    free,
-    start,
-    goal,
-    *,
-    metric="chebyshev",
-    corner_cutting=True,
-    periodic=False,
-    engine="auto",
-    selection="argmax",
-    selection_noise_bits=None,
-    lta_noise_bits=None,
-    lta_noise_model="state",
-    sta_noise_bits=None,
-    seed=None,
-    replan=False,
-    max_replans=10,
-    max_steps=None,
-    inhibition=None,
-    disturbance=1.0,
-    need_lta=True,
-    cost=None,
-    goal_tolerance=None,
-    nearest_reachable=False,
+    free, start, goal, options: PlanOptions | None = None, *, cost=None, **kwargs
 ) -> PlanResult:
     """Plan a path from ``start`` to ``goal`` by climbing a neural field's LTA.
 
@@ -59,54 +37,20 @@ def plan(
         A free cell, one int per axis.
     goal : tuple of ints, or a list of them
         One goal cell or several (one disturbance each): the robot walks to the cheapest.
-    metric : str or (3,) * ndim array_like
-        Move costs, see :func:`metric_kernel`.
-    corner_cutting : bool
-        When false a move changing several axes needs every cell on the way free (in 2-D:
-        a diagonal needs both orthogonally adjacent cells).
-    periodic : bool or sequence of bool
-        Wrap every axis, or the flagged axes (each needs >= 3 cells).
-    engine : {"auto", "field", "relaxation", "exact", "astar"}
-        ``"field"``: the oscillatory network (move and cell costs as conduction delays of
-        whole ticks: chebyshev, ``diagonal``, integer kernels, integer ``cost``);
-        ``"relaxation"``: the Eq. 6 network (any metric); ``"exact"``: BFS/Dijkstra;
-        ``"astar"``: A* from the start (path only, ``lta=None``; no selection or LTA
-        noise); ``"auto"``: the field when dynamics noise (STA noise or ``state`` LTA
-        noise) needs it, else astar when ``need_lta`` is false and nothing needs an LTA
-        (no noise, argmax), else exact.
-    selection : {"argmax", "maxnet"}
-        Winner-take-all of the controller.  Ties between equally scored moves go to the
-        cell nearest the goal in a straight line, then to the move that repeats the last
-        one (see ``core._controller``).
-    selection_noise_bits, lta_noise_bits, sta_noise_bits : float or None
-        Noise dynamic ranges in bits (amplitude ``2**-bits``); ``None`` = none. STA noise
-        is gated (only on neurons that carry a current; see ``NeuralField``), so from 0
-        bits up it cannot change the wave, by construction.
-    lta_noise_model : {"state", "state_positive", "readout"}
-        Where LTA noise enters: every tick, zero-mean ``U[-a, a]`` (``"state"``) or the
-        paper's positive ``U[0, a]`` (``"state_positive"``); or once at readout.
-    seed : None, int or numpy Generator
-        Seeds every noise source.
-    replan, max_replans : bool, int
-        Re-run the field from where the robot stopped early, at most ``max_replans`` times.
-    max_steps : int or None
-        Controller step limit over all runs (default ``10 * free cells``).
-    inhibition, disturbance : float
-        ``A`` and ``y`` of the field engine (``inhibition=None``: ``2 * 3**ndim``).
+    options : PlanOptions, optional
+        How to plan (metric, engine, controller, noise); see :class:`PlanOptions` for
+        every field and its default.
+    **kwargs
+        Fields of :class:`PlanOptions` (``metric=``, ``engine=``,
+        ``selection_noise_bits=``, ...): they build the options, or replace those of
+        ``options``.  ``engine="auto"`` picks the field when dynamics noise (STA noise or
+        ``state`` LTA noise) needs it, else A* when ``need_lta`` is false and nothing
+        needs an LTA (no noise, argmax), else exact; ``PlanResult.engine_reason`` says
+        which and why.
     cost : array_like of ``free``'s shape, or None
         Per-cell costs ``>= 1``, ``inf`` = blocked: a move from ``k`` into ``m`` costs the
         metric's move cost times ``cost[m]`` (docs/design.md §10.4), in the engines, the
         controller and ``PlanResult.cost``.
-    goal_tolerance : float or None
-        The walk ends (reached) once the robot is within this Euclidean distance [cells]
-        of a goal (wrapped on periodic axes); ``None`` = on the goal.
-    nearest_reachable : bool
-        When no goal can be reached (or a goal lies on an obstacle), walk to the reachable
-        cell nearest (Euclidean) to a goal instead: ``reached=False`` and a ``reason``
-        saying so (``reached=True`` if that cell is within ``goal_tolerance``).
-    need_lta : bool
-        Whether the result must carry the LTA (default True); False lets ``"auto"`` route
-        a noise-free plan with A*, which touches far fewer cells.
 
     Returns
     -------
@@ -126,42 +70,24 @@ def plan(
     >>> r.engine, r.cost, r.lta is None
     ('astar', 4.0, True)
     """
-    problem = make_problem(
-        free,
-        start,
-        goal,
-        metric=metric,
-        corner_cutting=corner_cutting,
-        periodic=periodic,
-        selection=selection,
-        selection_noise_bits=selection_noise_bits,
-        lta_noise_bits=lta_noise_bits,
-        lta_noise_model=lta_noise_model,
-        sta_noise_bits=sta_noise_bits,
-        seed=seed,
-        replan=replan,
-        max_replans=max_replans,
-        max_steps=max_steps,
-        inhibition=inhibition,
-        disturbance=disturbance,
-        cost=cost,
-        goal_tolerance=goal_tolerance,
-        nearest_reachable=nearest_reachable,
-    )
-    return plan_problem(problem, choose_engine(problem, engine, need_lta=need_lta), {})
+    options = make_options(options, **kwargs)
+    problem = make_problem(free, start, goal, options, cost)
+    return plan_problem(problem, choose(problem), {})
 
 
-def plan_problem(problem: Problem, name: str, memo: dict, first=None) -> PlanResult:
-    """Walk ``problem`` with engine ``name`` (``first``: a reading shared by many starts)."""
-    routes = ENGINE_TABLE[name].routes  # a routing engine finds out by itself
+def plan_problem(problem: Problem, choice: EngineChoice, memo: dict, first=None) -> PlanResult:
+    """Walk ``problem`` with the engine ``choice`` names (``first``: a reading shared by
+    many starts)."""
+    engine = ENGINE_TABLE[choice.name]
+    routes = choice.name in ROUTING_ENGINES
     if (not routes or problem.nearest_reachable) and not reachable(problem, memo):
-        if problem.nearest_reachable:
-            return walk_to_nearest(problem, name)
-        return build_result(Walk(problem.start, ticks=None, reason=UNREACHABLE), name)
-    return build_result(walk(problem, ENGINE_TABLE[name], memo, first), name)
+        if problem.nearest_reachable:  # a routing engine finds out by itself otherwise
+            return walk_to_nearest(problem, choice)
+        return build_result(Walk(problem.start, ticks=None, reason=UNREACHABLE), choice)
+    return build_result(walk(problem, engine, memo, first), choice)
 
 
-def walk_to_nearest(problem: Problem, name: str) -> PlanResult:
+def walk_to_nearest(problem: Problem, choice: EngineChoice) -> PlanResult:
     """``nearest_reachable``: the walk to the reachable cell nearest to a goal."""
     target, note = nearest_reachable_cell(problem)
     retargeted = replace(
@@ -171,61 +97,24 @@ def walk_to_nearest(problem: Problem, name: str) -> PlanResult:
         goal_tolerance=0.0,
         nearest_reachable=False,
     )
-    out = walk(retargeted, ENGINE_TABLE[name], {})
+    out = walk(retargeted, ENGINE_TABLE[choice.name], {})
     if out.reached and within_tolerance(problem, target):
         out.warnings = [*out.warnings, f"goal_tolerance: {note}, within the tolerance"]
     elif out.reached:
         out.reached, out.reason = False, note
     else:
         out.reason = f"{note}; {out.reason}"
-    return build_result(out, name)
+    return build_result(out, choice)
 
 
-def choose_engine(problem: Problem, engine, *, need_lta: bool = True) -> str:
-    """The engine to run: ``engine`` checked against what the request needs."""
-    engine = check_choice(engine, "engine", ENGINES)
-    need_lta = check_bool(need_lta, "need_lta")
-    if engine == "auto":
-        if problem.dynamics_noise:
-            engine = "field"
-        elif need_lta or _climbs(problem):
-            engine = "exact"
-        else:
-            engine = "astar"
-    spec = ENGINE_TABLE[engine]
-    if not spec.any_metric:
-        # whole-tick conduction delays only (ValueError naming metric or cost otherwise)
+def choose(problem: Problem) -> EngineChoice:
+    """The engine the options pick (:func:`~core._options.choose_engine`), checked against
+    what the grid needs of it (the field: whole-tick conduction delays)."""
+    choice = choose_engine(problem.options, hops=problem.hops)
+    if not ENGINE_TABLE[choice.name].any_metric:
+        # whole-tick conduction delays only (OptionError naming metric or cost otherwise)
         max_delay(problem.kernel, problem.cost, problem.free)
-    if not spec.dynamics_noise and problem.sta_noise_bits is not None:
-        raise ValueError(f"sta_noise_bits: STA noise needs engine='field', not {engine!r}")
-    if not spec.dynamics_noise and problem.state_noise:
-        raise ValueError(
-            f"lta_noise_model: {problem.lta_noise_model!r} LTA noise needs engine='field', "
-            f"not {engine!r} (use lta_noise_model='readout')"
-        )
-    if spec.routes:
-        _check_routable(problem, engine)
-    return engine
-
-
-def _climbs(problem: Problem) -> bool:
-    """Whether the request needs a controller climbing an LTA (noise or MAXNET)."""
-    return (
-        problem.selection_noise_bits is not None
-        or problem.lta_noise_bits is not None
-        or problem.selection != "argmax"
-    )
-
-
-def _check_routable(problem: Problem, engine: str) -> None:
-    """A routing engine has no LTA: refuse what only acts on one, naming it."""
-    why = f"engine {engine!r} finds the path without an LTA to climb; use engine='exact'"
-    if problem.selection_noise_bits is not None:
-        raise ValueError(f"selection_noise_bits: {why}")
-    if problem.lta_noise_bits is not None:
-        raise ValueError(f"lta_noise_bits: {why}")
-    if problem.selection != "argmax":
-        raise ValueError(f"selection: {problem.selection!r} picks moves on an LTA; {why}")
+    return choice
 
 
 def walk(problem: Problem, engine: Engine, memo: dict, first=None) -> Walk:
@@ -263,7 +152,7 @@ def walk(problem: Problem, engine: Engine, memo: dict, first=None) -> Walk:
         if run.status == "steps":
             out.reason = f"step limit of {problem.max_steps} steps reached"
             return out
-        if problem.replan and out.replans < problem.max_replans:
+        if problem.options.replan and out.replans < problem.options.max_replans:
             out.early_stops.append(cell)
             out.replans += 1
             continue
@@ -273,7 +162,7 @@ def walk(problem: Problem, engine: Engine, memo: dict, first=None) -> Walk:
             else "a cell where waiting beats every move"
         )
         out.reason = f"stopped early at {what}"
-        if problem.replan:
+        if problem.options.replan:
             out.reason += f" after {out.replans} replans"
         return out
 
@@ -301,9 +190,9 @@ def _routed(problem: Problem, out: Walk, reading, steps_left: int) -> Walk:
 
 def _readout_noise(problem: Problem, w: np.ndarray, grid: np.ndarray):
     """The ``readout`` LTA noise, added once as the robot reads the LTA (free cells)."""
-    if problem.lta_noise_bits is None or problem.lta_noise_model != "readout":
+    if problem.options.lta_noise_bits is None or problem.options.lta_noise_model != "readout":
         return w, grid
-    amp = 2.0 ** (-problem.lta_noise_bits)
+    amp = 2.0 ** (-problem.options.lta_noise_bits)
     noise = problem.rng.uniform(-amp, amp, size=problem.free.shape)
     noisy = np.where(problem.free & np.isfinite(grid), grid + noise, grid)
     padded = problem.lat.pad(noisy)
@@ -313,7 +202,7 @@ def _readout_noise(problem: Problem, w: np.ndarray, grid: np.ndarray):
 def _climb(problem: Problem, w: np.ndarray, grid: np.ndarray, cell, steps: int) -> Ascent:
     """The controller: compiled when noise-free argmax, else the Python reference."""
     lat = problem.lat
-    if problem.selection == "argmax" and problem.selection_noise_bits is None:
+    if problem.options.selection == "argmax" and problem.options.selection_noise_bits is None:
         path, cost, status, done = ascend_compiled(
             w, lat, problem.goals, cell, problem.costs, steps, problem.pcost, problem.tolerance2
         )
@@ -327,8 +216,8 @@ def _climb(problem: Problem, w: np.ndarray, grid: np.ndarray, cell, steps: int) 
         lat.corner_cutting,
         lat.periodic,
         rng=problem.rng,
-        selection=problem.selection,
-        selection_noise_bits=problem.selection_noise_bits,
+        selection=problem.options.selection,
+        selection_noise_bits=problem.options.selection_noise_bits,
         max_steps=steps,
         cell_cost=None if problem.cost is None else problem.cost,
         tolerance2=problem.tolerance2,

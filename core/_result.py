@@ -41,6 +41,9 @@ class PlanResult:
     warnings : list of str
         Why the result may not be what the theorem promises (the field's own warnings,
         e.g. inhibition below the period-2 bound); empty normally.
+    engine_reason : str
+        Why this engine ran: it was asked for, or what ``engine="auto"`` saw
+        (``core._options.choose_engine``).  Not part of :meth:`to_dict`.
     """
 
     reached: bool
@@ -54,6 +57,7 @@ class PlanResult:
     lta: np.ndarray | None
     early_stops: list[tuple[int, ...]] = field(default_factory=list)
     warnings: list[str] = field(default_factory=list)
+    engine_reason: str = ""
 
     def to_dict(self, include_lta: bool = False) -> dict:
         """JSON-ready plain Python types (non-finite LTA values become ``None``)."""
@@ -117,19 +121,21 @@ class Walk:
         return np.concatenate([first, *self.runs]) if self.runs else first
 
 
-def build_result(walk: Walk, engine: str) -> PlanResult:
-    """The one place a :class:`PlanResult` is made."""
+def build_result(walk: Walk, choice) -> PlanResult:
+    """The one place a :class:`PlanResult` is made (``choice``: the
+    :class:`~core._options.EngineChoice` that ran)."""
     path = walk.cells()
     return PlanResult(
         reached=walk.reached,
         path=path,
         cost=float(walk.cost),
         ticks=walk.ticks,
-        engine=engine,
+        engine=choice.name,
         replans=walk.replans,
         stop=tuple(path[-1].tolist()),
         reason=walk.reason,
         lta=walk.lta,
         early_stops=list(walk.early_stops),
         warnings=list(walk.warnings),
+        engine_reason=choice.reason,
     )

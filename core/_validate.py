@@ -7,39 +7,63 @@ import numbers
 
 import numpy as np
 
+from ._errors import OptionError
 
-def check_free(free) -> np.ndarray:
-    """Return ``free`` as a C-contiguous ``bool`` array of any ndim >= 1, or raise."""
+
+def check_free(free, *, ndim: int | tuple[int, ...] | None = None) -> np.ndarray:
+    """Return ``free`` as a C-contiguous ``bool`` array of any ndim >= 1 (or of ``ndim``
+    axes, one of them for a tuple), or raise naming ``free``."""
     arr = np.asarray(free)
     if arr.dtype != np.bool_:
-        raise ValueError(f"free must be a boolean array (True = free), got dtype {arr.dtype}")
+        raise OptionError(
+            "free", f"free must be a boolean array (True = free), got dtype {arr.dtype}"
+        )
+    allowed = (ndim,) if isinstance(ndim, int) else ndim
+    if allowed is not None and arr.ndim not in allowed:
+        want = " or ".join(f"{n}-D" for n in allowed)
+        raise OptionError("free", f"free must be a {want} array, got shape {arr.shape}")
     if arr.ndim < 1:
-        raise ValueError(f"free must have at least one axis, got shape {arr.shape}")
+        raise OptionError("free", f"free must have at least one axis, got shape {arr.shape}")
     if min(arr.shape) < 1:
         if arr.ndim == 2:
-            raise ValueError(
-                f"free must have at least one row and one column, got shape {arr.shape}"
+            raise OptionError(
+                "free", f"free must have at least one row and one column, got shape {arr.shape}"
             )
-        raise ValueError(f"free must have at least one cell on every axis, got shape {arr.shape}")
+        raise OptionError(
+            "free", f"free must have at least one cell on every axis, got shape {arr.shape}"
+        )
     return np.ascontiguousarray(arr, dtype=bool)
 
 
 def check_free_2d(free) -> np.ndarray:
-    """:func:`check_free` for the 2-D-only parts of ``core`` (``core.analog``)."""
-    arr = check_free(free)
-    if arr.ndim != 2:
-        raise ValueError(f"free must be a 2-D array, got shape {arr.shape}")
-    return arr
+    """:func:`check_free` for the 2-D-only parts of ``core`` (``core.analog``, the image and
+    text map formats)."""
+    return check_free(free, ndim=2)
 
 
 def _cell_kind(ndim: int) -> str:
     return "a (row, col) pair" if ndim == 2 else f"a cell of {ndim} integers (one per axis)"
 
 
+def _cell_words(ndim: int) -> str:
+    """A cell of ``ndim`` axes as a JSON client writes it."""
+    return "[row, col]" if ndim == 2 else f"a list of {ndim} indices"
+
+
+def grid_text(shape, sep: str = " x ") -> str:
+    """``shape`` as ``"2 x 3"`` (``sep="x"``: ``"2x3"``, as the service writes it)."""
+    return sep.join(str(n) for n in shape)
+
+
+def _json_cell(cell) -> str:
+    return "[" + ", ".join(str(v) for v in cell) + "]"
+
+
 def check_cell(
     cell, free: np.ndarray, name: str, *, allow_blocked: bool = False
 ) -> tuple[int, ...]:
-    """Return ``cell`` as a tuple of ``free.ndim`` ints inside ``free`` on a free cell, or raise.
+    """Return ``cell`` as a tuple of ``free.ndim`` ints inside ``free`` on a free cell, or raise
+    an :class:`~core._errors.OptionError` naming ``name``.
 
     2-D cells are ``(row, col)``; ``allow_blocked`` accepts an obstacle cell.
     """
@@ -53,8 +77,9 @@ def check_cell(
                 return (r, c)
     ndim = free.ndim
     kind = _cell_kind(ndim)
+    expected = f"expected {_cell_words(ndim)}, got {cell!r}"
     if isinstance(cell, str | bytes) or not hasattr(cell, "__len__") or len(cell) != ndim:
-        raise ValueError(f"{name} must be {kind}, got {cell!r}")
+        raise OptionError(name, f"{name} must be {kind}, got {cell!r}", wire=expected)
     out = []
     for v in cell:
         # a plain int skips the (slow) abstract-class check; bools are never plain ints
@@ -62,21 +87,30 @@ def check_cell(
             isinstance(v, bool | np.bool_) or not isinstance(v, numbers.Integral)
         ):
             what = "a (row, col) pair of integers" if ndim == 2 else kind
-            raise ValueError(f"{name} must be {what}, got {cell!r}")
+            raise OptionError(name, f"{name} must be {what}, got {cell!r}", wire=expected)
         out.append(int(v))
     cell = tuple(out)
     if not all(0 <= v < n for v, n in zip(cell, free.shape, strict=True)):
-        grid = " x ".join(str(n) for n in free.shape)
-        raise ValueError(f"{name} {cell!r} is outside the {grid} grid")
+        raise OptionError(
+            name,
+            f"{name} {cell!r} is outside the {grid_text(free.shape)} grid",
+            wire=f"{_json_cell(cell)} is outside the {grid_text(free.shape, 'x')} grid",
+        )
     if not free[cell] and not allow_blocked:
-        raise ValueError(f"{name} {cell!r} is on an obstacle")
+        raise OptionError(
+            name, f"{name} {cell!r} is on an obstacle", wire=f"{_json_cell(cell)} is an obstacle"
+        )
     return cell
 
 
 def check_not_blocked(cell: tuple[int, ...], free: np.ndarray, name: str) -> tuple[int, ...]:
     """``cell`` (already checked against the obstacles) unless ``free`` blocks it (cost inf)."""
     if not free[cell]:
-        raise ValueError(f"{name} {cell!r} is on a blocked cell (cost inf)")
+        raise OptionError(
+            name,
+            f"{name} {cell!r} is on a blocked cell (cost inf)",
+            wire=f"{_json_cell(cell)} is on a blocked cell (cost inf)",
+        )
     return cell
 
 
@@ -88,10 +122,10 @@ def check_real(value, name: str) -> float:
         and type(value) is not int
         and (isinstance(value, bool | np.bool_) or not isinstance(value, numbers.Real))
     ):
-        raise ValueError(f"{name} must be a real number, got {value!r}")
+        raise OptionError(name, f"{name} must be a real number, got {value!r}")
     v = float(value)
     if not math.isfinite(v):
-        raise ValueError(f"{name} must be finite, got {value!r}")
+        raise OptionError(name, f"{name} must be finite, got {value!r}")
     return v
 
 
@@ -101,7 +135,7 @@ def check_inhibition(value, ndim: int) -> float:
         return float(2 * 3**ndim)
     v = check_real(value, "inhibition")
     if v <= 0:
-        raise ValueError(f"inhibition must be > 0, got {value!r}")
+        raise OptionError("inhibition", f"inhibition must be > 0, got {value!r}")
     return v
 
 
@@ -109,7 +143,7 @@ def check_disturbance(value) -> float:
     """``y`` of Eq. 4, a real in (0, 1]."""
     v = check_real(value, "disturbance")
     if not 0 < v <= 1:
-        raise ValueError(f"disturbance must be in (0, 1], got {value!r}")
+        raise OptionError("disturbance", f"disturbance must be in (0, 1], got {value!r}")
     return v
 
 
@@ -125,9 +159,9 @@ def check_int(value, name: str, *, minimum: int) -> int:
     if type(value) is not int and (
         isinstance(value, bool | np.bool_) or not isinstance(value, numbers.Integral)
     ):
-        raise ValueError(f"{name} must be an integer, got {value!r}")
+        raise OptionError(name, f"{name} must be an integer, got {value!r}")
     if int(value) < minimum:
-        raise ValueError(f"{name} must be >= {minimum}, got {value!r}")
+        raise OptionError(name, f"{name} must be >= {minimum}, got {value!r}")
     return int(value)
 
 
@@ -135,14 +169,14 @@ def check_choice(value, name: str, choices: tuple[str, ...]) -> str:
     """Return ``value`` if it is one of ``choices``, or raise."""
     if not isinstance(value, str) or value not in choices:
         expected = ", ".join(repr(c) for c in choices)
-        raise ValueError(f"{name} must be one of {expected}, got {value!r}")
+        raise OptionError(name, f"{name} must be one of {expected}, got {value!r}")
     return value
 
 
 def check_bool(value, name: str) -> bool:
     """Return ``value`` if it is a bool, or raise."""
     if not isinstance(value, bool | np.bool_):
-        raise ValueError(f"{name} must be True or False, got {value!r}")
+        raise OptionError(name, f"{name} must be True or False, got {value!r}")
     return bool(value)
 
 
@@ -151,7 +185,7 @@ def check_seed(seed, name: str = "seed"):
     if seed is None or isinstance(seed, np.random.Generator):
         return seed
     if isinstance(seed, bool | np.bool_) or not isinstance(seed, numbers.Integral) or seed < 0:
-        raise ValueError(f"{name} must be None, a non-negative integer or a numpy Generator")
+        raise OptionError(name, f"{name} must be None, a non-negative integer or a numpy Generator")
     return int(seed)
 
 
@@ -184,34 +218,42 @@ def check_cost(cost, free: np.ndarray, name: str = "cost") -> np.ndarray | None:
     if cost is None:
         return None
     if isinstance(cost, str | bytes):
-        raise ValueError(f"{name} must be an array of numbers, got {cost!r}")
+        raise OptionError(name, f"{name} must be an array of numbers, got {cost!r}")
     try:
         arr = np.asarray(cost)
     except (TypeError, ValueError) as exc:
-        raise ValueError(f"{name} must be an array of numbers: {exc}") from None
+        raise OptionError(name, f"{name} must be an array of numbers: {exc}") from None
     if arr.dtype == np.bool_ or not (
         np.issubdtype(arr.dtype, np.integer) or np.issubdtype(arr.dtype, np.floating)
     ):
-        raise ValueError(f"{name} must be an array of real numbers, got dtype {arr.dtype}")
+        raise OptionError(name, f"{name} must be an array of real numbers, got dtype {arr.dtype}")
     if arr.shape != free.shape:
-        raise ValueError(f"{name} must have the grid's shape {free.shape}, got {arr.shape}")
+        raise OptionError(name, f"{name} must have the grid's shape {free.shape}, got {arr.shape}")
     arr = np.ascontiguousarray(arr, dtype=np.float64)
     on_free = arr[free]
     if np.isnan(on_free).any():
-        raise ValueError(f"{name} must not be NaN on a free cell")
+        raise OptionError(name, f"{name} must not be NaN on a free cell")
     if (on_free < 1.0).any():
         bad = np.argwhere(free & ~(arr >= 1.0))[0]
         where = tuple(int(v) for v in bad)
-        raise ValueError(
+        raise OptionError(
+            name,
             f"{name} must be >= 1 (or inf = blocked) on free cells, "
-            f"got {float(arr[where]):g} at {where}"
+            f"got {float(arr[where]):g} at {where}",
         )
     return arr
 
 
 def check_goals(goal, free: np.ndarray, name: str = "goal", *, allow_blocked: bool = False):
     """``goal`` as a tuple of cells: one cell, or a non-empty list of cells (duplicates
-    dropped, order kept).  ``allow_blocked`` lets goals sit on obstacles (in bounds)."""
+    dropped, order kept).  ``allow_blocked`` lets goals sit on obstacles (in bounds).
+    Errors name ``name`` or ``name[i]``."""
+    if isinstance(goal, list | tuple) and len(goal) == 0:
+        raise OptionError(
+            name,
+            f"{name} must be a cell or a non-empty list of cells",
+            wire="expected a cell or a non-empty list of cells",
+        )
     if type(goal) is tuple and len(goal) == 2 and type(goal[0]) is int and type(goal[1]) is int:
         return (check_cell(goal, free, name, allow_blocked=allow_blocked),)  # the usual one
     if isinstance(goal, tuple) and all(type(v) is int for v in goal):
@@ -226,7 +268,11 @@ def check_goals(goal, free: np.ndarray, name: str = "goal", *, allow_blocked: bo
     else:
         cells = list(goal)
         if not cells:
-            raise ValueError(f"{name} must be a cell or a non-empty list of cells")
+            raise OptionError(
+                name,
+                f"{name} must be a cell or a non-empty list of cells",
+                wire="expected a cell or a non-empty list of cells",
+            )
     out: list[tuple[int, ...]] = []
     for i, cell in enumerate(cells):
         label = name if depth <= 1 else f"{name}[{i}]"

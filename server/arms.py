@@ -146,19 +146,20 @@ def plan_json(spec: ArmSpec, start, goal, params: dict, *, include_cspace: bool)
     cs = build(spec)
     start = check_pose(cs, "start", start)
     goal = check_pose(cs, "goal", goal)
-    kwargs = planning.plan_kwargs(params)
-    out = cs.plan(start, goal, **kwargs)
-    data = path_json(out, cs, params)
+    options = planning.plan_options(params)
+    with planning.wire_errors():
+        out = cs.plan(start, goal, options)
+    data = path_json(out, cs)
     if include_cspace:
         data["cspace"] = packed_cspace(cs)
     return data
 
 
-def path_json(path, cs: CSpace, params: dict) -> dict:
+def path_json(path, cs: CSpace) -> dict:
     """An ``ArmPath`` as JSON, with the engine's reason and the grid's layout."""
     data = path.to_dict()
     data["cost"] = data["cost"] if math.isfinite(data["cost"]) else None
-    data["engine_reason"] = planning.engine_reason(params, path.result.engine)
+    data["engine_reason"] = path.result.engine_reason
     data["resolution"] = cs.resolution
     data["periodic"] = list(cs.periodic)
     data["origins"] = list(cs.origins)

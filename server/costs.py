@@ -21,7 +21,10 @@ import math
 from collections.abc import Iterator, Sequence
 
 import numpy as np
-from neurofield.server.grids import check_cell, decode_base64
+from neurofield.server.errors import on_wire
+from neurofield.server.grids import decode_base64
+
+from neurofield import core
 
 #: Packed cost dtypes and their little-endian numpy types.
 COST_DTYPES = {"uint8": "|u1", "uint16": "<u2", "float32": "<f4", "float64": "<f8"}
@@ -163,10 +166,8 @@ def cost_json(cost: np.ndarray | None) -> dict | None:
 
 def check_goals(goal, free: np.ndarray, *, field: str = "goal") -> tuple[tuple[int, ...], ...]:
     """A request's ``goal`` (one cell, or a list of cells) as a non-empty tuple of free
-    cells (``goal`` or ``goal[i]`` named when one is not)."""
-    if isinstance(goal, list | tuple) and goal and all(isinstance(g, list | tuple) for g in goal):
-        cells = tuple(check_cell(f"{field}[{i}]", g, free) for i, g in enumerate(goal))
-        return tuple(dict.fromkeys(cells))
-    if isinstance(goal, list | tuple) and not goal:
-        raise ValueError(f"{field}: expected a cell or a non-empty list of cells")
-    return (check_cell(field, goal, free),)
+    cells (``core.check_goals``: ``goal`` or ``goal[i]`` named when one is not)."""
+    try:
+        return core.check_goals(goal, free, field)
+    except core.OptionError as exc:
+        raise on_wire(exc) from None

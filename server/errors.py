@@ -11,6 +11,7 @@ import logging
 from fastapi import FastAPI, Request
 from fastapi.exceptions import RequestValidationError
 from fastapi.responses import JSONResponse
+from neurofield.core import OptionError
 from starlette.exceptions import HTTPException as StarletteHTTPException
 
 log = logging.getLogger("neurofield.server")
@@ -41,6 +42,14 @@ class NotFound(KeyError):
 
     def __str__(self) -> str:
         return str(self.args[0]) if self.args else "not found"
+
+
+def on_wire(exc: OptionError, names: dict[str, str] | None = None) -> ValueError:
+    """Core's refusal of an argument as the service says it: ``"<field>: <problem>"``, the
+    field by its wire name (``names``: core's name -> the wire's, where they differ) and
+    cells as JSON lists (``"start: [1, 1] is an obstacle"``)."""
+    field = exc.field if names is None else names.get(exc.field, exc.field)
+    return ValueError(f"{field}: {exc.wire}")
 
 
 def error_responses(*codes: int) -> dict[int, dict]:
@@ -180,4 +189,5 @@ def install(app: FastAPI) -> None:
     @app.exception_handler(ValueError)
     async def _value(request: Request, exc: ValueError):
         # core raises ValueError naming the argument: that is the client's mistake.
-        return JSONResponse({"detail": str(exc)}, status_code=422)
+        detail = str(on_wire(exc)) if isinstance(exc, OptionError) else str(exc)
+        return JSONResponse({"detail": detail}, status_code=422)

@@ -20,8 +20,10 @@ from collections.abc import Iterator, Sequence
 
 import numpy as np
 from neurofield.core.maps import format_rows, parse_rows, rows_to_free
-from neurofield.server.errors import TooLarge
+from neurofield.server.errors import TooLarge, on_wire
 from neurofield.server.wire import MAX_SIDE
+
+from neurofield import core
 
 #: Largest ndim a grid may have unless the settings say otherwise (``max_ndim``).
 DEFAULT_MAX_NDIM = 4
@@ -147,21 +149,14 @@ def free_from_grid(
 
 
 def check_cell(name: str, cell, free: np.ndarray) -> tuple[int, ...] | None:
-    """``cell`` as a tuple when it is a free cell of ``free``; None stays None."""
+    """``cell`` as a tuple when it is a free cell of ``free`` (``core.check_cell``, its
+    error as the wire says it); None stays None."""
     if cell is None:
         return None
     try:
-        out = tuple(int(v) for v in cell)
-    except (TypeError, ValueError):
-        raise ValueError(f"{name}: expected {_cell_words(free.ndim)}, got {cell!r}") from None
-    if len(out) != free.ndim:
-        raise ValueError(f"{name}: expected {_cell_words(free.ndim)}, got {cell!r}")
-    text = "[" + ", ".join(map(str, out)) + "]"
-    if not all(0 <= v < n for v, n in zip(out, free.shape, strict=True)):
-        raise ValueError(f"{name}: {text} is outside the {_shape_text(free.shape)} grid")
-    if not free[out]:
-        raise ValueError(f"{name}: {text} is an obstacle")
-    return out
+        return core.check_cell(cell, free, name)
+    except core.OptionError as exc:
+        raise on_wire(exc) from None
 
 
 def plane(shape) -> tuple[int, int]:
@@ -172,31 +167,13 @@ def plane(shape) -> tuple[int, int]:
 
 
 def check_periodic(periodic, shape: tuple, *, field: str = "periodic") -> tuple[bool, ...]:
-    """``periodic`` (a bool, or one bool per axis) as one bool per axis of ``shape``.
-
-    A wrapped axis needs at least 3 cells (on a shorter ring two moves reach the same
-    neighbour), as ``core`` says.
-    """
-    ndim = len(shape)
-    if isinstance(periodic, bool | np.bool_):
-        flags = (bool(periodic),) * ndim
-    else:
-        try:
-            flags = tuple(periodic)
-        except TypeError:
-            raise ValueError(f"{field}: expected true, false or a list of flags") from None
-        if len(flags) != ndim or not all(isinstance(f, bool | np.bool_) for f in flags):
-            raise ValueError(
-                f"{field}: expected true, false or one flag per axis ({ndim}), got {list(flags)!r}"
-            )
-        flags = tuple(bool(f) for f in flags)
-    for axis, (wraps, n) in enumerate(zip(flags, shape, strict=True)):
-        if wraps and n < 3:
-            raise ValueError(
-                f"{field}: axis {axis} has {n} cells; a wrapped axis needs at least 3 "
-                "(on a shorter ring two moves reach the same neighbour)"
-            )
-    return flags
+    """``periodic`` (a bool, or one bool per axis) as one bool per axis of ``shape``
+    (``core.check_periodic``: a wrapped axis needs at least 3 cells), its error as the wire
+    says it."""
+    try:
+        return core.check_periodic(periodic, tuple(shape), field)
+    except core.OptionError as exc:
+        raise on_wire(exc) from None
 
 
 def check_cells(cells, shape: tuple, *, field: str = "cells") -> np.ndarray:

@@ -1,36 +1,56 @@
-"""The thin layer between JSON parameters and ``core``: defaults, merging, plan kwargs."""
+"""The thin layer between JSON parameters and ``core``: the wire's names of
+``core.PlanOptions``, its defaults, merging, decoding, and the plan result as JSON.
+
+The defaults and every check are core's (``core.PlanOptions``); this module only renames
+(``noise.selection_bits`` is ``selection_noise_bits``) and says the field as the wire does
+when core refuses one.
+"""
 
 from __future__ import annotations
 
+import contextlib
 import copy
 import math
 from typing import Any
 
 import numpy as np
 from neurofield.server import wire
+from neurofield.server.errors import on_wire
 
 from neurofield import core
 
-DEFAULT_NOISE: dict[str, Any] = {
-    "selection_bits": None,
-    "lta_bits": None,
-    "lta_model": "state",
-    "sta_bits": None,
-    "seed": None,
+#: The wire's noise object: its key -> the ``core.PlanOptions`` field it sets.
+NOISE_FIELDS: dict[str, str] = {
+    "selection_bits": "selection_noise_bits",
+    "lta_bits": "lta_noise_bits",
+    "lta_model": "lta_noise_model",
+    "sta_bits": "sta_noise_bits",
+    "seed": "seed",
 }
-DEFAULT_PARAMS: dict[str, Any] = {
-    "metric": "chebyshev",
-    "corner_cutting": True,
-    "inhibition": 18.0,
-    "disturbance": 1.0,
-    "engine": "auto",
-    "selection": "argmax",
-    "noise": DEFAULT_NOISE,
-    "replan": False,
-    "max_replans": 10,
-    "goal_tolerance": None,
-    "nearest_reachable": False,
-}
+#: The wire's parameters besides ``noise``: each sets the ``core.PlanOptions`` field of its name.
+PARAM_FIELDS = (
+    "metric",
+    "corner_cutting",
+    "inhibition",
+    "disturbance",
+    "engine",
+    "selection",
+    "replan",
+    "max_replans",
+    "goal_tolerance",
+    "nearest_reachable",
+)
+#: The wire's name of each core field that has another one there (errors name those).
+WIRE_NAMES = {field: f"noise.{key}" for key, field in NOISE_FIELDS.items()}
+
+_CORE = core.PlanOptions()  # the defaults, as core defines them
+DEFAULT_NOISE: dict[str, Any] = {key: getattr(_CORE, field) for key, field in NOISE_FIELDS.items()}
+DEFAULT_PARAMS: dict[str, Any] = {}
+for _name in PARAM_FIELDS:  # in the wire's order, noise after selection
+    DEFAULT_PARAMS[_name] = getattr(_CORE, _name)
+    if _name == "selection":
+        DEFAULT_PARAMS["noise"] = DEFAULT_NOISE
+DEFAULT_PARAMS["inhibition"] = core.default_inhibition(2)  # core's None, on a 2-D grid
 
 
 def merge_params(base: dict | None, patch: dict | None) -> dict:
@@ -81,51 +101,32 @@ def core_metric(metric):
     return metric
 
 
+def plan_options(params: dict, **extra) -> core.PlanOptions:
+    """The ``core.PlanOptions`` of JSON parameters (the wire's names turned into core's),
+    with ``extra`` fields (``periodic``, ``need_lta``); ValueError naming the wire's field."""
+    noise = params["noise"]
+    kwargs = {name: params[name] for name in PARAM_FIELDS}
+    kwargs["metric"] = core_metric(params["metric"])
+    kwargs.update({field: noise[key] for key, field in NOISE_FIELDS.items()})
+    kwargs.update(extra)
+    with wire_errors():
+        return core.PlanOptions(**kwargs)
+
+
 def check_params(params: dict, *, ndim: int = 2) -> None:
     """ValueError naming the parameter when ``core`` would reject it on an ``ndim`` grid."""
+    options = plan_options(params)
+    with wire_errors():
+        core.metric_kernel(options.metric, ndim=ndim)
+
+
+@contextlib.contextmanager
+def wire_errors():
+    """Core's ``OptionError`` as the wire names the field: ``"noise.sta_bits: ..."``."""
     try:
-        core.metric_kernel(core_metric(params["metric"]), ndim=ndim)
-    except ValueError as exc:
-        msg = str(exc)
-        raise ValueError(msg if msg.startswith("metric") else f"metric: {msg}") from None
-
-
-def plan_kwargs(params: dict) -> dict:
-    """Keyword arguments of ``core.plan`` from JSON parameters."""
-    noise = params["noise"]
-    return {
-        "metric": core_metric(params["metric"]),
-        "corner_cutting": bool(params["corner_cutting"]),
-        "engine": params["engine"],
-        "selection": params["selection"],
-        "selection_noise_bits": noise["selection_bits"],
-        "lta_noise_bits": noise["lta_bits"],
-        "lta_noise_model": noise["lta_model"],
-        "sta_noise_bits": noise["sta_bits"],
-        "seed": noise["seed"],
-        "replan": bool(params["replan"]),
-        "max_replans": int(params["max_replans"]),
-        "inhibition": float(params["inhibition"]),
-        "disturbance": float(params["disturbance"]),
-        "goal_tolerance": (
-            None if params["goal_tolerance"] is None else float(params["goal_tolerance"])
-        ),
-        "nearest_reachable": bool(params["nearest_reachable"]),
-    }
-
-
-def field_kwargs(params: dict) -> dict:
-    """Keyword arguments of ``core.NeuralField`` from JSON parameters."""
-    noise = params["noise"]
-    return {
-        "inhibition": float(params["inhibition"]),
-        "disturbance": float(params["disturbance"]),
-        "sta_noise_bits": noise["sta_bits"],
-        "lta_noise_bits": noise["lta_bits"],
-        "lta_noise_model": noise["lta_model"],
-        "corner_cutting": bool(params["corner_cutting"]),
-        "seed": noise["seed"],
-    }
+        yield
+    except core.OptionError as exc:
+        raise on_wire(exc, WIRE_NAMES) from None
 
 
 def _finite(value):
@@ -142,42 +143,7 @@ def _finite(value):
     return value
 
 
-def engine_reason(params: dict, used: str) -> str:
-    """Why ``used`` produced the LTA: the request asked for it, or what ``auto`` saw."""
-    asked = params["engine"]
-    if asked != "auto":
-        return f"engine {asked!r} was asked for"
-    noise = params["noise"]
-    # every LTA noise model but "readout" enters the field's state at each tick
-    state_lta = noise["lta_bits"] is not None and noise["lta_model"] != "readout"
-    if used == "field":
-        causes = (("STA noise", noise["sta_bits"] is not None), ("state LTA noise", state_lta))
-        why = [name for name, on in causes if on]
-        return (
-            f"auto chose the field: {' and '.join(why) or 'noise'} acts inside the field's "
-            "dynamics (Eq. 4-5), so only the field itself gives its LTA"
-        )
-    if used == "astar":
-        return (
-            "auto chose astar: no LTA was asked for (include_lta false) and no noise or "
-            "MAXNET needs one, so A* from the start finds an optimal path touching far "
-            "fewer cells than a whole distance field"
-        )
-    if params["metric"] == "chebyshev":
-        return (
-            "auto chose exact: without STA noise or state LTA noise the field's LTA is "
-            "max(0, n - hops) exactly, so a BFS gives the same LTA, ticks and path, faster "
-            "(no wave needs to run)"
-        )
-    return (
-        "auto chose exact: without STA noise or state LTA noise Dijkstra gives the "
-        "optimal path under this metric (lta = -cost), faster than iterating a network"
-    )
-
-
-def result_json(
-    result, params: dict, *, include_lta: bool = False, lta_encoding: str = "json"
-) -> dict:
+def result_json(result, *, include_lta: bool = False, lta_encoding: str = "json") -> dict:
     """The JSON body of a plan result with its ``engine_reason`` (non-finite floats -> null).
 
     ``lta_encoding="base64"`` sends the LTA as ``GET /lta?encoding=base64`` does: the
@@ -186,7 +152,7 @@ def result_json(
     """
     packed = include_lta and lta_encoding == "base64" and result.lta is not None
     data = result.to_dict(include_lta=include_lta and not packed)
-    data["engine_reason"] = engine_reason(params, result.engine)
+    data["engine_reason"] = result.engine_reason
     if packed:
         data["lta"] = wire.lta_base64(result.lta)
         data["lta_encoding"] = "base64"

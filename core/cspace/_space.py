@@ -7,6 +7,8 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from .._errors import OptionError
+from .._options import make_options
 from .._validate import check_choice, check_int
 from ._kernel import link_blocked
 from ._obstacles import Obstacles
@@ -220,16 +222,20 @@ class CSpace:
             )
         return cell
 
-    def plan(self, start, goal, **kwargs) -> ArmPath:
+    def plan(self, start, goal, options=None, **kwargs) -> ArmPath:
         """Plan from pose ``start`` to pose ``goal`` [rad] with ``core.plan`` on this grid
-        (periodic on the joints that turn fully; any other ``core.plan`` keyword)."""
-        from .._plan import plan
+        (periodic on the joints that turn fully; ``options``, a ``PlanOptions``, and any
+        other ``core.plan`` keyword)."""
+        from .._plan import plan  # numba engines: loaded when an arm first plans
 
-        if "periodic" in kwargs:
-            raise ValueError("periodic: set by the arm's joint limits, not by the caller")
+        options = make_options(options, **kwargs)
+        if options.periodic is not False:
+            raise OptionError(
+                "periodic", "periodic: set by the arm's joint limits, not by the caller"
+            )
         s = self.check_pose(start, "start")
         g = self.check_pose(goal, "goal")
-        result = plan(self.free, s, g, periodic=self.periodic, **kwargs)
+        result = plan(self.free, s, g, options, periodic=self.periodic)
         angles = self.path_angles(
             result.path,
             start=np.asarray(start, dtype=np.float64).reshape(-1),

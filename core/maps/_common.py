@@ -50,33 +50,6 @@ def check_shape_cells(shape, *, name: str, max_cells: int | None) -> None:
         )
 
 
-def check_free_nd(free: np.ndarray, *, ndim: int | tuple[int, ...] | None = None) -> np.ndarray:
-    """The grid as a bool array of any ndim >= 1 (or of ``ndim`` axes), or ValueError
-    naming ``free``."""
-    arr = np.asarray(free)
-    allowed = (ndim,) if isinstance(ndim, int) else ndim
-    if arr.ndim < 1 or (allowed is not None and arr.ndim not in allowed):
-        want = "at least 1" if allowed is None else " or ".join(str(n) for n in allowed)
-        raise ValueError(f"free must have {want} axes, got shape {arr.shape}")
-    if min(arr.shape) < 1:
-        raise ValueError(f"free must have at least one cell on every axis, got shape {arr.shape}")
-    if arr.dtype != bool:
-        raise ValueError(f"free must have dtype bool, got {arr.dtype}")
-    return arr
-
-
-def check_free(free: np.ndarray) -> np.ndarray:
-    """The grid as a 2-D bool array (True = free), or ValueError naming ``free``."""
-    arr = np.asarray(free)
-    if arr.ndim != 2:
-        raise ValueError(f"free must be a 2-D array, got shape {arr.shape}")
-    if arr.shape[0] < 1 or arr.shape[1] < 1:
-        raise ValueError(f"free must be at least 1 x 1, got shape {arr.shape}")
-    if arr.dtype != bool:
-        raise ValueError(f"free must have dtype bool, got {arr.dtype}")
-    return arr
-
-
 def read_bytes(path: str | os.PathLike, *, max_bytes: int | None = DEFAULT_MAX_TEXT_BYTES) -> bytes:
     """The file's bytes, refusing files larger than ``max_bytes`` before reading them."""
     path = Path(path)

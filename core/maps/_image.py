@@ -15,14 +15,8 @@ from pathlib import Path
 
 import numpy as np
 
-from ._common import (
-    DEFAULT_MAX_CELLS,
-    MapTooLarge,
-    check_cells,
-    check_free,
-    read_bytes,
-    shown,
-)
+from .._validate import check_free_2d
+from ._common import DEFAULT_MAX_CELLS, MapTooLarge, check_cells, read_bytes, shown
 
 #: Largest image file the readers accept by default [bytes].
 DEFAULT_MAX_IMAGE_BYTES = 64 * 1024 * 1024
@@ -238,7 +232,7 @@ def encode_grey(grey: np.ndarray, *, fmt: str) -> bytes:
 
 def encode_image_map(free: np.ndarray, *, fmt: str = "png") -> bytes:
     """Image bytes for a grid: white (255) free, black (0) blocked."""
-    free = check_free(free)
+    free = check_free_2d(free)
     return encode_grey(np.where(free, 255, 0).astype(np.uint8), fmt=fmt)
 
 

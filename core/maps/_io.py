@@ -11,7 +11,8 @@ from pathlib import Path
 
 import numpy as np
 
-from ._common import DEFAULT_MAX_CELLS, DEFAULT_MAX_TEXT_BYTES, check_free, check_free_nd
+from .._validate import check_free, check_free_2d
+from ._common import DEFAULT_MAX_CELLS, DEFAULT_MAX_TEXT_BYTES
 from ._image import (
     DEFAULT_MAX_IMAGE_BYTES,
     IMAGE_SUFFIXES,
@@ -308,8 +309,8 @@ def encode_map(
     if format == "3dmap":
         return {f"{name}.3dmap": format_voxel_map(free).encode("ascii")}
     if format == "txt":
-        return {f"{name}.txt": format_text_map(check_free_nd(free)).encode("ascii")}
-    free = check_free(free)
+        return {f"{name}.txt": format_text_map(check_free(free)).encode("ascii")}
+    free = check_free_2d(free)
     if format == "movingai":
         return {f"{name}.map": format_movingai_map(free).encode("ascii")}
     if format in ("png", "pgm", "bmp"):

@@ -24,7 +24,8 @@ from pathlib import Path
 
 import numpy as np
 
-from ._common import DEFAULT_MAX_CELLS, check_cells, check_free, read_text, shown
+from .._validate import check_free_2d
+from ._common import DEFAULT_MAX_CELLS, check_cells, read_text, shown
 
 MOVINGAI_FREE = frozenset(".GS")
 MOVINGAI_BLOCKED = frozenset("@OTW")
@@ -143,7 +144,7 @@ def format_movingai_map(free: np.ndarray, *, map_type: str = "octile") -> str:
     map
     .@
     """
-    free = check_free(free)
+    free = check_free_2d(free)
     chars = np.where(free, ord("."), ord("@")).astype(np.uint8)
     body = "\n".join(bytes(r).decode("ascii") for r in chars)
     return f"type {map_type}\nheight {free.shape[0]}\nwidth {free.shape[1]}\nmap\n{body}\n"

@@ -31,7 +31,8 @@ from pathlib import Path
 
 import numpy as np
 
-from ._common import DEFAULT_MAX_CELLS, check_free, decode_text, read_bytes, shown
+from .._validate import check_free_2d
+from ._common import DEFAULT_MAX_CELLS, decode_text, read_bytes, shown
 from ._image import DEFAULT_MAX_IMAGE_BYTES, encode_grey, occupancy, read_image
 
 ROS_MODES = ("trinary", "scale", "raw")
@@ -318,7 +319,7 @@ def format_ros_yaml(
 
 def encode_ros_pgm(free: np.ndarray, *, unknown: np.ndarray | None = None) -> bytes:
     """P5 PGM bytes as map_saver writes them: 254 free, 0 occupied, 205 unknown."""
-    free = check_free(free)
+    free = check_free_2d(free)
     grey = np.where(free, PGM_FREE, PGM_OCCUPIED).astype(np.uint8)
     if unknown is not None:
         unknown = np.asarray(unknown, dtype=bool)

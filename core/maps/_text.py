@@ -12,14 +12,8 @@ from pathlib import Path
 
 import numpy as np
 
-from ._common import (
-    DEFAULT_MAX_CELLS,
-    check_cells,
-    check_free_nd,
-    check_shape_cells,
-    decode_text,
-    read_bytes,
-)
+from .._validate import check_free
+from ._common import DEFAULT_MAX_CELLS, check_cells, check_shape_cells, decode_text, read_bytes
 
 FREE_CHARS = frozenset(".")
 BLOCKED_CHARS = frozenset("#@")
@@ -162,7 +156,7 @@ def format_text_map(free: np.ndarray) -> str:
     <BLANKLINE>
     #.
     """
-    free = check_free_nd(free, ndim=(2, 3))
+    free = check_free(free, ndim=(2, 3))
     if free.ndim == 2:
         return "\n".join(format_rows(free)) + "\n"
     return "\n\n".join("\n".join(format_rows(s)) for s in free) + "\n"

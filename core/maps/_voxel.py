@@ -33,10 +33,10 @@ from pathlib import Path
 
 import numpy as np
 
+from .._validate import check_free
 from ._common import (
     DEFAULT_MAX_CELLS,
     DEFAULT_MAX_TEXT_BYTES,
-    check_free_nd,
     check_shape_cells,
     decode_text,
     read_bytes,
@@ -124,7 +124,7 @@ def read_npy_map(
 def encode_npy_map(free: np.ndarray) -> bytes:
     """The bytes of a ``.npy`` file holding ``free`` (bool, C order)."""
     buf = io.BytesIO()
-    np.save(buf, np.ascontiguousarray(check_free_nd(free)), allow_pickle=False)
+    np.save(buf, np.ascontiguousarray(check_free(free)), allow_pickle=False)
     return buf.getvalue()
 
 
@@ -198,7 +198,7 @@ def format_voxel_map(free: np.ndarray) -> str:
     0 0 1
     1 0 0
     """
-    free = check_free_nd(free, ndim=3)
+    free = check_free(free, ndim=3)
     head = "voxel {} {} {}\n".format(*free.shape)
     blocked = np.argwhere(~free)
     if not len(blocked):

@@ -17,8 +17,8 @@ _PARAM_KEYS = frozenset(planning.DEFAULT_PARAMS) & frozenset(PlanRequest.model_f
 
 
 def _problem(body, settings, starts: list) -> tuple:
-    """What a plan request's body asks, checked: ``(free, starts, goal, keywords of
-    core.plan, params)``; ``starts``: ``(field name, cell)`` pairs."""
+    """What a plan request's body asks, checked: ``(free, starts, goal, core.PlanOptions,
+    cost)``; ``starts``: ``(field name, cell)`` pairs."""
     free = grid_to_free(body.grid, settings)
     cells = [grids.check_cell(name, cell, free) for name, cell in starts]
     goals = costs.check_goals(body.goal, free)
@@ -31,24 +31,21 @@ def _problem(body, settings, starts: list) -> tuple:
         "noise": dict(planning.DEFAULT_NOISE),
         **body.model_dump(include=_PARAM_KEYS),
     }
-    planning.check_params(params, ndim=free.ndim)
-    kwargs = planning.plan_kwargs(params)
-    kwargs.update(periodic=periodic, cost=cost, need_lta=body.include_lta)
+    options = planning.plan_options(params, periodic=periodic, need_lta=body.include_lta)
     goal = goals[0] if len(goals) == 1 else list(goals)
-    return free, cells, goal, kwargs, params
+    return free, cells, goal, options, cost
 
 
 def _plan_json(raw: bytes, settings) -> bytes:
     body = parse(PlanRequest, raw)  # here, in the plan's worker: one thread hop per plan
-    free, (start,), goal, kwargs, params = _problem(body, settings, [("start", body.start)])
-    result = core.plan(free, start, goal, **kwargs)
+    free, (start,), goal, options, cost = _problem(body, settings, [("start", body.start)])
+    with planning.wire_errors():
+        result = core.plan(free, start, goal, options, cost=cost)
     # Already plain JSON types (result_json): encode once here instead of FastAPI's generic
     # encoder, which costs more than the plan on big paths. The schema is still PlanResponse
     # (schemathesis checks the answers against it).
     return json_bytes(
-        planning.result_json(
-            result, params, include_lta=body.include_lta, lta_encoding=body.lta_encoding
-        )
+        planning.result_json(result, include_lta=body.include_lta, lta_encoding=body.lta_encoding)
     )
 
 
@@ -75,9 +72,10 @@ async def plan(request: Request) -> Response:
 def _plan_many_json(raw: bytes, settings) -> bytes:
     body = parse(PlanManyRequest, raw)
     named = [(f"starts[{i}]", cell) for i, cell in enumerate(body.starts)]
-    free, starts, goal, kwargs, params = _problem(body, settings, named)
-    results = core.plan_many(free, starts, goal, **kwargs)
-    each = [planning.result_json(r, params) for r in results]
+    free, starts, goal, options, cost = _problem(body, settings, named)
+    with planning.wire_errors():
+        results = core.plan_many(free, starts, goal, options, cost=cost)
+    each = [planning.result_json(r) for r in results]
     out = {
         "results": each,
         "engine": each[0]["engine"],
@@ -85,9 +83,7 @@ def _plan_many_json(raw: bytes, settings) -> bytes:
         "ticks": each[0]["ticks"],
     }
     if body.include_lta and results[0].lta is not None:
-        shared = planning.result_json(
-            results[0], params, include_lta=True, lta_encoding=body.lta_encoding
-        )
+        shared = planning.result_json(results[0], include_lta=True, lta_encoding=body.lta_encoding)
         for key in ("lta", "lta_encoding", "lta_dtype"):
             if key in shared:
                 out[key] = shared[key]

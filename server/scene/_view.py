@@ -312,7 +312,7 @@ class ClientView:
         result = session.last_plan
         if result is None or (self.field.layout is None and not self.voxels.active):
             return
-        event = planning.result_json(result, session.params)
+        event = planning.result_json(result)
         self._message = self.walker.start(event, finished=True)
         self._engine = _engine_line(event)
         self.arm.start(event, finished=True)

@@ -159,9 +159,10 @@ class ArmSession(Session):
                 raise ValueError(f"{name}: the session has no {name} pose; set one first")
             if cell is None:
                 state.cspace.check_pose(pose, name)  # raises, saying why it is blocked
-        params = world.params
-        path = state.cspace.plan(state.start, state.goal, **planning.plan_kwargs(params))
-        body = planning.result_json(path.result, params)
+        with planning.wire_errors():
+            options = planning.plan_options(world.params)
+            path = state.cspace.plan(state.start, state.goal, options)
+        body = planning.result_json(path.result)
         body["angles"] = path.angles.tolist()  # the generic body (cells) plus joint angles
         body["tip"] = path.tip.tolist()
         with self.lock:
@@ -170,22 +171,21 @@ class ArmSession(Session):
                 self.last_angles = body["angles"]  # a new 3-D view shows the walked arm
                 self._emit(wire.path_event(body))
             self.touch()
-        return path, params, body, state.cspace
+        return path, body, state.cspace
 
     def _plan(self):
-        path, params, _, _ = self._arm_plan()
-        return path.result, params
+        return self._arm_plan()[0].result
 
     def plan_json(self, *, include_lta: bool = False) -> dict:
         """As ``POST /api/sessions/{id}/path`` answers: cells as ``path``, plus ``angles``
         and ``tip``."""
-        path, params, body, _ = self._arm_plan()
+        path, body, _ = self._arm_plan()
         if include_lta:
-            lta = planning.result_json(path.result, params, include_lta=True)["lta"]
+            lta = planning.result_json(path.result, include_lta=True)["lta"]
             body = {**body, "lta": lta}
         return body
 
     def arm_plan_json(self) -> dict:
         """As ``POST /api/arm/plan`` answers: angles as ``path``, ``tip``, ``cells``."""
-        path, params, _, cs = self._arm_plan()
-        return arms.path_json(path, cs, params)
+        path, _, cs = self._arm_plan()
+        return arms.path_json(path, cs)

@@ -17,12 +17,11 @@ class Planning:
     def plan(self):
         """``core.plan`` on the session's grid, start, goal and params; broadcasts a
         ``path`` event and keeps the result in ``last_plan``."""
-        return self._plan()[0]
+        return self._plan()
 
     def plan_json(self, *, include_lta: bool = False) -> dict:
         """:meth:`plan`, answered as ``POST /api/plan`` answers (with ``engine_reason``)."""
-        result, params = self._plan()
-        return planning.result_json(result, params, include_lta=include_lta)
+        return planning.result_json(self._plan(), include_lta=include_lta)
 
     def _plan(self):
         self._check_open()
@@ -31,18 +30,12 @@ class Planning:
             raise ValueError("start: the session has no start; set one first (PATCH start)")
         if world.goal is None:
             raise ValueError("goal: the session has no goal; set one first (PATCH goal)")
-        params = world.params
-        result = core.plan(
-            world.free,
-            world.start,
-            world.core_goal(),
-            periodic=world.periodic,
-            cost=world.cost,
-            **planning.plan_kwargs(params),
-        )
+        options = planning.plan_options(world.params, periodic=world.periodic)
+        with planning.wire_errors():
+            result = core.plan(world.free, world.start, world.core_goal(), options, cost=world.cost)
         with self.lock:
             if world.version == self._world.version and not self.closed:
                 self.last_plan = result
-                self._emit(wire.path_event(planning.result_json(result, params)))
+                self._emit(wire.path_event(planning.result_json(result)))
             self.touch()
-        return result, params
+        return result

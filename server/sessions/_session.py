@@ -305,9 +305,8 @@ class Session(Running, Planning, Robot, Movers):
         return core.NeuralField(
             self._field_free(world),
             world.core_goal(),
-            periodic=world.periodic,
             cost=world.cost,
-            **planning.field_kwargs(world.params),
+            **planning.plan_options(world.params, periodic=world.periodic).field_kwargs(),
         )
 
     @property

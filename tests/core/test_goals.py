@@ -129,5 +129,5 @@ def test_plan_many_shares_one_read_only_lta_and_checks_every_start():
         plan_many(free, [(0, 0), (1, 1)], (3, 0))
     with pytest.raises(ValueError, match=r"^starts must be a non-empty list of cells"):
         plan_many(free, [], (3, 0))
-    with pytest.raises(TypeError, match="plan_many"):
+    with pytest.raises(TypeError, match="unexpected keyword argument 'speed'"):
         plan_many(free, [(0, 0)], (3, 0), speed=3)

@@ -357,15 +357,15 @@ def test_a_field_below_the_inhibition_bound_says_so_in_its_warnings():
 def test_an_engine_in_the_table_is_one_function_and_may_route_by_itself(monkeypatch):
     # the pipeline's contract for followers (A*, costs): an engine is a function in
     # ENGINE_TABLE; one that returns a path (and no LTA) skips the controller
-    from neurofield.core import _constants, _engines, _plan
+    from neurofield.core import _constants, _engines, _options, _plan
 
     def straight(problem, cell, memo):
         path = np.array([cell, (0, 1), problem.goals[0]], dtype=np.int64)
         return _engines.Reading(lta=None, ticks=None, path=path, cost=2.0)
 
-    table = {**_engines.ENGINE_TABLE, "toy": _engines.Engine(straight, True, False)}
+    table = {**_engines.ENGINE_TABLE, "toy": _engines.Engine(straight, any_metric=True)}
     monkeypatch.setattr(_plan, "ENGINE_TABLE", table)
-    monkeypatch.setattr(_plan, "ENGINES", (*_constants.ENGINES, "toy"))
+    monkeypatch.setattr(_options, "ENGINES", (*_constants.ENGINES, "toy"))
     r = plan(np.ones((1, 3), dtype=bool), (0, 0), (0, 2), engine="toy")
     assert (r.reached, r.engine, r.cost, r.ticks, r.lta) == (True, "toy", 2.0, None, None)
     assert r.path.tolist() == [[0, 0], [0, 1], [0, 2]] and r.reason is None
