@@ -31,6 +31,7 @@ import numpy as np
 
 from ._closed_form import closed_form_active, closed_form_block_max_lta, closed_form_lta
 from ._exact import _sides_free
+from ._field_living import living_ticks, neighbourhoods, purge
 from ._lattice import Lattice
 
 
@@ -232,7 +233,6 @@ class BinaryState:
     def edit(self, lat: Lattice, goals) -> None:
         """Take the new map ``lat`` (same shape) and goals; the two rules of
         ``core._field_living`` follow the change from the next tick on."""
-        from ._field_living import neighbourhoods, purge
 
         self.edited = True  # rho changes behind the wave: active_packed reads the grid
         self._planes = None
@@ -282,7 +282,6 @@ class BinaryState:
                 tracker.note_edit(self, changed)
 
     def _live(self, stop: int, ticks: int) -> int:
-        from ._field_living import living_ticks
 
         done, self.ndirty, calm = living_ticks(
             *self._args(),

@@ -20,34 +20,17 @@ from __future__ import annotations
 import numba
 import numpy as np
 
+from ._delay_ring import NONE, _link, _unlink
 from ._exact import _sides_free
-from ._field_binary import BinaryState
+from ._field_binary import BinaryState, sorted_unique
+from ._field_living import (
+    living_ticks_delayed,
+    neighbourhoods,
+    purge_delayed,
+    queued_cells,
+    wake_all,
+)
 from ._lattice import Lattice
-
-NONE = np.iinfo(np.int64).max  # no firing tick known yet
-
-
-@numba.njit(cache=True, nogil=True)
-def _link(k, t, head, nxt, prv):
-    b = t % head.size
-    first = head[b]
-    nxt[k] = first
-    prv[k] = -1
-    if first >= 0:
-        prv[first] = k
-    head[b] = k
-
-
-@numba.njit(cache=True, nogil=True)
-def _unlink(k, t, head, nxt, prv):
-    a = prv[k]
-    z = nxt[k]
-    if a >= 0:
-        nxt[a] = z
-    else:
-        head[t % head.size] = z
-    if z >= 0:
-        prv[z] = a
 
 
 @numba.njit(cache=True, nogil=True)
@@ -269,8 +252,6 @@ class CostState(BinaryState):
         """Take the new map ``lat`` (same shape), goals and flat padded costs ``pcost``
         (default: unchanged); the weighted rules follow the change from the next tick on.
         ``pending``: more cells to look at (see :meth:`from_unit`)."""
-        from ._field_binary import sorted_unique
-        from ._field_living import neighbourhoods, purge_delayed, queued_cells, wake_all
 
         n = self.tick
         self.edited = True
@@ -335,7 +316,6 @@ class CostState(BinaryState):
 
     def _grow(self, size: int) -> None:
         """A ring of ``size`` buckets (a longer delay than any so far), same queue."""
-        from ._field_living import queued_cells, wake_all
 
         cells = np.empty(self.lat.size, dtype=np.int64)
         count = queued_cells(self.head, self.nxt, cells)
@@ -350,7 +330,6 @@ class CostState(BinaryState):
             )
 
     def _live(self, stop: int, ticks: int) -> int:
-        from ._field_living import living_ticks_delayed
 
         queue = (self.tent, self.head, self.nxt, self.prv, self.queued, self.fast)
         done = living_ticks_delayed(

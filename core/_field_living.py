@@ -93,8 +93,8 @@ from __future__ import annotations
 import numba
 import numpy as np
 
+from ._delay_ring import NONE, _link, _unlink
 from ._exact import _sides_free
-from ._field_cost import NONE, _link, _unlink  # the delay ring and its buckets
 
 
 @numba.njit(cache=True, nogil=True)
