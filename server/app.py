@@ -28,7 +28,16 @@ from neurofield.server.db import Database
 from neurofield.server.fastplan import PlanShortcut
 from neurofield.server.library import PAPER_DEMO, MapLibrary
 from neurofield.server.limits import BodyLimit
-from neurofield.server.routers import arm, experiments, health, map_files, maps, plan, sessions
+from neurofield.server.routers import (
+    arm,
+    experiments,
+    health,
+    map_files,
+    mapf,
+    maps,
+    plan,
+    sessions,
+)
 from neurofield.server.security import OriginGuard
 from neurofield.server.sessions import SessionManager
 from neurofield.server.settings import Settings, get_settings
@@ -194,7 +203,7 @@ def create_app(
     )
     app.state.settings = settings
     errors.install(app)
-    for module in (health, plan, sessions, maps, map_files, experiments, arm):
+    for module in (health, plan, sessions, maps, map_files, experiments, arm, mapf):
         app.include_router(module.router)
 
     static_dir = settings.static_dir

@@ -117,6 +117,9 @@ class Settings(BaseSettings):
         2_097_152, ge=27, description="C-space cells of one arm (resolution ** links)"
     )
     arm_max_obstacles: int = Field(64, ge=1, description="circles plus polygons of one arm request")
+    mapf_max_seconds: float = Field(
+        10.0, gt=0, description="the longest time_limit of one POST /api/mapf [s] (its default)"
+    )
     demo: bool = Field(True, description="open a session on the paper's demo map at start")
     scene: bool = Field(True, description="start the 3-D viser scene")
     warm_up: bool = Field(

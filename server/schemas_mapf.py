@@ -1,0 +1,98 @@
+"""Request and response bodies of ``POST /api/mapf`` (pydantic only: a leaf module).
+
+Cells travel as ``[row, col]`` with (0, 0) top-left; a path is a list of cells, one per
+tick, from the agent's start to its goal.
+"""
+
+from __future__ import annotations
+
+from typing import Annotated, Literal
+
+from pydantic import BaseModel, ConfigDict, Field, model_validator
+
+#: ``core.mapf.SOLVERS`` (tests/server/test_mapf_live.py checks they agree).
+MapfSolver = Literal["lacam", "lacam*", "pibt"]
+#: Agents of one request.
+MAX_AGENTS = 4096
+
+Cell2 = Annotated[
+    list[Annotated[int, Field(ge=-(2**31), le=2**31 - 1)]],
+    Field(min_length=2, max_length=2, description="[row, col], (0, 0) top-left", examples=[[0, 0]]),
+]
+
+
+class _Body(BaseModel):
+    model_config = ConfigDict(extra="forbid", strict=True)
+
+
+class MapfGrid(_Body):
+    """A 2-D grid as text rows (``.`` free, ``#`` or ``@`` obstacle), or packed: ``shape``
+    ``[H, W]`` and ``packed``, the base64 of ``np.packbits(free.ravel(), bitorder="little")``."""
+
+    rows: list[Annotated[str, Field(min_length=1)]] | None = Field(None, min_length=1)
+    shape: list[int] | None = Field(None, min_length=2, max_length=2)
+    packed: str | None = None
+
+    @model_validator(mode="after")
+    def _one_form(self):
+        if self.rows is not None:
+            if self.shape is not None or self.packed is not None:
+                raise ValueError("give either rows or shape and packed, not both")
+        elif self.shape is None or self.packed is None:
+            raise ValueError('expected {"rows": [...]} or {"shape": [H, W], "packed": "..."}')
+        return self
+
+
+class MapfAgent(_Body):
+    start: Cell2
+    goal: Cell2
+
+
+class MapfRequest(_Body):
+    """Agents with a start and a goal each on ``grid`` or the library map ``map``."""
+
+    grid: MapfGrid | None = None
+    map: str | None = Field(None, min_length=1, max_length=64, description="a library map")
+    agents: list[MapfAgent] = Field(min_length=1, max_length=MAX_AGENTS)
+    solver: MapfSolver = Field(
+        "lacam",
+        description="lacam: complete, the first plan; lacam*: improves it until time_limit "
+        "or optimal (sum of loss); pibt: fastest, incomplete",
+    )
+    time_limit: float | None = Field(
+        None, gt=0, allow_inf_nan=False, description="seconds (default and most: the server's)"
+    )
+    seed: int = Field(0, ge=0, le=2**32 - 1, description="tie-breaking of random choices")
+    model_config = ConfigDict(
+        extra="forbid",
+        strict=True,
+        json_schema_extra={
+            "examples": [
+                {
+                    "grid": {"rows": ["...", "#.#"]},
+                    "agents": [
+                        {"start": [0, 0], "goal": [0, 2]},
+                        {"start": [0, 2], "goal": [0, 0]},
+                    ],
+                }
+            ]
+        },
+    )
+
+
+class MapfResponse(BaseModel):
+    """A plan: ``paths[i][t]`` is agent ``i``'s ``[row, col]`` at tick ``t`` (it stays on
+    its goal after its path ends); costs count ticks until an agent is home for good."""
+
+    solved: bool
+    paths: list[list[list[int]]]
+    sum_of_costs: int | None
+    makespan: int | None
+    lower_bound: int = Field(description="sum of the agents' own shortest distances")
+    gap: float | None = Field(description="sum_of_costs / lower_bound - 1")
+    costs: list[int]
+    solver: MapfSolver
+    time: float = Field(description="seconds the solver took, distance fields included")
+    optimal: bool
+    nodes: int
+    reason: str | None = None
