@@ -3,8 +3,8 @@
 Run: ``.venv/bin/python -m benchmarks.bench_mapf [DIR] [--agents 50,100,200,400]
 [--scens K] [--maps a,b] [--time-limit S] [--solver lacam]``
 
-DIR holds ``maps/NAME.map`` and ``scen-random/NAME-random-K.scen`` (default: the shared
-sample ``../shared/data/mapf`` beside the repository, if present). For each map, agent
+DIR (required) holds ``maps/NAME.map`` and ``scen-random/NAME-random-K.scen``, the layout of
+the MovingAI MAPF benchmark's download (movingai.com/benchmarks/mapf). For each map, agent
 count and the first K random scenarios, one after the other in the same loop (load swings
 hit both alike): ``core.mapf.solve`` (its time includes the distance fields) and pymapf's
 LaCAM (``pymapf.LaCAM``, pure Python) with the same time limit. Every plan either returns
@@ -26,8 +26,6 @@ from pathlib import Path
 import numpy as np
 from neurofield.core.mapf import distance_fields, read_instance, solve, validate
 
-ROOT = Path(__file__).resolve().parents[1]
-DEFAULT_DIR = ROOT.parent / "shared" / "data" / "mapf"
 MAPS = ("random-32-32-20", "room-32-32-4", "maze-32-32-2", "warehouse-10-20-10-2-1", "den520d")
 
 
@@ -164,7 +162,7 @@ def run_targets(args) -> None:
 
 def main(argv=None) -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("dir", nargs="?", type=Path, default=DEFAULT_DIR)
+    parser.add_argument("dir", type=Path, help="a MovingAI MAPF folder: maps/, scen-random/")
     parser.add_argument("--agents", default="50,100,200,400")
     parser.add_argument("--scens", type=int, default=5, help="random scenario files per count")
     parser.add_argument("--maps", default=",".join(MAPS))
