@@ -11,8 +11,8 @@ import copy
 import math
 
 from neurofield.server import __version__, wire
-from neurofield.server.library import BUILTIN_MAPS, NAME_PATTERN
-from neurofield.server.planning import DEFAULT_PARAMS
+from neurofield.server.constants import DEFAULT_PARAMS, NAME_PATTERN
+from neurofield.server.library import BUILTIN_MAPS
 from neurofield.server.sessions import ARM_LINKS as ARM_SESSION_LINKS
 from neurofield.server.settings import Settings
 

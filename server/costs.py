@@ -133,7 +133,7 @@ def _check_values(arr: np.ndarray, field: str) -> np.ndarray:
     return arr
 
 
-#: Stands for a big cost layer's ``data`` in a body built without it (``grids.with_later``).
+#: Stands for a big cost layer's ``data`` in a body built without it (``pieces.with_later``).
 COST_LATER = "="  # never the base64 of real values
 COST_MARKER = b'"data":"="'
 _COST_PIECE_VALUES = 3 << 16  # float32 values per base64 piece: whole base64 groups

@@ -12,6 +12,7 @@ from fastapi import FastAPI, Request
 from fastapi.exceptions import RequestValidationError
 from fastapi.responses import JSONResponse
 from neurofield.core import OptionError
+from neurofield.server.schemas import ErrorResponse
 from starlette.exceptions import HTTPException as StarletteHTTPException
 
 log = logging.getLogger("neurofield.server")
@@ -54,8 +55,6 @@ def on_wire(exc: OptionError, names: dict[str, str] | None = None) -> ValueError
 
 def error_responses(*codes: int) -> dict[int, dict]:
     """OpenAPI ``responses=`` entries for the listed error codes."""
-    from neurofield.server.schemas import ErrorResponse  # schemas imports this module
-
     text = {
         400: "malformed request, or a Host this server does not serve",
         403: "a page on another origin may not change this server's state",

@@ -23,6 +23,7 @@ from collections.abc import Callable
 from typing import Any
 
 import numpy as np
+from neurofield.server.constants import NAME_PATTERN
 from neurofield.server.db import Database
 from neurofield.server.errors import Conflict
 from neurofield.server.grids import plane
@@ -31,7 +32,6 @@ from neurofield import core
 
 log = logging.getLogger("neurofield.server")
 
-NAME_PATTERN = r"^[A-Za-z0-9][A-Za-z0-9_.-]{0,63}$"
 _NAME = re.compile(NAME_PATTERN)
 _EXISTS = "name: a map named {name!r} already exists; send overwrite=true to replace it"
 PAPER_DEMO = "paper-demo"

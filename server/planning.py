@@ -11,46 +11,19 @@ from __future__ import annotations
 import contextlib
 import copy
 import math
-from typing import Any
 
 import numpy as np
 from neurofield.server import wire
+from neurofield.server.constants import (
+    DEFAULT_NOISE,
+    DEFAULT_PARAMS,
+    NOISE_FIELDS,
+    PARAM_FIELDS,
+    WIRE_NAMES,
+)
 from neurofield.server.errors import on_wire
 
 from neurofield import core
-
-#: The wire's noise object: its key -> the ``core.PlanOptions`` field it sets.
-NOISE_FIELDS: dict[str, str] = {
-    "selection_bits": "selection_noise_bits",
-    "lta_bits": "lta_noise_bits",
-    "lta_model": "lta_noise_model",
-    "sta_bits": "sta_noise_bits",
-    "seed": "seed",
-}
-#: The wire's parameters besides ``noise``: each sets the ``core.PlanOptions`` field of its name.
-PARAM_FIELDS = (
-    "metric",
-    "corner_cutting",
-    "inhibition",
-    "disturbance",
-    "engine",
-    "selection",
-    "replan",
-    "max_replans",
-    "goal_tolerance",
-    "nearest_reachable",
-)
-#: The wire's name of each core field that has another one there (errors name those).
-WIRE_NAMES = {field: f"noise.{key}" for key, field in NOISE_FIELDS.items()}
-
-_CORE = core.PlanOptions()  # the defaults, as core defines them
-DEFAULT_NOISE: dict[str, Any] = {key: getattr(_CORE, field) for key, field in NOISE_FIELDS.items()}
-DEFAULT_PARAMS: dict[str, Any] = {}
-for _name in PARAM_FIELDS:  # in the wire's order, noise after selection
-    DEFAULT_PARAMS[_name] = getattr(_CORE, _name)
-    if _name == "selection":
-        DEFAULT_PARAMS["noise"] = DEFAULT_NOISE
-DEFAULT_PARAMS["inhibition"] = core.default_inhibition(2)  # core's None, on a 2-D grid
 
 
 def merge_params(base: dict | None, patch: dict | None) -> dict:

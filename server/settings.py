@@ -12,8 +12,8 @@ from typing import Annotated
 
 import platformdirs
 from neurofield.core.maps import DEFAULT_MAX_CELLS
-from neurofield.server.grids import DEFAULT_MAX_NDIM, MAX_NDIM
-from neurofield.server.sessions import DEFAULT_MAX_STEP_TICKS
+from neurofield.server.constants import DEFAULT_MAX_STEP_TICKS, MAX_NDIM
+from neurofield.server.grids import DEFAULT_MAX_NDIM
 from pydantic import Field, field_validator
 from pydantic_settings import BaseSettings, NoDecode, SettingsConfigDict
 

@@ -6,11 +6,11 @@ from typing import Annotated, Literal
 
 from fastapi import APIRouter, Path, Query, Request, Response
 from fastapi.responses import StreamingResponse
-from neurofield.server import costs, grids
+from neurofield.server import costs, grids, pieces
 from neurofield.server.bodies import openapi_body, read_body
+from neurofield.server.constants import NAME_PATTERN
 from neurofield.server.deps import LibraryDep, SettingsDep, grid_to_free
 from neurofield.server.errors import NotFound, error_responses
-from neurofield.server.library import NAME_PATTERN
 from neurofield.server.offload import heavy, json_bytes, json_response
 from neurofield.server.schemas import MapInfo, MapOut, MapPut
 from starlette.concurrency import run_in_threadpool
@@ -36,13 +36,13 @@ GridForm = Annotated[
 
 
 def _out(stored: dict, form: str | None = None, later: list | None = None) -> dict:
-    if later is not None and grids.rows_later(stored["free"], form):
+    if later is not None and pieces.rows_later(stored["free"], form):
         later.append(("rows", stored["free"]))
-        grid = {"rows": list(grids.ROWS_LATER)}  # before meta: with_rows takes the first
+        grid = {"rows": list(pieces.ROWS_LATER)}  # before meta: with_rows takes the first
     else:
         grid = grids.grid_json(stored["free"], form)
     cost = stored["cost"]
-    if cost is not None and later is not None and cost.size > grids.STREAM_CELLS:
+    if cost is not None and later is not None and cost.size > pieces.STREAM_CELLS:
         later.append(("cost", cost))
         cost = costs.cost_placeholder(cost)
     else:
@@ -119,7 +119,7 @@ def _map_answer(library, name: str, form: str | None) -> Response:
     body = json_bytes(_out(_get(library, name), form, later), MapOut)
     if not later:
         return json_response(body)
-    return StreamingResponse(grids.with_later(body, later), media_type="application/json")
+    return StreamingResponse(pieces.with_later(body, later), media_type="application/json")
 
 
 @router.delete("/{name}", status_code=204, responses=error_responses(404, 409, 422))

@@ -11,7 +11,7 @@ from typing import Annotated, Literal
 import anyio
 from fastapi import APIRouter, Body, Query, Request, Response, WebSocket
 from fastapi.responses import StreamingResponse
-from neurofield.server import grids, wire
+from neurofield.server import pieces, wire
 from neurofield.server.bodies import openapi_body, read_body
 from neurofield.server.deps import LibraryDep, SessionsDep, SettingsDep, grid_to_free
 from neurofield.server.errors import Conflict, NotFound, error_responses
@@ -111,13 +111,13 @@ GridForm = Annotated[
 
 def session_answer(session: Session, form: str | None = None, status: int = 200) -> Response:
     """The session as ``SessionOut``, encoded here (a worker thread, never the event loop);
-    big text rows follow in pieces (``grids.with_rows``) instead of one long GIL hold."""
+    big text rows follow in pieces (``pieces.with_later``) instead of one long GIL hold."""
     later: list = []
     body = json_bytes(session.summary(grid_form=form, later=later), SessionOut)
     if not later:
         return json_response(body, status_code=status)
-    pieces = grids.with_later(body, later)
-    return StreamingResponse(pieces, status_code=status, media_type="application/json")
+    chunks = pieces.with_later(body, later)
+    return StreamingResponse(chunks, status_code=status, media_type="application/json")
 
 
 @router.get("/{session_id}", response_model=SessionOut, responses=E404_422)

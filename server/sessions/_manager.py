@@ -11,11 +11,12 @@ from collections.abc import Callable
 
 from neurofield.core.maps import DEFAULT_MAX_CELLS
 from neurofield.server import costs, grids, planning
+from neurofield.server.constants import DEFAULT_MAX_STEP_TICKS
 from neurofield.server.errors import LimitReached, NotFound
+from neurofield.server.sessions._arm import ArmSession, arm_world
 from neurofield.server.sessions._session import SESSION_NDIMS, Session, World
 
 log = logging.getLogger("neurofield.server")
-DEFAULT_MAX_STEP_TICKS = 100_000
 
 
 class SessionManager:
@@ -73,8 +74,6 @@ class SessionManager:
 
     def create_arm(self, state, params: dict | None = None) -> Session:
         """A new arm session on a checked ``server.sessions._arm.ArmState``."""
-        from neurofield.server.sessions._arm import ArmSession, arm_world
-
         params = planning.merge_params(None, params)
         planning.check_params(params)
         return self._add(ArmSession, arm_world(state, params))

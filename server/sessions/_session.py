@@ -16,7 +16,7 @@ from collections.abc import Iterable
 from typing import Any
 
 import numpy as np
-from neurofield.server import costs, grids, planning, wire
+from neurofield.server import costs, grids, pieces, planning, wire
 from neurofield.server.errors import NotFound
 from neurofield.server.sessions._events import Listener, Listeners, TurnLock
 from neurofield.server.sessions._movers import Movers
@@ -158,7 +158,7 @@ class Session(Running, Planning, Robot, Movers):
         """The session's REST JSON (``rows=False`` leaves out ``grid``; ``grid_form``:
         rows or packed, default rows in 2-D and packed in 3-D). With ``later`` (a list),
         big text rows and a big cost layer are left as placeholders and ``(kind, array)``
-        appended to it for ``grids.with_later``."""
+        appended to it for ``pieces.with_later``."""
         world, snap = self._world, self._snap
         shape = world.free.shape
         height, width = grids.plane(shape)
@@ -186,12 +186,12 @@ class Session(Running, Planning, Robot, Movers):
             "movers": self.movers_json(),
         }
         if rows and later is not None:  # the same world's arrays: they are immutable
-            if grids.rows_later(world.free, grid_form):
+            if pieces.rows_later(world.free, grid_form):
                 later.append(("rows", world.free))
-                out["grid"] = {"rows": list(grids.ROWS_LATER)}
+                out["grid"] = {"rows": list(pieces.ROWS_LATER)}
             else:
                 out["grid"] = grids.grid_json(world.free, grid_form)
-            if world.cost is not None and world.cost.size > grids.STREAM_CELLS:
+            if world.cost is not None and world.cost.size > pieces.STREAM_CELLS:
                 later.append(("cost", world.cost))
                 out["cost"] = costs.cost_placeholder(world.cost)
             else:

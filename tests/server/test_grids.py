@@ -7,7 +7,7 @@ import re
 
 import numpy as np
 import pytest
-from neurofield.server import grids
+from neurofield.server import grids, pieces
 from neurofield.server.errors import TooLarge
 from neurofield.server.schemas import Grid
 
@@ -148,11 +148,11 @@ def test_rows_in_pieces_are_the_json_of_format_rows(shape, monkeypatch):
 
     from neurofield.core.maps import format_rows
 
-    monkeypatch.setattr(grids, "ROWS_PIECE_BYTES", 4096)  # many pieces even for small grids
+    monkeypatch.setattr(pieces, "ROWS_PIECE_BYTES", 4096)  # many pieces even for small grids
     free = np.random.default_rng(sum(shape)).random(shape) < 0.7
-    pieces = list(grids.rows_json_pieces(free))
-    assert json.loads(b"".join(pieces)) == format_rows(free)
-    assert len(pieces) > 1 and max(len(p) for p in pieces) <= max(4096, shape[1] + 3)
+    parts = list(pieces.rows_json_pieces(free))
+    assert json.loads(b"".join(parts)) == format_rows(free)
+    assert len(parts) > 1 and max(len(p) for p in parts) <= max(4096, shape[1] + 3)
 
 
 def test_a_body_with_rows_later_gets_them_in_place():
@@ -160,10 +160,10 @@ def test_a_body_with_rows_later_gets_them_in_place():
 
     free = np.array([[True, False], [False, True]])
     body = json.dumps(
-        {"id": "x", "grid": {"rows": list(grids.ROWS_LATER), "shape": None}, "meta": {}},
+        {"id": "x", "grid": {"rows": list(pieces.ROWS_LATER), "shape": None}, "meta": {}},
         separators=(",", ":"),
     ).encode()
-    out = b"".join(grids.with_rows(body, free))
+    out = b"".join(pieces.with_rows(body, free))
     assert json.loads(out) == {"id": "x", "grid": {"rows": [".#", "#."], "shape": None}, "meta": {}}
 
 
@@ -175,16 +175,16 @@ def test_a_cost_layer_in_pieces_is_the_base64_of_cost_json(monkeypatch):
     monkeypatch.setattr(costs, "_COST_PIECE_VALUES", 6)  # a multiple of 3: whole groups
     cost = np.random.default_rng(0).uniform(1, 9, size=(7, 5))
     cost[2, 3] = np.inf
-    pieces = list(costs.cost_base64_pieces(cost))
-    assert len(pieces) == 6 and b"".join(pieces).decode() == costs.cost_json(cost)["data"]
+    parts = list(costs.cost_base64_pieces(cost))
+    assert len(parts) == 6 and b"".join(parts).decode() == costs.cost_json(cost)["data"]
     free = np.ones((7, 5), dtype=bool)
     body = json.dumps(
         {
-            "grid": {"rows": list(grids.ROWS_LATER)},
+            "grid": {"rows": list(pieces.ROWS_LATER)},
             "has_cost": True,
             "cost": costs.cost_placeholder(cost),
         },
         separators=(",", ":"),
     ).encode()
-    out = json.loads(b"".join(grids.with_later(body, [("cost", cost), ("rows", free)])))
+    out = json.loads(b"".join(pieces.with_later(body, [("cost", cost), ("rows", free)])))
     assert out == {"grid": {"rows": ["....."] * 7}, "has_cost": True, "cost": costs.cost_json(cost)}

@@ -632,11 +632,11 @@ def test_big_sessions_and_maps_are_answered_as_before_in_pieces(tmp_path, monkey
     # The grid of a big session or map was turned into text and JSON on the event loop
     # (FastAPI renders a response_model there): a 4096² GET held it ~0.4 s. Above
     # STREAM_CELLS the rows now go out in pieces built off the loop; the answer is the same.
-    from neurofield.server import grids
+    from neurofield.server import pieces
     from neurofield.server.schemas import MapOut, SessionOut
 
-    monkeypatch.setattr(grids, "STREAM_CELLS", 100)
-    monkeypatch.setattr(grids, "ROWS_PIECE_BYTES", 64)
+    monkeypatch.setattr(pieces, "STREAM_CELLS", 100)
+    monkeypatch.setattr(pieces, "ROWS_PIECE_BYTES", 64)
     free = np.random.default_rng(3).random((40, 30)) < 0.8
     free[0, 0] = free[39, 29] = True
     s = app_settings(data_dir=tmp_path / "d", scene=False, demo=False)
@@ -648,10 +648,10 @@ def test_big_sessions_and_maps_are_answered_as_before_in_pieces(tmp_path, monkey
         got = r.json()
         assert got["grid"] == {"rows": format_rows(free)}
         assert got == SessionOut.model_validate(got).model_dump(mode="json")
-        monkeypatch.setattr(grids, "STREAM_CELLS", 1 << 30)
+        monkeypatch.setattr(pieces, "STREAM_CELLS", 1 << 30)
         whole = c.get(f"/api/sessions/{sid}")
         assert "content-length" in whole.headers and whole.json() == got  # as before
-        monkeypatch.setattr(grids, "STREAM_CELLS", 100)
+        monkeypatch.setattr(pieces, "STREAM_CELLS", 100)
         assert c.get(f"/api/sessions/{sid}?grid=packed").json()["grid"]["shape"] == [40, 30]
         for method, path, extra in (  # every answer with the session's grid
             ("POST", "/api/sessions", body),
@@ -662,9 +662,9 @@ def test_big_sessions_and_maps_are_answered_as_before_in_pieces(tmp_path, monkey
             r = c.request(method, path, json=extra)
             assert r.status_code in (200, 201) and "content-length" not in r.headers, path
             answer = r.json()
-            monkeypatch.setattr(grids, "STREAM_CELLS", 1 << 30)
+            monkeypatch.setattr(pieces, "STREAM_CELLS", 1 << 30)
             again = c.get(f"/api/sessions/{answer['id']}").json()
-            monkeypatch.setattr(grids, "STREAM_CELLS", 100)
+            monkeypatch.setattr(pieces, "STREAM_CELLS", 100)
             assert {**answer, "tick": 0} == {**again, "tick": 0}, path
         assert again["has_cost"] and again["cost"]["dtype"] == "float32"  # inflate's layer
         r = c.get(f"/api/sessions/{sid}")  # rows and cost layer both streamed
@@ -682,5 +682,5 @@ def test_big_sessions_and_maps_are_answered_as_before_in_pieces(tmp_path, monkey
         assert got["grid"]["rows"] == format_rows(free)
         assert got["meta"] == {"grid": {"rows": ["."]}}  # the marker in meta stays meta
         assert got == MapOut.model_validate(got).model_dump(mode="json")
-        monkeypatch.setattr(grids, "STREAM_CELLS", 1 << 30)
+        monkeypatch.setattr(pieces, "STREAM_CELLS", 1 << 30)
         assert c.get("/api/maps/big").json() == got
