@@ -28,7 +28,6 @@ import argparse
 
 import numpy as np
 from neurofield.server.sessions import SessionManager
-from neurofield.server.sessions._robot import RobotState
 from scipy import ndimage
 
 from neurofield import core
@@ -77,12 +76,12 @@ def run(seed, movers, side):
     s = SessionManager().create(free, start=start, goal=goal)
     s.set_movers(spec, period=2)
     with s.lock:
-        s._robot = RobotState(start, state="walking", speed=s.fps)
+        s.robot.walk(start=start, speed=s.fps)
     collisions = 0
     blocked = []
     ticks = None
     for t in range(1, MAX_TICKS + 1):
-        s._tick()
+        s.tick_once()
         robot = s.robot_json()
         now = mask(free.shape, s.movers_json())
         blocked.append(now)

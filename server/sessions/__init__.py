@@ -1,18 +1,27 @@
 """Field sessions: a world (grid, start, goal, params), its running ``core.NeuralField`` and
-everyone watching it.
+everyone watching it. A session is built from parts with one job each, which hear of the
+session's edits through events (``_events.Hub``) rather than reading each other's state:
 
-- ``_session.Session``: the state, its changes and the events its listeners get;
-- ``_running.Running``: steps and runs in chunks, playing (mixed into ``Session``);
-- ``_planning.Planning``: ``core.plan`` on the session's world (mixed into ``Session``);
+- ``_world.World``: what a session plans in, an immutable value, and the functions that
+  check a change of it;
+- ``_session.Session``: the parts put together, the changes of its world, the events its
+  listeners get, its lifetime;
+- ``_running.RunningField``: the field, what readers see of it, steps and runs in chunks;
+- ``_robot.Robot`` and ``_movers.Movers``: the robot that walks the field and the moving
+  obstacles it keeps out of the way of;
+- ``_planning.Planner``: ``core.plan`` on the session's world;
 - ``_ticker.Ticker``: the thread that plays a session (the event loop never ticks);
 - ``_manager.SessionManager``: all sessions, their limits and idle eviction;
-- ``_events``: the listeners and the lock long work hands over between chunks;
+- ``_events``: the edits the parts react to, the listeners, and the lock long work hands
+  over between chunks;
 - ``_arm.ArmSession``: a session whose world is an arm among obstacles (its C-space torus).
 """
 
 from neurofield.server.sessions._arm import ARM_LINKS, ArmSession, ArmState, arm_state
 from neurofield.server.sessions._manager import DEFAULT_MAX_STEP_TICKS, SessionManager
-from neurofield.server.sessions._session import Session, Snapshot, World
+from neurofield.server.sessions._running import Snapshot
+from neurofield.server.sessions._session import Session
+from neurofield.server.sessions._world import World
 
 __all__ = [
     "ARM_LINKS",

@@ -18,8 +18,9 @@ from __future__ import annotations
 import dataclasses
 
 from neurofield.core.cspace import CSpace
-from neurofield.server import arms, planning, wire
-from neurofield.server.sessions._session import _UNSET, Session, World
+from neurofield.server import arms, planning
+from neurofield.server.sessions._session import Session
+from neurofield.server.sessions._world import UNSET, World
 
 ARM_LINKS = 2  # sessions stream 2-D frames: a 2-link arm's C-space
 
@@ -88,13 +89,13 @@ class ArmSession(Session):
 
     @property
     def arm(self) -> ArmState:
-        return self._world.arm
+        return self.world.arm
 
     def summary(
         self, *, rows: bool = True, grid_form: str | None = None, later: list | None = None
     ) -> dict:
         out = super().summary(rows=rows, grid_form=grid_form, later=later)
-        out["arm"] = self._world.arm.to_json()
+        out["arm"] = self.world.arm.to_json()
         return out
 
     # -- the grid is derived: refuse direct edits ------------------------------------
@@ -104,13 +105,13 @@ class ArmSession(Session):
     def randomize(self, density: float, *, seed=None, shape=None) -> None:
         _refuse("density", "randomised")
 
-    def update(self, *, start=_UNSET, goal=_UNSET, params=None, free=None, periodic=_UNSET) -> None:
+    def update(self, *, start=UNSET, goal=UNSET, params=None, free=None, periodic=UNSET) -> None:
         if free is not None:
             _refuse("grid", "replaced")
-        if periodic is not _UNSET:
+        if periodic is not UNSET:
             _refuse("periodic", "wrapped another way (its joints wrap as they turn)")
-        if start is not _UNSET or goal is not _UNSET:
-            name = "start" if start is not _UNSET else "goal"
+        if start is not UNSET or goal is not UNSET:
+            name = "start" if start is not UNSET else "goal"
             raise ValueError(
                 f"{name}: an arm session's start and goal are poses [rad]; "
                 'PATCH /api/arm/sessions/{id} with {"start": [q0, q1]}'
@@ -122,14 +123,14 @@ class ArmSession(Session):
         """New arm fields, obstacles, resolution and/or poses: the C-space is rebuilt (outside
         the lock) and the wave restarts; nothing changes when any value is rejected."""
         while True:
-            self._check_open()
-            world = self._world
+            self.check_open()
+            world = self.world
             state = self._changed(world.arm, settings, spec_changes, start, goal)
             with self.lock:
-                self._check_open()
-                if self._world.version != world.version:
+                self.check_open()
+                if self.world.version != world.version:
                     continue  # changed meanwhile (another PATCH): apply ours to the new arm
-                self._restart("arm", arm_world(state, world.params, world.version))
+                self._change("arm", arm_world(state, world.params, world.version), follow=False)
                 return
 
     @staticmethod
@@ -148,8 +149,8 @@ class ArmSession(Session):
     # -- planning in joint space ---------------------------------------------------------
     def _arm_plan(self):
         """``CSpace.plan`` on the world as it is now; broadcasts the ``path`` event."""
-        self._check_open()
-        world = self._world
+        self.check_open()
+        world = self.world
         state = world.arm
         for name, pose, cell in (
             ("start", state.start, world.start),
@@ -165,12 +166,11 @@ class ArmSession(Session):
         body = planning.result_json(path.result)
         body["angles"] = path.angles.tolist()  # the generic body (cells) plus joint angles
         body["tip"] = path.tip.tolist()
-        with self.lock:
-            if world.version == self._world.version and not self.closed:
-                self.last_plan = path.result
-                self.last_angles = body["angles"]  # a new 3-D view shows the walked arm
-                self._emit(wire.path_event(body))
-            self.touch()
+
+        def kept() -> None:
+            self.last_angles = body["angles"]  # a new 3-D view shows the walked arm
+
+        self._planner.keep(self, world, path.result, body, kept)
         return path, body, state.cspace
 
     def _plan(self):

@@ -1,4 +1,6 @@
-"""A session's listeners and the lock that long work hands over between its chunks."""
+"""How a session's parts hear of each other and the world hears of the session: the edits
+its parts react to (:class:`Edited` on a :class:`Hub`), its listeners (websocket viewers,
+the 3-D scene) and the lock that long work hands over between its chunks."""
 
 from __future__ import annotations
 
@@ -6,6 +8,8 @@ import logging
 import threading
 import time
 from collections.abc import Callable
+from dataclasses import dataclass
+from typing import Any
 
 log = logging.getLogger("neurofield.server")
 
@@ -93,3 +97,31 @@ class Listeners:
                 fn(event)
             except Exception:  # a broken listener must never break the session
                 log.exception("session %s: listener failed", self._session_id)
+
+
+@dataclass(frozen=True)
+class Edited:
+    """The session's world was replaced: ``old`` before, ``new`` after (a paint, a goal
+    moved, a new grid, ...; not a plain restart of the wave)."""
+
+    old: Any  # World
+    new: Any
+
+
+class Hub:
+    """The session's parts subscribe to its edits; the session publishes each one, with its
+    lock held, to every part in the order they subscribed, before its listeners hear of it.
+
+    A part must not keep a reference to the session (a deleted session is freed without
+    the cyclic GC): what a part needs comes with the event or the call.
+    """
+
+    def __init__(self) -> None:
+        self._subscribers: list[Callable[[Edited], None]] = []
+
+    def subscribe(self, fn: Callable[[Edited], None]) -> None:
+        self._subscribers.append(fn)
+
+    def publish(self, event: Edited) -> None:
+        for fn in self._subscribers:
+            fn(event)

@@ -10,11 +10,12 @@ import time
 from collections.abc import Callable
 
 from neurofield.core.maps import DEFAULT_MAX_CELLS
-from neurofield.server import costs, grids, planning
+from neurofield.server import planning
 from neurofield.server.constants import DEFAULT_MAX_STEP_TICKS
 from neurofield.server.errors import LimitReached, NotFound
 from neurofield.server.sessions._arm import ArmSession, arm_world
-from neurofield.server.sessions._session import SESSION_NDIMS, Session, World
+from neurofield.server.sessions._session import Session
+from neurofield.server.sessions._world import World, new_world
 
 log = logging.getLogger("neurofield.server")
 
@@ -53,22 +54,8 @@ class SessionManager:
         """A new session on a 2-D or 3-D grid, ``periodic`` wrapping all axes (True) or
         those flagged, ``goal`` one cell or a list of cells, ``cost`` a cost layer
         (``server.costs``) or None (ValueError naming the field, TooLarge, LimitReached)."""
-        free = grids.check_grid(free, max_cells=self.max_cells, ndim=SESSION_NDIMS)
-        free.flags.writeable = False
-        periodic = grids.check_periodic(periodic, free.shape)
-        start = grids.check_cell("start", start, free)
-        goals = () if goal is None else costs.check_goals(goal, free)
-        cost = costs.cost_from_json(cost, free.shape)
-        params = planning.merge_params(None, planning.ndim_defaults(params, free.ndim))
-        planning.check_params(params, ndim=free.ndim)
-        world = World(
-            free,
-            start,
-            goals[0] if goals else None,
-            params,
-            periodic=periodic,
-            extra_goals=goals[1:],
-            cost=cost,
+        world = new_world(
+            free, start, goal, params, periodic=periodic, cost=cost, max_cells=self.max_cells
         )
         return self._add(Session, world)
 

@@ -1,14 +1,13 @@
 """A robot that lives on a session (docs/design.md §10.5).
 
-Mixed into :class:`~server.sessions._session.Session`. The robot walks on the session's
-ticker: the field ticks while it walks (playing or paused), and every tick the robot
-earns ``speed / fps`` steps; a step climbs the field's LTA to the best coupled
-neighbour (``core.NeuralField.climb``), one cell, never onto an obstacle (the session
-refuses to paint one under it).  It waits while the field is following an edit (not
-``settled``; at most two of the movers' periods among movers, else three seconds, then it
-climbs the field as it is) or the wave has not reached it, and is ``blocked`` when the
-wave is over without reaching it (no way to the goal); it walks on, from where it
-stands, as soon as an edit opens a way.
+The robot walks on the session's ticker: the field ticks while it walks (playing or
+paused), and every tick the robot earns ``speed / fps`` steps; a step climbs the field's
+LTA to the best coupled neighbour (``core.NeuralField.climb``), one cell, never onto an
+obstacle (the session refuses to paint one under it).  It waits while the field is
+following an edit (not ``settled``; at most two of the movers' periods among movers, else
+three seconds, then it climbs the field as it is) or the wave has not reached it, and is
+``blocked`` when the wave is over without reaching it (no way to the goal); it walks on,
+from where it stands, as soon as an edit opens a way.
 Among moving obstacles (``_movers.py``) it never steps where a mover is or will be after
 the next move (it waits for the mover to pass), and when a mover is about to move onto it
 it steps aside (``dodges``); a mover that still reaches it (cornered) stops at it and is
@@ -16,6 +15,10 @@ counted in ``collisions``.
 Every viewer sees the same robot: the session JSON's ``robot`` and a websocket event per
 step or change, ``{"type": "robot", "cell", "state", "step", ...}``.  All of it runs
 under the session's lock in one tick's hold, so edits and steps never interleave.
+
+:class:`Robot` is the session's part: it reads the world and the field it is handed, asks
+the movers (``_movers.Movers``) where they will be, and reacts to the session's edits
+(:meth:`Robot.on_edit`).
 """
 
 from __future__ import annotations
@@ -62,60 +65,88 @@ class RobotState:
 
 
 class Robot:
-    """``robot_action`` and the robot's part of a tick (see the module docstring)."""
+    """The session's robot (None until placed or walked): its actions, its reaction to
+    edits and its part of a tick. Every method runs with the session's lock held."""
 
-    _robot: RobotState | None = None
+    def __init__(self, movers, emit) -> None:
+        self.state: RobotState | None = None
+        self._movers = movers  # the session's movers part: where they will be
+        self._emit = emit  # the session's listeners
 
-    def robot_json(self) -> dict | None:
-        robot = self._robot
-        return None if robot is None else robot.json()
+    @property
+    def cell(self) -> tuple | None:
+        return None if self.state is None else self.state.cell
 
-    def robot_action(self, action: str, *, cell=None, speed=None) -> dict | None:
-        """``place`` the robot on ``cell``, ``walk`` it at ``speed`` cells a second (it
-        starts at the session's start if it was never placed) or ``stop`` it."""
-        with self.lock:
-            self._check_open()
-            world = self._world
-            if world.free.ndim != 2:
-                raise ValueError("robot: a robot walks 2-D sessions only")
-            if action == "place":
-                if cell is None:
-                    raise ValueError("cell: place needs a cell")
-                placed = grids.check_cell("cell", cell, self._field_free(world))
-                self._robot = RobotState(placed)
-                self._robot_event()
-            elif action == "walk":
-                if speed is not None:
-                    speed = float(speed)
-                    if not (0 < speed <= MAX_SPEED) or not np.isfinite(speed):
-                        raise ValueError(f"speed: must be above 0 and at most {MAX_SPEED:g}")
-                robot = self._robot
-                if robot is None:
-                    if world.start is None:
-                        raise ValueError("cell: the session has no start; place the robot first")
-                    robot = self._robot = RobotState(tuple(world.start))
-                self._require_field()
-                if speed is not None:
-                    robot.speed = speed
-                robot.state = "walking"
-                robot.budget = 0.0
-                self._robot_event()
-                self._ticker.start(self.fps)  # the field runs as it walks (playing or not)
-            elif action == "stop":
-                if self._robot is not None and self._robot.state != "stopped":
-                    self._robot.state = "stopped"
-                    self._robot_event()
-            else:
-                raise ValueError(f"action: must be place, walk or stop, got {action!r}")
-            self.touch()
-            return self.robot_json()
+    @property
+    def walking(self) -> bool:
+        """Whether it walks (or waits, blocked, to walk on): the field must keep ticking."""
+        return self.state is not None and self.state.state in ("walking", "blocked")
 
-    def _robot_walking(self) -> bool:
-        robot = self._robot
-        return robot is not None and robot.state in ("walking", "blocked")
+    def json(self) -> dict | None:
+        return None if self.state is None else self.state.json()
 
-    def _robot_event(self) -> None:
-        robot = self._robot
+    def act(self, action: str, *, world, cell, speed, field) -> bool:
+        """``place`` the robot on ``cell`` (a free cell of the grid less the movers),
+        ``walk`` it at ``speed`` cells a second (from ``world``'s start if it was never
+        placed; ``field``, the running field, must have a field to climb) or ``stop`` it;
+        True when it walks (the session's ticker must drive it: :meth:`tick`)."""
+        if world.free.ndim != 2:
+            raise ValueError("robot: a robot walks 2-D sessions only")
+        if action == "place":
+            if cell is None:
+                raise ValueError("cell: place needs a cell")
+            free = self._movers.field_free(world)
+            self.state = RobotState(grids.check_cell("cell", cell, free))
+            self._event()
+        elif action == "walk":
+            self.walk(start=world.start, speed=speed, require_field=field.require)
+            return True
+        elif action == "stop":
+            if self.state is not None and self.state.state != "stopped":
+                self.state.state = "stopped"
+                self._event()
+        else:
+            raise ValueError(f"action: must be place, walk or stop, got {action!r}")
+        return False
+
+    def walk(self, *, start, speed: float | None = None, require_field=None) -> None:
+        """Walk at ``speed`` cells a second (from ``start`` if it was never placed);
+        ``require_field()`` raises when there is no field to climb."""
+        if speed is not None:
+            speed = float(speed)
+            if not (0 < speed <= MAX_SPEED) or not np.isfinite(speed):
+                raise ValueError(f"speed: must be above 0 and at most {MAX_SPEED:g}")
+        if self.state is None:
+            if start is None:
+                raise ValueError("cell: the session has no start; place the robot first")
+            self.state = RobotState(tuple(start))
+        if require_field is not None:
+            require_field()
+        if speed is not None:
+            self.state.speed = speed
+        self.state.state = "walking"
+        self.state.budget = 0.0
+        self._event()
+
+    def collided(self, count: int) -> None:
+        """Movers' moves it could not get out of the way of."""
+        if self.state is not None:
+            self.state.collisions += count
+
+    def on_edit(self, event) -> None:
+        """The world changed under the robot: count a replan, drop the robot if its cell
+        is gone (a grid of another shape, or blocked by a new grid)."""
+        robot = self.state
+        if robot is None:
+            return
+        if event.new.free.shape != event.old.free.shape or not event.new.free[robot.cell]:
+            self.state = None
+            return
+        if robot.state in ("walking", "blocked"):
+            robot.replans += 1
+
+    def _event(self) -> None:
+        robot = self.state
         if robot is not None:
             self._emit(
                 wire.robot_event(
@@ -123,30 +154,16 @@ class Robot:
                 )
             )
 
-    def _robot_on_edit(self, world) -> None:
-        """The world changed under the robot (lock held): count a replan, drop the robot
-        if its cell is gone (a grid of another shape, or blocked by a new grid)."""
-        robot = self._robot
-        if robot is None:
-            return
-        cell = robot.cell
-        if world.free.shape != self._world.free.shape or not world.free[cell]:
-            self._robot = None
-            return
-        if robot.state in ("walking", "blocked"):
-            robot.replans += 1
-
-    def _robot_tick(self) -> None:
-        """The robot's part of one tick (lock held): take the steps it has earned."""
-        robot = self._robot
-        field = self._field
+    def tick(self, world, field, fps: float) -> None:
+        """The robot's part of one tick: take the steps it has earned on ``field``."""
+        robot = self.state
         if robot is None or field is None or robot.state not in ("walking", "blocked"):
             return
-        robot.budget = min(robot.budget + robot.speed / self.fps, 2.0)
-        unsafe = self._robot_unsafe(robot.cell)
-        if robot.cell in self._world.goals:
+        robot.budget = min(robot.budget + robot.speed / fps, 2.0)
+        unsafe = self._unsafe(world, robot.cell)
+        if robot.cell in world.goals:
             robot.state = "reached"
-            self._robot_event()
+            self._event()
             return
         if unsafe and robot.cell in unsafe:
             # a mover comes at it: step aside (uphill if it can) to a cell from which it can
@@ -157,14 +174,14 @@ class Robot:
             if aside is not None and robot.budget >= 0.0:
                 robot.dodges += 1
                 robot.budget -= 1.0
-                self._robot_step(aside)
+                self._step(world, aside)
             return
+        patience = 2 * self._movers.period if len(self._movers) else PATIENCE_SECONDS * fps
         while robot.budget >= 1.0 or robot.state == "blocked":
             if not field.settled:
                 # the field is following an edit: wait for it, but among movers (edits every
                 # few ticks) only so long, then walk on the best field it has
                 robot.waited += 1
-                patience = 2 * self._mover_period if self._movers else PATIENCE_SECONDS * self.fps
                 if robot.waited <= patience:
                     return
             else:
@@ -175,33 +192,33 @@ class Robot:
             if nxt is None:
                 if field.quiet and robot.state != "blocked":
                     robot.state = "blocked"  # the wave is over and never reached it
-                    self._robot_event()
+                    self._event()
                 return  # not reached yet: wait for the wave
             if robot.state == "blocked":
                 robot.state = "walking"
                 robot.budget = max(robot.budget, 0.0)
                 if robot.budget < 1.0:
-                    self._robot_event()
+                    self._event()
                     return
             robot.budget -= 1.0
-            self._robot_step(nxt)
+            self._step(world, nxt)
             if robot.state == "reached":
                 return
-            unsafe = self._robot_unsafe(robot.cell)
+            unsafe = self._unsafe(world, robot.cell)
 
-    def _robot_unsafe(self, cell) -> set:
+    def _unsafe(self, world, cell) -> set:
         """The cells of ``cell``'s neighbourhood (itself included) the robot must not be on
-        after this tick's step (lock held): from them no walk of one cell a tick (waiting
-        allowed) keeps out of the movers' way over their next moves (``LOOKAHEAD`` ticks,
-        two of their periods at least; a space-time search backwards over the movers'
-        forecast).  When no cell there can (cornered), the longest horizon, halved, that
-        some cell survives.  Empty without movers."""
-        ticks = min(max(2 * self._mover_period, LOOKAHEAD), 4 * LOOKAHEAD)
-        forecast = self._mover_forecast(cell, ticks)
+        after this tick's step: from them no walk of one cell a tick (waiting allowed)
+        keeps out of the movers' way over their next moves (``LOOKAHEAD`` ticks, two of
+        their periods at least; a space-time search backwards over the movers' forecast).
+        When no cell there can (cornered), the longest horizon, halved, that some cell
+        survives.  Empty without movers."""
+        ticks = min(max(2 * self._movers.period, LOOKAHEAD), 4 * LOOKAHEAD)
+        forecast = self._movers.forecast(cell, ticks, world.goals)
         if forecast is None:
             return set()
         (r0, c0), blocked = forecast
-        free = self._world.free[r0 : r0 + blocked.shape[1], c0 : c0 + blocked.shape[2]]
+        free = world.free[r0 : r0 + blocked.shape[1], c0 : c0 + blocked.shape[2]]
         r, c = cell[0] - r0, cell[1] - c0
         rows = slice(max(r - 1, 0), r + 2)
         cols = slice(max(c - 1, 0), c + 2)
@@ -218,16 +235,15 @@ class Robot:
             if not alive[i, k]
         }
 
-    def _robot_step(self, cell) -> None:
-        """Move the robot one cell (lock held) and tell the viewers."""
-        robot = self._robot
+    def _step(self, world, cell) -> None:
+        """Move the robot one cell and tell the viewers."""
+        robot = self.state
         robot.cell = cell
         robot.steps += 1
-        cost = self._world.cost
-        robot.cost += 1.0 if cost is None else float(cost[cell])
-        if cell in self._world.goals:
+        robot.cost += 1.0 if world.cost is None else float(world.cost[cell])
+        if cell in world.goals:
             robot.state = "reached"
-        self._robot_event()
+        self._event()
 
 
 def _survivors(free: np.ndarray, blocked: np.ndarray) -> np.ndarray:

@@ -1,20 +1,27 @@
-"""How a session's field advances: steps and runs in chunks, and playing on the ticker.
+"""A session's running field: its ``core.NeuralField``, the snapshot readers see, the tick
+its start first fired, and how it advances in steps and runs.
 
-Mixed into :class:`~server.sessions._session.Session`, whose lock, world, field, listeners
-and snapshot it uses. Long work ticks for ``CHUNK_SECONDS`` under the lock, hands the lock
-over (readers and writers get their turn), and stops within a chunk when the session
-restarts (``Interrupted``), closes (``NotFound``) or ``cancel`` is set (``Cancelled``).
+Long work ticks for ``CHUNK_SECONDS`` under the session's lock, hands the lock over
+(readers and writers get their turn), and stops within a chunk when the session restarts
+(``Interrupted``), closes (``NotFound``) or ``cancel`` is set (``Cancelled``).
+
+The part keeps no reference to its session (a deleted session must be freed without the
+cyclic GC): long work gets the session as ``host`` (:class:`Host`) for the call.
 """
 
 from __future__ import annotations
 
+import dataclasses
 import logging
 import threading
 import time
+from typing import Protocol
 
 import numpy as np
-from neurofield.server import wire
+from neurofield.server import planning, wire
 from neurofield.server.errors import Cancelled, Interrupted
+from neurofield.server.sessions._events import TurnLock
+from neurofield.server.sessions._world import World
 
 from neurofield import core
 
@@ -24,39 +31,168 @@ CHUNK_SECONDS = 0.02  # [s] of ticking between two hand-overs of the lock
 PUBLISH_SECONDS = 0.25  # [s] between snapshots published during a long run
 
 
+@dataclasses.dataclass(frozen=True)
+class Snapshot:
+    """The field as readers see it: taken after every tick played and every chunk run."""
+
+    tick: int
+    active_count: int
+    start_active: bool
+
+
+NOTHING_FIRED = Snapshot(0, 0, False)
+
+
+class Host(Protocol):
+    """What long work needs of its session."""
+
+    playing: bool
+
+    @property
+    def world(self) -> World: ...
+
+    def check_open(self) -> None: ...
+
+    def emit(self, event) -> None: ...
+
+    def finished(self, *, status: bool) -> None: ...
+
+
 class _Stale(Exception):
     """The world changed before long work started: start again on the new one."""
 
 
-class Running:
-    """``step``, ``run``, ``play`` and ``pause`` of a session (see the module docstring)."""
+class RunningField:
+    """The field (None while the world has no goal) and what readers see of it. Every
+    method runs with the session's ``lock`` held: the readers of the field's arrays take it
+    themselves, :meth:`step` and :meth:`run` take it chunk by chunk."""
 
-    def _require_field(self):
-        if self._field is None:
+    def __init__(self, field, *, lock: TurnLock, max_step_ticks: int) -> None:
+        self.field = field
+        self.lock = lock
+        self.max_step_ticks = max_step_ticks
+        self.reached_tick: int | None = None
+        self.snapshot = NOTHING_FIRED
+
+    @staticmethod
+    def build(world: World, free: np.ndarray):
+        """A new field on ``free`` (the world's grid less its movers); None without a goal.
+        ``core`` checks the params (ValueError)."""
+        if world.goal is None:
+            return None
+        return core.NeuralField(
+            free,
+            world.core_goal(),
+            cost=world.cost,
+            **planning.plan_options(world.params, periodic=world.periodic).field_kwargs(),
+        )
+
+    def restart(self, field) -> None:
+        """Run ``field`` from tick 0 (nothing fired yet)."""
+        self.field = field
+        self.reached_tick = None
+        self.snapshot = NOTHING_FIRED
+
+    def follow(self, world: World, free: np.ndarray) -> bool:
+        """Whether the running field follows ``world`` (with a goal) on ``free`` in place
+        (``core.NeuralField.edit``: the tick goes on); False when it restarted itself from
+        tick 0 on the new map instead."""
+        field = self.require()
+        cost = world.cost
+        if cost is None and field.cost is not None:  # the layer cleared: plain ground
+            cost = np.ones(world.free.shape)
+        return bool(field.edit(free=free, goal=world.core_goal(), cost=cost))
+
+    def follow_free(self, world: World, free: np.ndarray) -> None:
+        """The field runs on ``free`` now (movers moved); a field that cannot follow
+        restarted itself, so the start has not fired in it yet."""
+        field = self.field
+        moved = field is not None and world.goal is not None
+        if moved and not field.edit(free=free, goal=world.core_goal()):
+            self.reached_tick = None
+
+    def require(self):
+        if self.field is None:
             raise ValueError("goal: the session has no goal; set one first (PATCH goal)")
-        return self._field
+        return self.field
 
-    def _check_ticks(self, name: str, n) -> int:
+    # -- what readers see ----------------------------------------------------------------
+    @property
+    def tick(self) -> int:
+        return 0 if self.field is None else int(self.field.tick)
+
+    @property
+    def settled(self) -> bool:
+        """Whether the field is right for its map (False while it follows an edit)."""
+        return True if self.field is None else bool(self.field.settled)
+
+    @property
+    def warnings(self) -> list[str]:
+        return [] if self.field is None else list(self.field.warnings)
+
+    def active(self, shape) -> np.ndarray:
+        with self.lock:
+            if self.field is None:
+                return np.zeros(shape, dtype=bool)
+            return np.array(self.field.active, dtype=bool)
+
+    def lta(self, shape) -> np.ndarray:
+        with self.lock:
+            if self.field is None:
+                return np.zeros(shape, dtype=float)
+            return np.array(self.field.lta, dtype=float)
+
+    def lta_at(self, shape) -> tuple[int, np.ndarray]:
+        """``(tick, lta)`` read together."""
+        with self.lock:
+            return self.tick, self.lta(shape)
+
+    def lta_blocks(self, shape, factor: int) -> np.ndarray:
+        """The largest LTA of each ``factor`` x ``factor`` block of a 2-D field
+        (``NeuralField.lta_block_max``: no full LTA array on big grids)."""
+        with self.lock:
+            if self.field is None:
+                h, w = shape
+                return np.zeros((-(-h // factor), -(-w // factor)))
+            return self.field.lta_block_max(factor)
+
+    def frame(self, shape) -> tuple[wire.Frame, int]:
+        """``(frame, active count)`` of the current tick (the field's packed active map:
+        on the fast path a copy of its bits, not a pass over the grid)."""
+        with self.lock:
+            if self.field is None:
+                return wire.encode_frame(0, np.zeros(shape, dtype=bool)), 0
+            bits, count = self.field.active_packed()
+            return wire.encode_packed_frame(self.tick, shape, bits), count
+
+    def take_snapshot(self, start, count: int | None = None) -> None:
+        field = self.field
+        if field is None:
+            self.snapshot = NOTHING_FIRED
+            return
+        if count is None:
+            count = field.active_packed()[1]
+        active = bool(start is not None and field.is_active(start))
+        self.snapshot = Snapshot(int(field.tick), int(count), active)
+
+    # -- advancing -----------------------------------------------------------------------
+    def note_reached(self, start, emit) -> None:
+        """The start fired for the first time: remember the tick, ``emit`` ``reached``."""
+        field = self.field
+        if self.reached_tick is None and start is not None and field.is_active(start):
+            self.reached_tick = int(field.tick)
+            emit(wire.reached_event(self.reached_tick))
+
+    def check_ticks(self, name: str, n) -> int:
         if isinstance(n, bool) or not isinstance(n, int | np.integer) or n < 1:
             raise ValueError(f"{name}: must be a positive integer, got {n!r}")
         if n > self.max_step_ticks:
             raise ValueError(f"{name}: must be at most {self.max_step_ticks}, got {n}")
         return int(n)
 
-    def _note_reached(self) -> None:
-        start = self._world.start
-        if self._reached_tick is None and start is not None and self._field.is_active(start):
-            self._reached_tick = int(self._field.tick)
-            self._emit(wire.reached_event(self._reached_tick))
-
-    def _finish(self, *, status: bool) -> None:
-        self.touch()
-        self._publish(frame=True)
-        if status:
-            self._emit(self.status())
-
-    def _chunked(
+    def chunked(
         self,
+        host: Host,
         work,
         *,
         what: str,
@@ -65,36 +201,36 @@ class Running:
         version: int | None = None,
     ) -> None:
         """Run ``work(field) -> done`` under the lock until it is done, handing the lock
-        over between calls; the last call and :meth:`_finish` share one hold. The work
+        over between calls; the last call and ``host.finished`` share one hold. The work
         belongs to world ``version`` (default: the current one when it starts); a world
         that changed before the first call raises ``_Stale``, after it ``Interrupted``."""
         published = time.monotonic()
         started = False
         while True:
             with self.lock:
-                self._check_open()
+                host.check_open()
                 if not started:
-                    self._require_field()
+                    self.require()
                     if version is None:
-                        version = self._world.version
-                    elif self._world.version != version:
+                        version = host.world.version
+                    elif host.world.version != version:
                         raise _Stale
                     started = True
-                elif self._world.version != version:
+                elif host.world.version != version:
                     raise Interrupted(f"{what}: stopped, the session was changed meanwhile")
-                if work(self._field):
-                    self._finish(status=not self.playing if status is None else status)
+                if work(self.field):
+                    host.finished(status=not host.playing if status is None else status)
                     return
                 if time.monotonic() - published > PUBLISH_SECONDS:
-                    self._publish(frame=False)
+                    self.take_snapshot(host.world.start)
                     published = time.monotonic()
             if cancel is not None and cancel.is_set():
                 raise Cancelled(f"{what}: cancelled")
             self.lock.handover()
 
-    def step(self, n: int = 1, *, cancel: threading.Event | None = None) -> int:
+    def step(self, host: Host, n: int = 1, *, cancel: threading.Event | None = None) -> int:
         """Advance the field ``n`` ticks (one frame to listeners at the end); the new tick."""
-        n = self._check_ticks("ticks", n)
+        n = self.check_ticks("ticks", n)
         left = [n]
 
         def work(field) -> bool:
@@ -102,35 +238,36 @@ class Running:
             while left[0] > 0:
                 field.step()
                 left[0] -= 1
-                self._note_reached()
+                self.note_reached(host.world.start, host.emit)
                 if time.monotonic() > deadline:
                     break
             return left[0] == 0
 
-        self._chunked(work, what="ticks", cancel=cancel)
-        return self.tick
+        self.chunked(host, work, what="ticks", cancel=cancel)
+        return self.snapshot.tick
 
-    def run(self, max_ticks: int | None = None, *, cancel: threading.Event | None = None) -> bool:
+    def run(
+        self, host: Host, max_ticks: int | None = None, *, cancel: threading.Event | None = None
+    ) -> bool:
         """Tick until the start neuron fires (docs/design.md §1.2 stop rule) — after an edit, in the
         field that is right again (``settled``); False if it never does within
         ``max_ticks`` (default: until it provably cannot)."""
         if max_ticks is not None:
-            max_ticks = self._check_ticks("max_ticks", max_ticks)
+            max_ticks = self.check_ticks("max_ticks", max_ticks)
         while True:  # the limit depends on the world: recompute it if the world changed
-            self._check_open()
-            world = self._world
+            host.check_open()
+            world = host.world
             if world.goal is None:
-                self._require_field()
-            start = world.start
-            if start is None:
+                self.require()
+            if world.start is None:
                 raise ValueError("start: the session has no start; set one first (PATCH start)")
-            limit = max_ticks if max_ticks is not None else _tick_limit(world)
+            limit = max_ticks if max_ticks is not None else tick_limit(world)
             try:
-                return self._run(start, limit, world.version, cancel)
+                return self._run(host, world.start, limit, world.version, cancel)
             except _Stale:
                 continue
 
-    def _run(self, start, limit: int, version: int, cancel) -> bool:
+    def _run(self, host: Host, start, limit: int, version: int, cancel) -> bool:
         state = {"left": limit, "batch": 1, "fired": False}
 
         def work(field) -> bool:
@@ -153,58 +290,14 @@ class Running:
                 elif took > 2 * CHUNK_SECONDS and state["batch"] > 1:
                     state["batch"] //= 2
             if state["fired"]:
-                self._note_reached()
+                self.note_reached(start, host.emit)
             return state["fired"] or state["left"] <= 0
 
-        self._chunked(work, what="max_ticks", cancel=cancel, status=True, version=version)
+        self.chunked(host, work, what="max_ticks", cancel=cancel, status=True, version=version)
         return state["fired"]
 
-    def _tick(self) -> None:
-        """One tick of the ticker thread."""
-        with self.lock:
-            walking = self._robot_walking()
-            if not (self.playing or walking) or self.closed or self._field is None:
-                self.playing = False
-                self._ticker.stop()
-                return
-            try:
-                self._field.step()
-                self._note_reached()
-                self._movers_tick()
-                self._robot_tick()
-                self._publish(frame=True)
-            except Exception as exc:  # never let the thread die silently
-                log.exception("session %s: tick failed", self.id)
-                self.playing = False
-                self._ticker.stop()
-                self._emit(wire.error_event(f"tick: {exc}"))
 
-    def play(self, fps: float | None = None) -> None:
-        """Tick ``fps`` times a second (1..120) on the session's ticker thread."""
-        with self.lock:
-            self._check_open()
-            self._require_field()
-            if fps is not None:
-                fps = float(fps)
-                if not (wire.MIN_FPS <= fps <= wire.MAX_FPS):
-                    raise ValueError(f"fps: must be a number from 1 to 120, got {fps}")
-                self.fps = fps
-            self.playing = True
-            self._ticker.start(self.fps)
-            self._emit(self.status())
-
-    def pause(self) -> None:
-        """Stop ticking (the field keeps its state)."""
-        with self.lock:
-            was = self.playing
-            self.playing = False
-            if not self._robot_walking():  # a walking robot keeps the field running
-                self._ticker.stop()
-            if was and not self.closed:
-                self._emit(self.status())
-
-
-def _tick_limit(world) -> int:
+def tick_limit(world: World) -> int:
     """Ticks after which a start that has not fired never will: none when it is cut off
     (without STA noise the wave is exact), else the field's own default bound."""
     params = world.params

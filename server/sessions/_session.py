@@ -1,10 +1,21 @@
-"""One field session: a world (grid, start, goal, params), its ``core.NeuralField`` and the
-events its listeners get.
+"""One field session, built from parts with one job each:
+
+- the world (``_world.World``: grid, start, goals, params, wrapped axes, cost layer), an
+  immutable value the session swaps whole; ``_world``'s functions check a change;
+- the running field (``_running.RunningField``): the ``core.NeuralField``, what readers see
+  of it, and its steps and runs;
+- the robot (``_robot.Robot``), the movers (``_movers.Movers``) and the planner
+  (``_planning.Planner``).
+
+A new world is published as an ``Edited`` event (``_events.Hub``): the robot, the movers
+and the planner react to it (a robot whose cell is gone is dropped, movers off a grid of
+another shape too, the last plan is forgotten); then the running field follows it in
+place (an ``edit`` event to the listeners, the tick goes on) or restarts (``reset``). A
+tick of the ticker steps the field, moves the movers and walks the robot, in that order.
 
 Readers never wait behind the field: the world and a snapshot of the field (tick, active
 count, ...) are immutable values swapped under ``lock``, and :meth:`Session.summary` reads
-them without it. Writers (paint, update, reset, ticks) take ``lock``. How the field
-advances is in ``_running`` (steps, runs, playing), planning in ``_planning``.
+them without it. Writers (paint, update, reset, ticks) take ``lock``.
 """
 
 from __future__ import annotations
@@ -13,59 +24,30 @@ import dataclasses
 import logging
 import time
 from collections.abc import Iterable
-from typing import Any
 
 import numpy as np
-from neurofield.server import costs, grids, pieces, planning, wire
+from neurofield.server import planning, wire
 from neurofield.server.errors import NotFound
-from neurofield.server.sessions._events import Listener, Listeners, TurnLock
+from neurofield.server.sessions._events import Edited, Hub, Listener, Listeners, TurnLock
 from neurofield.server.sessions._movers import Movers
-from neurofield.server.sessions._planning import Planning
+from neurofield.server.sessions._planning import Planner
 from neurofield.server.sessions._robot import Robot
-from neurofield.server.sessions._running import Running
-from neurofield.server.sessions._ticker import Ticker
-
-from neurofield import core
+from neurofield.server.sessions._running import RunningField
+from neurofield.server.sessions._summary import summary_json
+from neurofield.server.sessions._ticker import Player
+from neurofield.server.sessions._world import (
+    UNSET,
+    World,
+    changed,
+    inflated,
+    painted,
+    randomized,
+)
 
 log = logging.getLogger("neurofield.server")
 
-_UNSET: Any = object()
 
-
-@dataclasses.dataclass(frozen=True)
-class World:
-    """What a session plans in (swapped whole; ``free`` is read-only)."""
-
-    free: np.ndarray
-    start: tuple | None
-    goal: tuple | None
-    params: dict
-    version: int = 0  # bumps on every change, so work on an older world can tell
-    periodic: bool | tuple = False  # wrapped axes (a torus, an arm's joint angles)
-    arm: Any = None  # an arm session's arm (server.sessions._arm.ArmState): free is its C-space
-    extra_goals: tuple = ()  # goals after ``goal`` (docs/design.md §10.4; the cheapest wins)
-    cost: np.ndarray | None = None  # per-cell costs (read-only); None: every cost is 1
-
-    @property
-    def goals(self) -> tuple:
-        """Every goal (none while ``goal`` is None)."""
-        return () if self.goal is None else (self.goal, *self.extra_goals)
-
-    def core_goal(self):
-        """``goal`` as ``core`` takes it: one cell, or the list of every goal."""
-        return self.goal if not self.extra_goals else list(self.goals)
-
-
-@dataclasses.dataclass(frozen=True)
-class Snapshot:
-    """The field as readers see it: taken after every tick played and every chunk run."""
-
-    tick: int
-    active_count: int
-    start_active: bool
-
-
-class Session(Running, Planning, Robot, Movers):
+class Session:
     """One grid with its neural field, start, goal, parameters and listeners.
 
     Create sessions with ``SessionManager.create``; change them only through the methods
@@ -78,79 +60,49 @@ class Session(Running, Planning, Robot, Movers):
         self.max_cells = max_cells
         self.max_step_ticks = max_step_ticks
         self._world = world
-        self._field = self._new_field(world)
         self._listeners = Listeners(session_id)
-        self._reached_tick: int | None = None
-        self._snap = self._take_snapshot()
-        self._ticker = Ticker(self._tick, name=f"ticker-{session_id[:8]}")
-        self.last_plan = None
-        self.playing = False
-        self.fps = 30.0
+        self.movers = Movers()
+        self.robot = Robot(self.movers, self._listeners.emit)
+        self._planner = Planner()
+        self._hub = Hub()
+        for part in (self.robot, self.movers, self._planner):
+            self._hub.subscribe(part.on_edit)
+        field = RunningField.build(world, world.free)
+        self._running = RunningField(field, lock=self.lock, max_step_ticks=max_step_ticks)
+        self._running.take_snapshot(world.start)
+        self.player = Player(self.tick_once, name=f"ticker-{session_id[:8]}")
         self.closed = False
         self.created = time.time()
         self.last_active = time.monotonic()
 
     # -- read-only views (no lock: immutable values) -----------------------------------
-    @property
-    def free(self) -> np.ndarray:
-        return self._world.free.copy()
+    world = property(lambda self: self._world, doc="The world as it is now (a value).")
+    free = property(lambda self: self._world.free.copy(), doc="The grid (a copy).")
+    shape = property(lambda self: self._world.free.shape)
+    start = property(lambda self: self._world.start)
+    goal = property(lambda self: self._world.goal, doc="The first goal (None: no goal).")
+    goals = property(lambda self: self._world.goals, doc="Every goal (empty: no goal).")
+    cost = property(lambda self: self._world.cost, doc="The cost layer (inf = blocked) or None.")
+    periodic = property(lambda self: self._world.flags, doc="Per axis: the axis wraps.")
+    version = property(lambda self: self._world.version)
+    field = property(lambda self: self._running.field, doc="The core.NeuralField (or None).")
+    snapshot = property(lambda self: self._running.snapshot, doc="The field as readers see it.")
+    tick = property(lambda self: self._running.snapshot.tick)
+    reached_tick = property(lambda self: self._running.reached_tick)
+    settled = property(lambda self: self._running.settled, doc="The field is right for its map.")
+    warnings = property(lambda self: self._running.warnings)
+    viewers = property(lambda self: self._listeners.viewers)
+    last_plan = property(lambda self: self._planner.last, doc="The current world's last plan.")
+    playing = property(lambda self: self.player.playing)
+    fps = property(lambda self: self.player.fps, doc="Ticks a second while it plays.")
 
-    @property
-    def shape(self) -> tuple[int, ...]:
-        return self._world.free.shape
+    params = property(lambda self: planning.merge_params(self._world.params, None), doc="A copy.")
 
-    @property
-    def start(self) -> tuple | None:
-        return self._world.start
+    def robot_json(self) -> dict | None:
+        return self.robot.json()
 
-    @property
-    def goal(self) -> tuple | None:
-        return self._world.goal
-
-    @property
-    def goals(self) -> tuple:
-        """Every goal (the robot goes to the cheapest); empty without a goal."""
-        return self._world.goals
-
-    @property
-    def cost(self) -> np.ndarray | None:
-        """The cost layer (read-only float64, ``inf`` = blocked), or None."""
-        return self._world.cost
-
-    @property
-    def params(self) -> dict:
-        return planning.merge_params(self._world.params, None)
-
-    @property
-    def version(self) -> int:
-        return self._world.version
-
-    @property
-    def field(self):
-        """The ``core.NeuralField`` (None while the session has no goal)."""
-        return self._field
-
-    @property
-    def tick(self) -> int:
-        return self._snap.tick
-
-    @property
-    def reached_tick(self) -> int | None:
-        return self._reached_tick
-
-    @property
-    def viewers(self) -> int:
-        return self._listeners.viewers
-
-    @property
-    def warnings(self) -> list[str]:
-        field = self._field
-        return [] if field is None else list(field.warnings)
-
-    @property
-    def periodic(self) -> tuple[bool, ...]:
-        """One flag per axis: the axis wraps."""
-        return _flags(self._world.periodic, self._world.free.ndim)
+    def movers_json(self) -> list[dict]:
+        return self.movers.json()
 
     def summary(
         self, *, rows: bool = True, grid_form: str | None = None, later: list | None = None
@@ -159,122 +111,31 @@ class Session(Running, Planning, Robot, Movers):
         rows or packed, default rows in 2-D and packed in 3-D). With ``later`` (a list),
         big text rows and a big cost layer are left as placeholders and ``(kind, array)``
         appended to it for ``pieces.with_later``."""
-        world, snap = self._world, self._snap
-        shape = world.free.shape
-        height, width = grids.plane(shape)
-        out = {
-            "id": self.id,
-            "shape": list(shape),
-            "height": height,
-            "width": width,
-            "periodic": list(_flags(world.periodic, len(shape))),
-            "start": None if world.start is None else list(world.start),
-            "goal": None if world.goal is None else list(world.goal),
-            "goals": [list(g) for g in world.goals],
-            "has_cost": world.cost is not None,
-            "params": planning.merge_params(world.params, None),
-            "tick": snap.tick,
-            "active_count": snap.active_count,
-            "start_active": snap.start_active,
-            "reached_tick": self._reached_tick,
-            "playing": self.playing,
-            "fps": self.fps,
-            "viewers": self.viewers,
-            "warnings": self.warnings,
-            "settled": self.settled,
-            "robot": self.robot_json(),
-            "movers": self.movers_json(),
-        }
-        if rows and later is not None:  # the same world's arrays: they are immutable
-            if pieces.rows_later(world.free, grid_form):
-                later.append(("rows", world.free))
-                out["grid"] = {"rows": list(pieces.ROWS_LATER)}
-            else:
-                out["grid"] = grids.grid_json(world.free, grid_form)
-            if world.cost is not None and world.cost.size > pieces.STREAM_CELLS:
-                later.append(("cost", world.cost))
-                out["cost"] = costs.cost_placeholder(world.cost)
-            else:
-                out["cost"] = costs.cost_json(world.cost)
-        elif rows:
-            out["grid"] = grids.grid_json(world.free, grid_form)
-            out["cost"] = costs.cost_json(world.cost)
-        return out
+        return summary_json(self, rows=rows, grid_form=grid_form, later=later)
 
     def status(self) -> dict:
-        snap = self._snap
-        return wire.status_event(
-            tick=snap.tick, active_count=snap.active_count, playing=self.playing, fps=self.fps
-        )
+        snap = self._running.snapshot
+        return wire.status_event(tick=snap.tick, active_count=snap.active_count, **self._play)
 
-    # -- the field (under the lock) ------------------------------------------------------
-    @property
-    def active(self) -> np.ndarray:
-        with self.lock:
-            if self._field is None:
-                return np.zeros(self.shape, dtype=bool)
-            return np.array(self._field.active, dtype=bool)
+    _play = property(lambda self: {"playing": self.playing, "fps": self.fps})
 
-    @property
-    def lta(self) -> np.ndarray:
-        with self.lock:
-            if self._field is None:
-                return np.zeros(self.shape, dtype=float)
-            return np.array(self._field.lta, dtype=float)
+    # -- the field's arrays (under the lock) ------------------------------------------
+    active = property(lambda self: self._running.active(self.shape), doc="Active (a copy).")
+    lta = property(lambda self: self._running.lta(self.shape), doc="The LTA (a copy).")
 
     def lta_blocks(self, factor: int) -> np.ndarray:
-        """The largest LTA of each ``factor`` x ``factor`` block of a 2-D session (what the
-        3-D scene shows; ``NeuralField.lta_block_max``: no full LTA array on big grids)."""
-        with self.lock:
-            if self._field is None:
-                h, w = self.shape
-                return np.zeros((-(-h // factor), -(-w // factor)))
-            return self._field.lta_block_max(factor)
+        """The largest LTA of each ``factor`` x ``factor`` block (what the 3-D scene shows)."""
+        return self._running.lta_blocks(self.shape, factor)
 
     def lta_at(self) -> tuple[int, np.ndarray]:
         """``(tick, lta)`` read together."""
-        with self.lock:
-            tick = 0 if self._field is None else int(self._field.tick)
-            return tick, self.lta
+        return self._running.lta_at(self.shape)
 
     def frame(self) -> bytes:
         """The binary STA frame of the current tick."""
-        with self.lock:
-            return self._frame()[0]
+        return self._running.frame(self.shape)[0]
 
-    def _frame(self) -> tuple[wire.Frame, int]:
-        """``(frame, active count)`` of the current tick (the field's packed active map:
-        on the fast path a copy of its bits, not a pass over the grid)."""
-        if self._field is None:
-            return wire.encode_frame(0, np.zeros(self.shape, dtype=bool)), 0
-        bits, count = self._field.active_packed()
-        return wire.encode_packed_frame(self._field_tick(), self.shape, bits), count
-
-    def _field_tick(self) -> int:
-        return 0 if self._field is None else int(self._field.tick)
-
-    def _take_snapshot(self, count: int | None = None) -> Snapshot:
-        if self._field is None:
-            return Snapshot(0, 0, False)
-        if count is None:
-            count = self._field.active_packed()[1]
-        start = self._world.start
-        return Snapshot(
-            int(self._field.tick),
-            int(count),
-            bool(start is not None and self._field.is_active(start)),
-        )
-
-    def _publish(self, *, frame: bool) -> None:
-        """Take a snapshot; with ``frame`` also send the frame to the listeners."""
-        if frame and self._listeners:
-            data, count = self._frame()
-            self._snap = self._take_snapshot(count)
-            self._listeners.emit(data)
-        else:
-            self._snap = self._take_snapshot()
-
-    # -- listeners -------------------------------------------------------------------
+    # -- listeners (and what the parts and long work use, with the lock held) -----------
     def add_listener(self, fn: Listener, *, viewer: bool = False):
         """Call ``fn(event)`` for every event; returns a function that removes it.
 
@@ -292,271 +153,221 @@ class Session(Running, Planning, Robot, Movers):
 
         return remove
 
-    def _emit(self, event) -> None:
-        self._listeners.emit(event)  # with the lock held: every listener sees one order
+    def emit(self, event) -> None:
+        """Send ``event`` to every listener (lock held: every listener sees one order)."""
+        self._listeners.emit(event)
+
+    def publish(self, *, frame: bool) -> None:
+        """Take a snapshot; with ``frame`` also send the frame to the listeners."""
+        start = self._world.start
+        if frame and self._listeners:
+            data, count = self._running.frame(self.shape)
+            self._running.take_snapshot(start, count)
+            self._listeners.emit(data)
+        else:
+            self._running.take_snapshot(start)
+
+    def finished(self, *, status: bool) -> None:
+        """Long work is done: the frame to the listeners (and ``status`` with ``status``)."""
+        self.touch()
+        self.publish(frame=True)
+        if status:
+            self.emit(self.status())
 
     def touch(self) -> None:
         self.last_active = time.monotonic()
 
+    def check_open(self) -> None:
+        if self.closed:
+            raise NotFound(f"session: {self.id!r} was deleted")
+
     # -- changes of the world --------------------------------------------------------
-    def _new_field(self, world: World):
-        if world.goal is None:
-            return None
-        return core.NeuralField(
-            self._field_free(world),
-            world.core_goal(),
-            cost=world.cost,
-            **planning.plan_options(world.params, periodic=world.periodic).field_kwargs(),
-        )
+    def _change(self, reason: str, world: World, *, follow: bool, field=UNSET, **extra) -> None:
+        """Swap in ``world`` (lock held). With ``follow`` the running field follows it in
+        place when it can (``core.NeuralField.edit``: the tick goes on, listeners get
+        ``edit``); otherwise the wave restarts (``reset``) on ``field`` (default: a new one)."""
+        running = self._running
+        if follow and running.field is not None and world.goal is not None:
+            if running.follow(world, self.movers.field_free(world)):
+                self._swap(world)
+                self.touch()
+                self.emit(wire.edit_event(reason, self.summary(rows=False), **extra))
+                self.publish(frame=True)
+                return
+            field = running.field  # the numpy reference restarted itself on the new map
+        self._swap(world)
+        self._restart(reason, field, **extra)
 
-    @property
-    def settled(self) -> bool:
-        """Whether the field is right for its map (False while it follows an edit)."""
-        field = self._field
-        return True if field is None else bool(field.settled)
+    def _swap(self, world: World) -> None:
+        old = self._world
+        self._world = dataclasses.replace(world, version=old.version + 1)
+        self._hub.publish(Edited(old, self._world))
 
-    def _edit(self, reason: str, world: World, **extra) -> None:
-        """A new grid, cost layer or goal the running field follows in place
-        (``core.NeuralField.edit``: the tick goes on, viewers get ``edit``); a field that
-        cannot restarts (``reset``)."""
-        field = self._field
-        if field is None or world.goal is None:
-            self._restart(reason, world, **extra)
-            return
-        cost = world.cost
-        if cost is None and field.cost is not None:  # the layer cleared: plain ground
-            cost = np.ones(world.free.shape)
-        if not field.edit(free=self._field_free(world), goal=world.core_goal(), cost=cost):
-            self._restart(reason, world, field, **extra)
-            return
-        self._robot_on_edit(world)
-        self._movers_on_edit(world)
-        self._world = dataclasses.replace(world, version=self._world.version + 1)
-        self.last_plan = None
+    def _restart(self, reason: str, field=UNSET, **extra) -> None:
+        world = self._world
+        if field is UNSET:
+            field = RunningField.build(world, self.movers.field_free(world))
+        self._running.restart(field)
+        if field is None and self.playing:
+            self.player.stop()
         self.touch()
-        self._emit(wire.edit_event(reason, self.summary(rows=False), **extra))
-        self._publish(frame=True)
-
-    def _restart(self, reason: str, world: World | None = None, field=_UNSET, **extra) -> None:
-        if world is not None:
-            self._robot_on_edit(world)
-            self._movers_on_edit(world)
-            self._world = dataclasses.replace(world, version=self._world.version + 1)
-            self.last_plan = None
-        else:
-            self._world = dataclasses.replace(self._world, version=self._world.version + 1)
-        self._field = self._new_field(self._world) if field is _UNSET else field
-        self._reached_tick = None
-        if self._field is None and self.playing:
-            self.playing = False
-            self._ticker.stop()
-        self.touch()
-        self._snap = Snapshot(0, 0, False)  # tick 0: nothing fired yet
-        self._emit(wire.reset_event(reason, self.summary(rows=False), **extra))
-        self._publish(frame=True)
+        self.emit(wire.reset_event(reason, self.summary(rows=False), **extra))
+        self.publish(frame=True)
 
     def paint(self, cells: Iterable, obstacle: bool = True, *, cost: float | None = None) -> None:
-        """Make ``cells`` (one index per axis: [[row, col], ...] in 2-D) obstacles (or
-        free), or with ``cost`` give them that traversal cost in the cost layer (walls stay
-        walls; cost 1 is plain ground).  The running field follows obstacles and costs
-        painted or erased (``edit`` event, the tick goes on) when it can
-        (``core.NeuralField.edit``); one that cannot (STA noise, inhibition below the
-        bound: the numpy reference) restarts the wave (``reset``)."""
+        """Make ``cells`` (one index per axis) obstacles (or free), or give them ``cost`` in
+        the cost layer (walls stay walls; 1 is plain ground): ``_world.painted``. The field
+        follows them (``edit``, the tick goes on) when it can; one that cannot (STA noise,
+        inhibition below the bound: the numpy reference) restarts the wave (``reset``)."""
         with self.lock:
-            self._check_open()
+            self.check_open()
             world = self._world
-            arr = grids.check_cells(cells, world.free.shape)
-            if cost is not None:
-                layer = np.ones(world.free.shape) if world.cost is None else world.cost.copy()
-                layer[tuple(arr.T)] = float(cost)
-                layer = costs.cost_from_json(layer, world.free.shape)
-                # the running field follows it (core refuses costs it cannot realise)
-                self._edit(
-                    "paint", dataclasses.replace(world, cost=layer), cells=arr, cost=float(cost)
-                )
-                return
-            if obstacle:
-                named = [("start", world.start)] + [("goal", g) for g in world.goals]
-                if self._robot is not None:
-                    named.append(("robot", self._robot.cell))
-                for name, cell in named:
-                    if cell is not None and (arr == np.asarray(cell)).all(axis=1).any():
-                        text = ", ".join(map(str, cell))
-                        raise ValueError(
-                            f"cells: [{text}] is the {name}; move the {name} "
-                            "before painting an obstacle there"
-                        )
-            free = world.free.copy()
-            free[tuple(arr.T)] = not obstacle
-            free.flags.writeable = False
-            self._edit(
-                "paint", dataclasses.replace(world, free=free), cells=arr, obstacle=bool(obstacle)
-            )
+            keep = [("start", world.start)] + [("goal", g) for g in world.goals]
+            keep.append(("robot", self.robot.cell))
+            new, arr = painted(world, cells, obstacle=obstacle, cost=cost, keep=keep)
+            what = {"obstacle": bool(obstacle)} if cost is None else {"cost": float(cost)}
+            self._change("paint", new, follow=True, cells=arr, **what)
 
-    def update(
-        self,
-        *,
-        start=_UNSET,
-        goal=_UNSET,
-        params=None,
-        free=None,
-        periodic=_UNSET,
-        cost=_UNSET,
-    ) -> None:
-        """Change the grid, start, goal (a cell or a list of cells), params (partial
-        ``params`` merge), the wrapped axes and/or the cost layer (None clears it); the
-        wave restarts, except that the running field follows a goal moved or a cost layer
-        changed on its own (``edit`` event). Nothing changes when any value is rejected.
-
-        A new grid of the same ndim keeps the wrapped axes (unless ``periodic`` is given);
-        one of another ndim wraps none. A new grid of the same shape keeps the cost layer
-        (unless ``cost`` is given); one of another shape drops it."""
+    def update(self, **changes) -> None:
+        """Change the grid (``free``), ``start``, ``goal`` (a cell or a list of cells),
+        ``params`` (a partial merge), the wrapped axes (``periodic``) and/or the cost layer
+        (``cost``, None clears it): see ``_world.changed``. The wave restarts, except that
+        the running field follows a goal moved or a cost layer changed on its own (``edit``
+        event). Nothing changes when any value is rejected."""
         with self.lock:
-            self._check_open()
-            old = self._world
-            if free is None:
-                new_free = old.free
-            else:
-                new_free = grids.check_grid(free, max_cells=self.max_cells, ndim=SESSION_NDIMS)
-                new_free.flags.writeable = False
-            if periodic is _UNSET:
-                periodic = old.periodic if new_free.ndim == old.free.ndim else False
-            new_periodic = grids.check_periodic(periodic, new_free.shape)
-            new_start = grids.check_cell("start", old.start if start is _UNSET else start, new_free)
-            goal_in = goal
-            if goal is _UNSET:
-                goal_in = old.goal if not old.extra_goals else list(old.goals)
-            new_goals = () if goal_in is None else costs.check_goals(goal_in, new_free)
-            if cost is _UNSET:
-                same = old.cost is not None and old.cost.shape == new_free.shape
-                new_cost = old.cost if same else None
-            else:
-                new_cost = costs.cost_from_json(cost, new_free.shape)
-            if new_free.ndim != old.free.ndim:
-                params = planning.ndim_defaults(params, new_free.ndim, old=old.params)
-            new_params = planning.merge_params(old.params, params)
-            planning.check_params(new_params, ndim=new_free.ndim)
-            world = dataclasses.replace(
-                old,
-                free=new_free,
-                start=new_start,
-                goal=new_goals[0] if new_goals else None,
-                extra_goals=new_goals[1:],
-                params=new_params,
-                periodic=new_periodic,
-                cost=new_cost,
-            )
-            if (
-                goal is not _UNSET
-                and free is None
-                and not params
-                and start is _UNSET
-                and cost is _UNSET
-                and new_periodic == _flags(old.periodic, old.free.ndim)
-            ):
-                self._edit("goal", world)  # a goal moved: the running field follows it
+            self.check_open()
+            change = changed(self._world, max_cells=self.max_cells, **changes)
+            if change.follow:
+                self._change(change.reason, change.world, follow=True)
                 return
-            if (
-                cost is not _UNSET
-                and free is None
-                and not params
-                and start is _UNSET
-                and goal is _UNSET
-                and new_periodic == _flags(old.periodic, old.free.ndim)
-            ):
-                self._edit("cost", world)  # a new cost layer: the running field follows it
-                return
-            field = self._new_field(world)  # core validates the params
-            if free is not None:
-                reason = "grid"
-            elif new_periodic != _flags(old.periodic, old.free.ndim):
-                reason = "periodic"
-            elif params:
-                reason = "params"
-            elif cost is not _UNSET:
-                reason = "cost"
-            elif goal is not _UNSET:
-                reason = "goal"
-            elif start is not _UNSET:
-                reason = "start"
-            else:
-                reason = "reset"
-            self._restart(reason, world, field)
+            # core checks the params: build the field before anything changes
+            field = RunningField.build(change.world, self.movers.field_free(change.world))
+            self._change(change.reason, change.world, follow=False, field=field)
 
-    def inflate(
-        self,
-        *,
-        inflation_radius: float,
-        inscribed_radius: float = 0.0,
-        cost_scaling_factor: float = 1.0,
-        factor: float = 0.05,
-    ) -> None:
-        """The cost layer becomes the obstacles' inflation (``core.maps.inflate`` with 1 m
-        cells, ``core.maps.traversal_cost`` with the start's ways out of the inscribed
-        zone); the running field follows it (``edit`` reason ``cost``)."""
-        from neurofield.core.maps import inflate, traversal_cost
-
+    def inflate(self, **inflation) -> None:
+        """The cost layer becomes the obstacles' inflation (``_world.inflated``: its radii,
+        decay and factor); the running field follows it (``edit`` reason ``cost``)."""
         with self.lock:
-            world = self._world
-            costmap = inflate(
-                world.free, 1.0, inscribed_radius, inflation_radius, cost_scaling_factor
-            )
-            layer = traversal_cost(costmap, factor=factor, start=world.start)
-            layer[~world.free] = 1.0  # walls stay walls; the layer holds the ground's costs
-            self.update(cost=layer)
+            self.update(cost=inflated(self._world, **inflation))
 
     def randomize(self, density: float, *, seed=None, shape=None) -> None:
         """Seeded random obstacles (``core.random_map``) on a grid of ``shape`` (default the
         current one); the start and goal stay free when they fit, else they are cleared."""
         with self.lock:
-            self._check_open()
-            world = self._world
-            shape = grids.check_shape(
-                world.free.shape if shape is None else shape,
-                max_cells=self.max_cells,
-                field="height",
+            self.check_open()
+            change = randomized(
+                self._world, density, seed=seed, shape=shape, max_cells=self.max_cells
             )
-            fits = [
-                c
-                for c in (world.start, *world.goals)
-                if c is not None and all(v < n for v, n in zip(c, shape, strict=True))
-            ]
-            free = core.random_map(shape, density, seed=seed, keep_free=fits)
-            start = world.start if world.start in fits else None
-            goals = [g for g in world.goals if g in fits]
-            goal = None if not goals else goals[0] if len(goals) == 1 else goals
-            self.update(free=free, start=start, goal=goal)
+            self.update(**change)
 
     def reset(self) -> None:
         """Restart the wave from tick 0 (same grid and parameters)."""
         with self.lock:
-            self._check_open()
+            self.check_open()
+            self._world = self._world.next_version()  # no edit: the same world, run anew
             self._restart("reset")
 
-    # -- lifetime --------------------------------------------------------------------
-    def _check_open(self) -> None:
-        if self.closed:
-            raise NotFound(f"session: {self.id!r} was deleted")
+    # -- the field runs --------------------------------------------------------------
+    def step(self, n: int = 1, *, cancel=None) -> int:
+        """Advance the field ``n`` ticks (``RunningField.step``); the new tick."""
+        return self._running.step(self, n, cancel=cancel)
 
+    def run(self, max_ticks: int | None = None, *, cancel=None) -> bool:
+        """Tick until the start neuron fires (``RunningField.run``)."""
+        return self._running.run(self, max_ticks, cancel=cancel)
+
+    def play(self, fps: float | None = None) -> None:
+        """Tick ``fps`` times a second (1..120) on the session's ticker thread."""
+        with self.lock:
+            self.check_open()
+            self._running.require()
+            self.player.play(fps)
+            self.emit(self.status())
+
+    def pause(self) -> None:
+        """Stop ticking (the field keeps its state; a walking robot keeps it running)."""
+        with self.lock:
+            if self.player.pause(keep_ticking=self.robot.walking) and not self.closed:
+                self.emit(self.status())
+
+    def tick_once(self) -> None:
+        """One tick of the ticker (tests drive it by hand): the field steps, the movers
+        move (the field follows them), the robot walks; then the frame."""
+        with self.lock:
+            running = self._running
+            if not (self.playing or self.robot.walking) or self.closed or running.field is None:
+                self.player.stop()
+                return
+            try:
+                world = self._world
+                running.field.step()
+                running.note_reached(world.start, self.emit)
+                moved, collisions = self.movers.tick(world.goals, self.robot.cell)
+                self.robot.collided(collisions)
+                if moved:
+                    self._movers_moved()
+                self.robot.tick(world, running.field, self.fps)
+                self.publish(frame=True)
+            except Exception as exc:  # never let the thread die silently
+                log.exception("session %s: tick failed", self.id)
+                self.player.stop()
+                self.emit(wire.error_event(f"tick: {exc}"))
+
+    # -- the robot and the movers ----------------------------------------------------
+    def robot_action(self, action: str, *, cell=None, speed=None) -> dict | None:
+        """``place`` the robot on ``cell``, ``walk`` it at ``speed`` cells a second (it
+        starts at the session's start if it was never placed) or ``stop`` it."""
+        with self.lock:
+            self.check_open()
+            walks = self.robot.act(
+                action, world=self._world, cell=cell, speed=speed, field=self._running
+            )
+            if walks:
+                self.player.keep_ticking()  # the field runs as it walks (playing or not)
+            self.touch()
+            return self.robot.json()
+
+    def set_movers(self, movers, *, period: int = 4) -> None:
+        """Replace the movers (JSON as ``POST /movers`` takes it); they move every
+        ``period`` ticks while the field ticks."""
+        with self.lock:
+            self.check_open()
+            self.movers.set(movers, period=period, world=self._world, robot=self.robot.cell)
+            self._movers_moved()
+
+    def clear_movers(self) -> None:
+        with self.lock:
+            self.check_open()
+            self.movers.clear()
+            self._movers_moved()
+
+    def _movers_moved(self) -> None:
+        """The field runs on the grid less the movers now; the listeners hear of it."""
+        self._running.follow_free(self._world, self.movers.field_free(self._world))
+        self.emit(wire.movers_event(self.movers.json(), self._running.tick))
+
+    # -- planning --------------------------------------------------------------------
+    def plan(self):
+        """``core.plan`` on the session's grid, start, goal and params; broadcasts a
+        ``path`` event and keeps the result in ``last_plan``."""
+        return self._plan()
+
+    def plan_json(self, *, include_lta: bool = False) -> dict:
+        """:meth:`plan`, answered as ``POST /api/plan`` answers (with ``engine_reason``)."""
+        return planning.result_json(self._plan(), include_lta=include_lta)
+
+    def _plan(self):
+        return self._planner.plan_on(self)
+
+    # -- lifetime --------------------------------------------------------------------
     def close(self, reason: str = "deleted") -> None:
         """Stop ticking and tell the listeners the session is gone (``closed`` last)."""
         with self.lock:
             if self.closed:
                 return
             self.closed = True
-            self.playing = False
-            self._ticker.stop()
-            self._emit(wire.error_event(f"session: {self.id!r} was {reason}"))
-            self._emit(wire.closed_event(reason))
+            self.player.stop()
+            self.emit(wire.error_event(f"session: {self.id!r} was {reason}"))
+            self.emit(wire.closed_event(reason))
             self._listeners.clear()
-        self._ticker.join(timeout=5)
-
-
-#: A session's grid has 2 axes (the page's sheet, STA1 frames) or 3 (voxels, STA3).
-SESSION_NDIMS = wire.FRAME_NDIMS
-
-
-def _flags(periodic, ndim: int) -> tuple[bool, ...]:
-    if isinstance(periodic, bool | np.bool_):
-        return (bool(periodic),) * ndim
-    return tuple(bool(p) for p in periodic)
+        self.player.join(timeout=5)

@@ -1,4 +1,5 @@
-"""The thread that ticks a playing session ``fps`` times a second."""
+"""The thread that ticks a playing session ``fps`` times a second, and the part of a session
+that plays it (:class:`Player`)."""
 
 from __future__ import annotations
 
@@ -6,6 +7,8 @@ import threading
 import time
 import weakref
 from collections.abc import Callable
+
+from neurofield.server.wire import MAX_FPS, MIN_FPS
 
 BACKLOG_PERIODS = 5  # this far behind the schedule, drop the backlog instead of bursting
 
@@ -70,3 +73,43 @@ class Ticker:
                 due = now
             self._wake.wait(max(0.0, due - now))
             self._wake.clear()
+
+
+class Player:
+    """Whether a session plays, how fast, and the :class:`Ticker` that plays it (a walking
+    robot keeps it ticking too). Every method runs with the session's lock held."""
+
+    def __init__(self, tick: Callable[[], None], *, name: str) -> None:
+        self.playing = False
+        self.fps = 30.0
+        self._ticker = Ticker(tick, name=name)
+
+    def play(self, fps: float | None = None) -> None:
+        """Tick ``fps`` times a second (1..120; None: as before)."""
+        if fps is not None:
+            fps = float(fps)
+            if not (MIN_FPS <= fps <= MAX_FPS):
+                raise ValueError(f"fps: must be a number from 1 to 120, got {fps}")
+            self.fps = fps
+        self.playing = True
+        self._ticker.start(self.fps)
+
+    def pause(self, *, keep_ticking: bool) -> bool:
+        """Stop playing (the ticker runs on with ``keep_ticking``); whether it played."""
+        was = self.playing
+        self.playing = False
+        if not keep_ticking:
+            self._ticker.stop()
+        return was
+
+    def stop(self) -> None:
+        """Stop playing and ticking."""
+        self.playing = False
+        self._ticker.stop()
+
+    def keep_ticking(self) -> None:
+        """Tick at ``fps`` even while not playing (a robot walks)."""
+        self._ticker.start(self.fps)
+
+    def join(self, timeout: float = 5.0) -> None:
+        self._ticker.join(timeout)

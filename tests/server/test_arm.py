@@ -274,7 +274,6 @@ def test_two_changes_at_once_both_apply(settings, monkeypatch):
 
     from neurofield.server import arms
     from neurofield.server.sessions import SessionManager, arm_state
-    from neurofield.server.sessions import _arm as arm_module
 
     manager = SessionManager()
     spec = arms.ArmSpec.from_body(ARM)
@@ -287,7 +286,7 @@ def test_two_changes_at_once_both_apply(settings, monkeypatch):
         release.wait(10)
         return real_build(s)
 
-    monkeypatch.setattr(arm_module.arms, "build", slow_build)
+    monkeypatch.setattr(arms, "build", slow_build)
     moved = threading.Thread(
         target=session.change_arm,
         args=(settings,),
@@ -296,7 +295,7 @@ def test_two_changes_at_once_both_apply(settings, monkeypatch):
     moved.start()
     assert entered.wait(10)
     session.change_arm(settings, spec_changes={}, goal=[3.0, 0.5])  # no rebuild: lands first
-    monkeypatch.setattr(arm_module.arms, "build", real_build)
+    monkeypatch.setattr(arms, "build", real_build)
     release.set()
     moved.join(10)
     assert session.arm.goal == (3.0, 0.5)

@@ -11,7 +11,6 @@ import time
 import numpy as np
 import pytest
 from neurofield.server.sessions import SessionManager
-from neurofield.server.sessions._robot import RobotState
 
 from neurofield import core
 
@@ -37,10 +36,10 @@ def walk(session, start, max_ticks):
     """Walk the robot tick by tick on this thread (no ticker): the robot's cells and the
     movers' rectangles after every tick."""
     with session.lock:
-        session._robot = RobotState(start, state="walking", speed=session.fps)
+        session.robot.walk(start=start, speed=session.fps)
     trace = []
     for _ in range(max_ticks):
-        session._tick()
+        session.tick_once()
         robot = session.robot_json()
         trace.append((tuple(robot["cell"]), session.movers_json()))
         if robot["state"] == "reached":
@@ -111,13 +110,13 @@ def test_movers_bounce_off_the_edges_and_the_field_follows_them():
         "tick": 0,
     }
     with s.lock:
-        s.playing = True  # ticks driven from this thread, no ticker
+        s.player.playing = True  # ticks driven from this thread, no ticker
     lefts = []
     for _ in range(6):
-        s._tick()
+        s.tick_once()
         lefts.append(s.movers_json()[0]["cells"][0][1])
     with s.lock:
-        s.playing = False
+        s.player.playing = False
     # right edge at column 7: one move right, a bounce (it stays), then back left
     assert lefts[:4] == [6, 6, 5, 4]
     field = s.field
@@ -125,7 +124,7 @@ def test_movers_bounce_off_the_edges_and_the_field_follows_them():
     assert field.free[:, : lefts[-1]].all()
     for _ in range(20):
         with s.lock:
-            s._field.step()
+            s.field.step()
     # once settled it is the field of the grid without the mover's cells
     assert s.settled
 
@@ -152,7 +151,7 @@ def test_a_walking_robot_never_stands_on_an_obstacle_under_concurrent_paints():
 
     def watch(event):  # listeners run under the session's lock: the grid is this event's
         robot = isinstance(event, dict) and event.get("type") == "robot"
-        if robot and not s._field.free[tuple(event["cell"])]:
+        if robot and not s.field.free[tuple(event["cell"])]:
             bad.append(event)
 
     s.add_listener(watch)

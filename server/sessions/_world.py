@@ -1,0 +1,211 @@
+"""What a session plans in, as a value: the grid, start, goals, parameters, wrapped axes and
+cost layer (:class:`World`), and the pure functions that check a change and give the new
+world (nothing here holds a lock or knows the running field).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from typing import Any
+
+import numpy as np
+from neurofield.core.maps import inflate, traversal_cost
+from neurofield.server import costs, grids, planning, wire
+
+from neurofield import core
+
+#: "Not given" (None is a value: it clears a start, goal or cost layer).
+UNSET: Any = object()
+
+#: A session's grid has 2 axes (the page's sheet, STA1 frames) or 3 (voxels, STA3).
+SESSION_NDIMS = wire.FRAME_NDIMS
+
+
+@dataclasses.dataclass(frozen=True)
+class World:
+    """What a session plans in (swapped whole; ``free`` is read-only)."""
+
+    free: np.ndarray
+    start: tuple | None
+    goal: tuple | None
+    params: dict
+    version: int = 0  # bumps on every change, so work on an older world can tell
+    periodic: bool | tuple = False  # wrapped axes (a torus, an arm's joint angles)
+    arm: Any = None  # an arm session's arm (server.sessions._arm.ArmState): free is its C-space
+    extra_goals: tuple = ()  # goals after ``goal`` (docs/design.md §10.4; the cheapest wins)
+    cost: np.ndarray | None = None  # per-cell costs (read-only); None: every cost is 1
+
+    @property
+    def goals(self) -> tuple:
+        """Every goal (none while ``goal`` is None)."""
+        return () if self.goal is None else (self.goal, *self.extra_goals)
+
+    @property
+    def flags(self) -> tuple[bool, ...]:
+        """One flag per axis: the axis wraps."""
+        return flags(self.periodic, self.free.ndim)
+
+    def core_goal(self):
+        """``goal`` as ``core`` takes it: one cell, or the list of every goal."""
+        return self.goal if not self.extra_goals else list(self.goals)
+
+    def next_version(self, **changes) -> World:
+        """This world with ``changes``, one version on."""
+        return dataclasses.replace(self, **changes, version=self.version + 1)
+
+
+def flags(periodic, ndim: int) -> tuple[bool, ...]:
+    """``periodic`` (one flag, or one per axis) as one flag per axis."""
+    if isinstance(periodic, bool | np.bool_):
+        return (bool(periodic),) * ndim
+    return tuple(bool(p) for p in periodic)
+
+
+@dataclasses.dataclass(frozen=True)
+class Change:
+    """A checked change: the new world, why (the ``reset``/``edit`` event's reason), and
+    whether a running field may follow it in place (a goal moved or a cost layer changed on
+    its own) instead of restarting."""
+
+    world: World
+    reason: str
+    follow: bool = False
+
+
+def changed(
+    old: World,
+    *,
+    max_cells: int,
+    start=UNSET,
+    goal=UNSET,
+    params=None,
+    free=None,
+    periodic=UNSET,
+    cost=UNSET,
+) -> Change:
+    """``old`` with a new grid, start, goal (a cell or a list of cells), params (a partial
+    merge), wrapped axes and/or cost layer (None clears it); ValueError (or TooLarge) naming
+    the field when any is rejected.
+
+    A new grid of the same ndim keeps the wrapped axes (unless ``periodic`` is given); one
+    of another ndim wraps none. A new grid of the same shape keeps the cost layer (unless
+    ``cost`` is given); one of another shape drops it."""
+    if free is None:
+        new_free = old.free
+    else:
+        new_free = grids.check_grid(free, max_cells=max_cells, ndim=SESSION_NDIMS)
+        new_free.flags.writeable = False
+    if periodic is UNSET:
+        periodic = old.periodic if new_free.ndim == old.free.ndim else False
+    new_periodic = grids.check_periodic(periodic, new_free.shape)
+    new_start = grids.check_cell("start", old.start if start is UNSET else start, new_free)
+    goal_in = (old.goal if not old.extra_goals else list(old.goals)) if goal is UNSET else goal
+    new_goals = () if goal_in is None else costs.check_goals(goal_in, new_free)
+    if cost is UNSET:
+        same = old.cost is not None and old.cost.shape == new_free.shape
+        new_cost = old.cost if same else None
+    else:
+        new_cost = costs.cost_from_json(cost, new_free.shape)
+    if new_free.ndim != old.free.ndim:
+        params = planning.ndim_defaults(params, new_free.ndim, old=old.params)
+    new_params = planning.merge_params(old.params, params)
+    planning.check_params(new_params, ndim=new_free.ndim)
+    world = dataclasses.replace(
+        old,
+        free=new_free,
+        start=new_start,
+        goal=new_goals[0] if new_goals else None,
+        extra_goals=new_goals[1:],
+        params=new_params,
+        periodic=new_periodic,
+        cost=new_cost,
+    )
+    given = {
+        "grid": free is not None,
+        "periodic": new_periodic != old.flags,
+        "params": bool(params),
+        "cost": cost is not UNSET,
+        "goal": goal is not UNSET,
+        "start": start is not UNSET,
+    }
+    reason = next((name for name, yes in given.items() if yes), "reset")
+    alone = [name for name, yes in given.items() if yes] == [reason]
+    return Change(world, reason, follow=alone and reason in ("goal", "cost"))
+
+
+def painted(world: World, cells, *, obstacle: bool, cost: float | None, keep) -> tuple:
+    """``(world, arr)``: ``world`` with ``cells`` made obstacles (or free), or with ``cost``
+    painted into its cost layer (walls stay walls); ``arr`` the checked cells. An obstacle
+    may not cover a cell of ``keep`` (``(name, cell)`` pairs: the start, goals, robot)."""
+    arr = grids.check_cells(cells, world.free.shape)
+    if cost is not None:
+        layer = np.ones(world.free.shape) if world.cost is None else world.cost.copy()
+        layer[tuple(arr.T)] = float(cost)
+        layer = costs.cost_from_json(layer, world.free.shape)
+        return dataclasses.replace(world, cost=layer), arr
+    if obstacle:
+        for name, cell in keep:
+            if cell is not None and (arr == np.asarray(cell)).all(axis=1).any():
+                raise ValueError(
+                    f"cells: [{', '.join(map(str, cell))}] is the {name}; move the {name} "
+                    "before painting an obstacle there"
+                )
+    free = world.free.copy()
+    free[tuple(arr.T)] = not obstacle
+    free.flags.writeable = False
+    return dataclasses.replace(world, free=free), arr
+
+
+def randomized(world: World, density: float, *, seed, shape, max_cells: int) -> dict:
+    """The :func:`changed` arguments for seeded random obstacles (``core.random_map``) on a
+    grid of ``shape`` (default the current one): the start and goals stay free when they
+    fit, else they are cleared."""
+    shape = grids.check_shape(
+        world.free.shape if shape is None else shape, max_cells=max_cells, field="height"
+    )
+    fits = [
+        c
+        for c in (world.start, *world.goals)
+        if c is not None and all(v < n for v, n in zip(c, shape, strict=True))
+    ]
+    free = core.random_map(shape, density, seed=seed, keep_free=fits)
+    goals = [g for g in world.goals if g in fits]
+    goal = None if not goals else goals[0] if len(goals) == 1 else goals
+    return {"free": free, "start": world.start if world.start in fits else None, "goal": goal}
+
+
+def inflated(
+    world: World,
+    *,
+    inflation_radius: float,
+    inscribed_radius: float = 0.0,
+    cost_scaling_factor: float = 1.0,
+    factor: float = 0.05,
+) -> np.ndarray:
+    """The cost layer of the obstacles' inflation (``core.maps.inflate`` with 1 m cells,
+    then ``core.maps.traversal_cost`` with the start's ways out of the inscribed zone)."""
+    costmap = inflate(world.free, 1.0, inscribed_radius, inflation_radius, cost_scaling_factor)
+    layer = traversal_cost(costmap, factor=factor, start=world.start)
+    layer[~world.free] = 1.0  # walls stay walls; the layer holds the ground's costs
+    return layer
+
+
+def new_world(free, start, goal, params, *, periodic, cost, max_cells: int) -> World:
+    """A checked first world on a 2-D or 3-D grid (ValueError naming the field, TooLarge)."""
+    free = grids.check_grid(free, max_cells=max_cells, ndim=SESSION_NDIMS)
+    free.flags.writeable = False
+    periodic = grids.check_periodic(periodic, free.shape)
+    start = grids.check_cell("start", start, free)
+    goals = () if goal is None else costs.check_goals(goal, free)
+    cost = costs.cost_from_json(cost, free.shape)
+    params = planning.merge_params(None, planning.ndim_defaults(params, free.ndim))
+    planning.check_params(params, ndim=free.ndim)
+    return World(
+        free,
+        start,
+        goals[0] if goals else None,
+        params,
+        periodic=periodic,
+        extra_goals=goals[1:],
+        cost=cost,
+    )
