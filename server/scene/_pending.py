@@ -78,3 +78,31 @@ class Inbox:
         with self.lock:
             out, self._pending = self._pending, Pending()
         return out
+
+    def record_event(self, event, *, we_play: bool) -> None:
+        """What a session event (a listener's: the session's lock is held) leaves to do;
+        ``we_play``: this view plays the session, so it pauses when the wave arrives."""
+        with self.lock:
+            if isinstance(event, bytes | bytearray):
+                # frames are immutable bytes (server.wire.Frame): keep it, no 2 MiB copy
+                frame = event if isinstance(event, bytes) else bytes(event)
+                self.note(frame=frame, surface=True, info=True)
+            else:
+                kind = event.get("type")
+                if kind in ("reset", "edit"):  # edit: the field goes on, on a new grid
+                    self.note(rebuild=True, path_event=None, info=True)
+                elif kind == "path":
+                    self.note(path_event=event)
+                elif kind == "robot":
+                    self.note(robot_event=event)
+                elif kind == "movers":
+                    self.note(movers=list(event.get("movers") or []))
+                elif kind == "reached":
+                    self.note(info=True, pause=we_play)
+                elif kind == "status":
+                    self.note(info=True)
+                elif kind == "error":
+                    self.note(message=str(event.get("detail", "")), info=True)
+                elif kind == "closed":  # deleted, evicted or the server stopping
+                    self.note(attach=True, want=None, info=True)
+        self.wake.set()

@@ -5,12 +5,12 @@ Every client gets its own view (viser's client-scoped scene and GUI), so two bro
 watch two different sessions. Events arrive from three sides -- the session's listener
 (any thread, with the session's lock held), viser's GUI and pointer callbacks (viser's
 thread pool) -- and all of them only record what changed (``_pending.Inbox``); one worker
-thread per view applies the changes to the scene at a bounded rate (newest frame wins).
-That keeps the listener instant, throttles big fields, and means only one thread ever
-touches the view's scene handles. The scene's parts live in their own modules: the field
-boxes (``_field_nodes``), the robot (``_walk_display``), clicks and drags (``_input``), and
-for a 3-D session the voxels, the wavefront shell and the robot in the volume
-(``_voxel_nodes``).
+thread per view applies the changes to the scene at a bounded rate (newest frame wins:
+``_refresh``). That keeps the listener instant, throttles big fields, and means only one
+thread ever touches the view's scene handles. The scene's parts live in their own modules:
+the field boxes (``_field_nodes``), the robot (``_walk_display``), clicks and drags
+(``_input``), the panel's info text (``_info``), and for a 3-D session the voxels, the
+wavefront shell and the robot in the volume (``_voxel_nodes``).
 """
 
 from __future__ import annotations
@@ -25,18 +25,17 @@ from neurofield.server.scene import _gui, _viser_private
 from neurofield.server.scene._actions import PanelActions
 from neurofield.server.scene._arm_display import ArmDisplay
 from neurofield.server.scene._field_nodes import FieldNodes
+from neurofield.server.scene._info import engine_line, info_text
 from neurofield.server.scene._input import PAINT_MODES, PointerInput
 from neurofield.server.scene._live_display import LiveDisplay
 from neurofield.server.scene._pending import Inbox, Pending
+from neurofield.server.scene._refresh import Refresh
 from neurofield.server.scene._voxel_nodes import VoxelNodes, VoxelWalkDisplay
 from neurofield.server.scene._walk_display import WalkDisplay
 
 log = logging.getLogger("neurofield.scene")
 
 LOOP_SECONDS = 1.0 / 50.0  # worker wake-up period while something animates
-COLOUR_SECONDS = 1.0 / 25.0  # at most 25 wavefront updates per second
-SURFACE_SECONDS = 0.08  # at least this between two height updates (12.5 a second)
-INFO_SECONDS = 0.25
 PARAMS_QUIET_SECONDS = 0.75  # panel follows outside param changes this long after a local one
 
 
@@ -80,7 +79,7 @@ class ClientView:
         self._backlog = Pending()  # recorded work not done yet (throttled updates)
         self._message = ""
         self._engine = ""  # which engine made the plan shown, and why (until the next reset)
-        self._last = {"colour": 0.0, "surface": 0.0, "info": 0.0}
+        self.refresh = Refresh(self.field, self.voxels, self.arm)  # throttled live updates
         self.actions = PanelActions(self)
         self._thread = threading.Thread(
             target=self._loop, name=f"scene-client-{client.client_id}", daemon=True
@@ -123,31 +122,7 @@ class ClientView:
     def _on_session_event(self, event) -> None:
         # Called with the session's lock held, from whatever thread caused the event:
         # only record it.
-        inbox = self.inbox
-        with inbox.lock:
-            if isinstance(event, bytes | bytearray):
-                # frames are immutable bytes (server.wire.Frame): keep it, no 2 MiB copy
-                frame = event if isinstance(event, bytes) else bytes(event)
-                inbox.note(frame=frame, surface=True, info=True)
-            else:
-                kind = event.get("type")
-                if kind in ("reset", "edit"):  # edit: the field goes on, on a new grid
-                    inbox.note(rebuild=True, path_event=None, info=True)
-                elif kind == "path":
-                    inbox.note(path_event=event)
-                elif kind == "robot":
-                    inbox.note(robot_event=event)
-                elif kind == "movers":
-                    inbox.note(movers=list(event.get("movers") or []))
-                elif kind == "reached":
-                    inbox.note(info=True, pause=self.actions.we_play)
-                elif kind == "status":
-                    inbox.note(info=True)
-                elif kind == "error":
-                    inbox.note(message=str(event.get("detail", "")), info=True)
-                elif kind == "closed":  # deleted, evicted or the server stopping
-                    inbox.note(attach=True, want=None, info=True)
-        inbox.wake.set()
+        self.inbox.record_event(event, we_play=self.actions.we_play)
 
     # -- pointer callbacks (viser's thread pool) -----------------------------------------
     def _click(self, event) -> None:
@@ -209,9 +184,9 @@ class ClientView:
         if todo.rebuild:
             todo.rebuild, todo.frame, todo.surface = False, None, False
             self._rebuild()
-            self._last["colour"] = self._last["surface"] = now
+            self.refresh.rebuilt(now)
         elif session is not None:
-            self._update_live(now)
+            self.refresh.live(todo, session, now)
         if todo.movers is not None:
             movers, todo.movers = todo.movers, None
             self.live.show_movers(movers)
@@ -225,55 +200,16 @@ class ClientView:
             _gui.show_params(self.controls, session.params)
         if path_event is not None:
             self._message = self.walker.start(path_event)
-            self._engine = _engine_line(path_event)
+            self._engine = engine_line(path_event)
             self.arm.start(path_event)
             todo.info = True
         self.arm.advance(dt, float(self.controls.speed.value))
         line = self.walker.advance(dt, float(self.controls.speed.value))
         if line is not None:
             self._message, todo.info = line, True
-        if todo.info and now - self._last["info"] >= INFO_SECONDS:
+        if todo.info and self.refresh.info_due(now):
             todo.info = False
-            self._last["info"] = now
             self._show_info()
-
-    def _update_live(self, now: float) -> None:
-        todo = self._backlog
-        if self.voxels.active:
-            self._update_volume(now)
-            return
-        shown = False
-        if todo.frame is not None and now - self._last["colour"] >= COLOUR_SECONDS:
-            frame, todo.frame = todo.frame, None
-            if self.field.show_frame(frame):
-                self._last["colour"] = now
-                shown = True
-        surface = todo.surface and now - self._last["surface"] >= SURFACE_SECONDS
-        if surface:
-            todo.surface = False
-            started = time.monotonic()
-            self.field.read_lta(self.session)
-            self.arm.show_lta(self.session)  # an arm session's torus
-            # Fields read in full (cost layers, noise): keep the read to a tenth of the
-            # time; the wavefront field's block maxima cost ~16 k blocks, not its cells.
-            self._last["surface"] = now + 10 * (time.monotonic() - started)
-            self.field.push_heights(self.session.start, self.session.goals)
-        elif shown:
-            self.field.push_colours()
-
-    def _update_volume(self, now: float) -> None:
-        """A 3-D session's live updates: the wavefront shell, then the LTA on the cut."""
-        todo = self._backlog
-        if todo.frame is not None and now - self._last["colour"] >= COLOUR_SECONDS:
-            frame, todo.frame = todo.frame, None
-            if self.voxels.show_frame(frame):
-                self._last["colour"] = now
-        if todo.surface and now - self._last["surface"] >= SURFACE_SECONDS:
-            todo.surface = False
-            started = time.monotonic()
-            self.voxels.read_lta(self.session)
-            self.voxels.push_colours()
-            self._last["surface"] = now + 10 * (time.monotonic() - started)
 
     # -- what the view shows -------------------------------------------------------------
     def _attach(self, session_id: str | None) -> None:
@@ -314,7 +250,7 @@ class ClientView:
             return
         event = planning.result_json(result)
         self._message = self.walker.start(event, finished=True)
-        self._engine = _engine_line(event)
+        self._engine = engine_line(event)
         self.arm.start(event, finished=True)
 
     def _refresh_options(self) -> None:
@@ -356,38 +292,6 @@ class ClientView:
         self.arm.show(session, self.field.layout, aim=aim)
 
     def _show_info(self) -> None:
-        session = self.session
-        if session is None:
-            text = "no session: create one on the page, with the API, or with the button"
-        else:
-            s = session.summary(rows=False)
-            reached = s.get("reached_tick")
-            size = "x".join(str(n) for n in s.get("shape") or (s["height"], s["width"]))
-            text = (
-                f"**{size}** tick {s['tick']}, {s['active_count']} active"
-                + (f", wave reached the start at tick {reached}" if reached is not None else "")
-                + (" (playing)" if s["playing"] else "")
-            )
-            layout = self.field.layout
-            if layout is not None and layout.factor > 1:
-                text += f"  \nshown in blocks of {layout.factor}x{layout.factor}"
-            volume = self.voxels.layout
-            if volume is not None:
-                text += f"  \nshowing z ≤ {self.voxels.top} of 0..{volume.depth - 1}"
-                if volume.factor > 1:
-                    text += f", in blocks of {volume.factor}³"
-            for warning in s.get("warnings") or ():
-                text += f"  \n**warning**: {warning}"
-        if self._message:
-            text += f"  \n{self._message}"
-        if self._engine:
-            text += f"  \n{self._engine}"
-        self.controls.info.content = text
-
-
-def _engine_line(event: dict) -> str:
-    """The panel's line on which engine planned and why (the plan's ``engine_reason``)."""
-    engine, reason = event.get("engine"), event.get("engine_reason")
-    if not engine:
-        return ""
-    return f"engine {engine}" + (f": {reason}" if reason else "")
+        self.controls.info.content = info_text(
+            self.session, self.field.layout, self.voxels, self._message, self._engine
+        )
