@@ -9,7 +9,7 @@ from neurofield.core.mapf import solve
 from neurofield.server.deps import grid_to_free
 from neurofield.server.errors import NotFound, error_responses
 from neurofield.server.offload import json_bytes, json_response, planned
-from neurofield.server.schemas_mapf import MapfRequest, MapfResponse
+from neurofield.server.schemas import MapfRequest, MapfResponse
 
 router = APIRouter(prefix="/api", tags=["mapf"])
 # core names agent i's cells starts[i] / goals[i]; the request calls them agents[i].start

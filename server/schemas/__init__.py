@@ -1,7 +1,7 @@
 """Every request and response body of the REST API (pydantic models), one module a
 resource as in ``routers/``: ``common`` (cells, goals, grids, metrics, noise, cost layers,
 parameters), ``plan``, ``sessions``, ``arm``, ``maps``, ``health`` (health and config) and
-``experiments``. Every name is importable from here.
+``experiments`` and ``mapf``. Every name is importable from here.
 
 Grids travel as ``{"rows": ["..#.", ...]}``: one string per row, ``.`` free, ``#`` or ``@``
 obstacle, all rows equally long. Cells travel as ``[row, col]`` with (0, 0) top-left.
@@ -70,6 +70,14 @@ from neurofield.server.schemas.health import (
     Limits,
     Range,
 )
+from neurofield.server.schemas.mapf import (
+    MAX_AGENTS,
+    MapfAgent,
+    MapfGrid,
+    MapfRequest,
+    MapfResponse,
+    MapfSolver,
+)
 from neurofield.server.schemas.maps import (
     ImportedMap,
     MapInfo,
@@ -108,6 +116,7 @@ from neurofield.server.schemas.sessions import (
 __all__ = [
     "ARM_EXAMPLE",
     "EXAMPLE_ROWS",
+    "MAX_AGENTS",
     "MAX_META_BYTES",
     "MAX_META_DEPTH",
     "MAX_STARTS",
@@ -147,6 +156,11 @@ __all__ = [
     "MapName",
     "MapOut",
     "MapPut",
+    "MapfAgent",
+    "MapfGrid",
+    "MapfRequest",
+    "MapfResponse",
+    "MapfSolver",
     "Metric",
     "MetricKernel",
     "MetricPreset",

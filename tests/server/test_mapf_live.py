@@ -13,7 +13,7 @@ import numpy as np
 import pytest
 from neurofield.core import paper_setup
 from neurofield.core.mapf import SOLVERS, read_instance, validate
-from neurofield.server.schemas_mapf import MapfSolver
+from neurofield.server.schemas import MapfSolver
 from serversupport import packed
 
 pytestmark = pytest.mark.slow

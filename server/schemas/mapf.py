@@ -1,4 +1,4 @@
-"""Request and response bodies of ``POST /api/mapf`` (pydantic only: a leaf module).
+"""Request and response bodies of ``POST /api/mapf`` (pydantic only).
 
 Cells travel as ``[row, col]`` with (0, 0) top-left; a path is a list of cells, one per
 tick, from the agent's start to its goal.
