@@ -10,7 +10,9 @@ session's edits through events (``_events.Hub``) rather than reading each other'
 - ``_robot.Robot`` and ``_movers.Movers``: the robot that walks the field and the moving
   obstacles it keeps out of the way of;
 - ``_planning.Planner``: ``core.plan`` on the session's world;
-- ``_ticker.Ticker``: the thread that plays a session (the event loop never ticks);
+- ``_ticker.Player`` and ``_ticker.Ticker``: whether a session plays, and the thread that
+  plays it (the event loop never ticks);
+- ``_summary``: a session as its REST JSON;
 - ``_manager.SessionManager``: all sessions, their limits and idle eviction;
 - ``_events``: the edits the parts react to, the listeners, and the lock long work hands
   over between chunks;

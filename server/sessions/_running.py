@@ -55,7 +55,9 @@ class Host(Protocol):
 
     def emit(self, event) -> None: ...
 
-    def finished(self, *, status: bool) -> None: ...
+    def status(self) -> dict: ...
+
+    def touch(self) -> None: ...
 
 
 class _Stale(Exception):
@@ -67,9 +69,10 @@ class RunningField:
     method runs with the session's ``lock`` held: the readers of the field's arrays take it
     themselves, :meth:`step` and :meth:`run` take it chunk by chunk."""
 
-    def __init__(self, field, *, lock: TurnLock, max_step_ticks: int) -> None:
+    def __init__(self, field, *, lock: TurnLock, listeners, max_step_ticks: int) -> None:
         self.field = field
         self.lock = lock
+        self._listeners = listeners  # the session's (_events.Listeners): they get the frames
         self.max_step_ticks = max_step_ticks
         self.reached_tick: int | None = None
         self.snapshot = NOTHING_FIRED
@@ -165,6 +168,15 @@ class RunningField:
             bits, count = self.field.active_packed()
             return wire.encode_packed_frame(self.tick, shape, bits), count
 
+    def publish(self, world: World, *, frame: bool) -> None:
+        """Take a snapshot; with ``frame`` also send the frame to the listeners."""
+        if frame and self._listeners:
+            data, count = self.frame(world.free.shape)
+            self.take_snapshot(world.start, count)
+            self._listeners.emit(data)
+        else:
+            self.take_snapshot(world.start)
+
     def take_snapshot(self, start, count: int | None = None) -> None:
         field = self.field
         if field is None:
@@ -201,7 +213,7 @@ class RunningField:
         version: int | None = None,
     ) -> None:
         """Run ``work(field) -> done`` under the lock until it is done, handing the lock
-        over between calls; the last call and ``host.finished`` share one hold. The work
+        over between calls; the last call and the frame it ends with share one hold. The work
         belongs to world ``version`` (default: the current one when it starts); a world
         that changed before the first call raises ``_Stale``, after it ``Interrupted``."""
         published = time.monotonic()
@@ -219,7 +231,10 @@ class RunningField:
                 elif host.world.version != version:
                     raise Interrupted(f"{what}: stopped, the session was changed meanwhile")
                 if work(self.field):
-                    host.finished(status=not host.playing if status is None else status)
+                    host.touch()
+                    self.publish(host.world, frame=True)
+                    if (not host.playing) if status is None else status:
+                        host.emit(host.status())
                     return
                 if time.monotonic() - published > PUBLISH_SECONDS:
                     self.take_snapshot(host.world.start)

@@ -4,8 +4,8 @@
   immutable value the session swaps whole; ``_world``'s functions check a change;
 - the running field (``_running.RunningField``): the ``core.NeuralField``, what readers see
   of it, and its steps and runs;
-- the robot (``_robot.Robot``), the movers (``_movers.Movers``) and the planner
-  (``_planning.Planner``).
+- the robot (``_robot.Robot``), the movers (``_movers.Movers``), the planner
+  (``_planning.Planner``) and the player (``_ticker.Player``: playing, fps, the ticker).
 
 A new world is published as an ``Edited`` event (``_events.Hub``): the robot, the movers
 and the planner react to it (a robot whose cell is gone is dropped, movers off a grid of
@@ -68,7 +68,9 @@ class Session:
         for part in (self.robot, self.movers, self._planner):
             self._hub.subscribe(part.on_edit)
         field = RunningField.build(world, world.free)
-        self._running = RunningField(field, lock=self.lock, max_step_ticks=max_step_ticks)
+        self._running = RunningField(
+            field, lock=self.lock, listeners=self._listeners, max_step_ticks=max_step_ticks
+        )
         self._running.take_snapshot(world.start)
         self.player = Player(self.tick_once, name=f"ticker-{session_id[:8]}")
         self.closed = False
@@ -137,11 +139,8 @@ class Session:
 
     # -- listeners (and what the parts and long work use, with the lock held) -----------
     def add_listener(self, fn: Listener, *, viewer: bool = False):
-        """Call ``fn(event)`` for every event; returns a function that removes it.
-
-        ``viewer=True`` counts the listener in ``viewers`` and keeps the session from
-        being evicted while it is attached (websocket viewers use it).
-        """
+        """Call ``fn(event)`` for every event; returns a function that removes it. A
+        ``viewer`` (websockets) counts in ``viewers``: the session is not evicted meanwhile."""
         with self.lock:
             entry = self._listeners.add(fn, viewer=viewer)
             self.touch()
@@ -156,23 +155,6 @@ class Session:
     def emit(self, event) -> None:
         """Send ``event`` to every listener (lock held: every listener sees one order)."""
         self._listeners.emit(event)
-
-    def publish(self, *, frame: bool) -> None:
-        """Take a snapshot; with ``frame`` also send the frame to the listeners."""
-        start = self._world.start
-        if frame and self._listeners:
-            data, count = self._running.frame(self.shape)
-            self._running.take_snapshot(start, count)
-            self._listeners.emit(data)
-        else:
-            self._running.take_snapshot(start)
-
-    def finished(self, *, status: bool) -> None:
-        """Long work is done: the frame to the listeners (and ``status`` with ``status``)."""
-        self.touch()
-        self.publish(frame=True)
-        if status:
-            self.emit(self.status())
 
     def touch(self) -> None:
         self.last_active = time.monotonic()
@@ -192,7 +174,7 @@ class Session:
                 self._swap(world)
                 self.touch()
                 self.emit(wire.edit_event(reason, self.summary(rows=False), **extra))
-                self.publish(frame=True)
+                self._running.publish(self._world, frame=True)
                 return
             field = running.field  # the numpy reference restarted itself on the new map
         self._swap(world)
@@ -212,7 +194,7 @@ class Session:
             self.player.stop()
         self.touch()
         self.emit(wire.reset_event(reason, self.summary(rows=False), **extra))
-        self.publish(frame=True)
+        self._running.publish(self._world, frame=True)
 
     def paint(self, cells: Iterable, obstacle: bool = True, *, cost: float | None = None) -> None:
         """Make ``cells`` (one index per axis) obstacles (or free), or give them ``cost`` in
@@ -221,10 +203,8 @@ class Session:
         inhibition below the bound: the numpy reference) restarts the wave (``reset``)."""
         with self.lock:
             self.check_open()
-            world = self._world
-            keep = [("start", world.start)] + [("goal", g) for g in world.goals]
-            keep.append(("robot", self.robot.cell))
-            new, arr = painted(world, cells, obstacle=obstacle, cost=cost, keep=keep)
+            robot = self.robot.cell
+            new, arr = painted(self._world, cells, obstacle=obstacle, cost=cost, robot=robot)
             what = {"obstacle": bool(obstacle)} if cost is None else {"cost": float(cost)}
             self._change("paint", new, follow=True, cells=arr, **what)
 
@@ -237,12 +217,10 @@ class Session:
         with self.lock:
             self.check_open()
             change = changed(self._world, max_cells=self.max_cells, **changes)
-            if change.follow:
-                self._change(change.reason, change.world, follow=True)
-                return
-            # core checks the params: build the field before anything changes
-            field = RunningField.build(change.world, self.movers.field_free(change.world))
-            self._change(change.reason, change.world, follow=False, field=field)
+            field = UNSET
+            if not change.follow:  # core checks the params: a field before anything changes
+                field = RunningField.build(change.world, self.movers.field_free(change.world))
+            self._change(change.reason, change.world, follow=change.follow, field=field)
 
     def inflate(self, **inflation) -> None:
         """The cost layer becomes the obstacles' inflation (``_world.inflated``: its radii,
@@ -307,7 +285,7 @@ class Session:
                 if moved:
                     self._movers_moved()
                 self.robot.tick(world, running.field, self.fps)
-                self.publish(frame=True)
+                self._running.publish(self._world, frame=True)
             except Exception as exc:  # never let the thread die silently
                 log.exception("session %s: tick failed", self.id)
                 self.player.stop()

@@ -133,10 +133,10 @@ def changed(
     return Change(world, reason, follow=alone and reason in ("goal", "cost"))
 
 
-def painted(world: World, cells, *, obstacle: bool, cost: float | None, keep) -> tuple:
+def painted(world: World, cells, *, obstacle: bool, cost: float | None, robot) -> tuple:
     """``(world, arr)``: ``world`` with ``cells`` made obstacles (or free), or with ``cost``
     painted into its cost layer (walls stay walls); ``arr`` the checked cells. An obstacle
-    may not cover a cell of ``keep`` (``(name, cell)`` pairs: the start, goals, robot)."""
+    may not cover the start, a goal or the ``robot``'s cell (None: no robot)."""
     arr = grids.check_cells(cells, world.free.shape)
     if cost is not None:
         layer = np.ones(world.free.shape) if world.cost is None else world.cost.copy()
@@ -144,6 +144,7 @@ def painted(world: World, cells, *, obstacle: bool, cost: float | None, keep) ->
         layer = costs.cost_from_json(layer, world.free.shape)
         return dataclasses.replace(world, cost=layer), arr
     if obstacle:
+        keep = [("start", world.start), *(("goal", g) for g in world.goals), ("robot", robot)]
         for name, cell in keep:
             if cell is not None and (arr == np.asarray(cell)).all(axis=1).any():
                 raise ValueError(
