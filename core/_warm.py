@@ -9,7 +9,8 @@ compile all of them on a busy machine, about a second to load them), so a server
 The calls below are ordinary public calls on tiny grids, one per kernel signature a user
 reaches: every metric preset with and without corner cutting (A*, jump point search, the
 BFS and both Dijkstras), whole-number and fractional cell costs, a periodic grid, a 3-D
-grid, and the field itself (what sessions tick).  Grid size does not change a signature,
+grid, multi-agent path finding (``core.mapf``: every solver, with both distance dtypes),
+and the field itself (what sessions tick).  Grid size does not change a signature,
 so the big grids users send find these kernels ready.
 """
 
@@ -23,8 +24,8 @@ from neurofield.core._constants import METRIC_PRESETS
 #: The groups of :func:`warm_up`, in the order a server needs them: ``plan``, what
 #: ``/api/plan`` and the page's plan button reach with their defaults (chebyshev and
 #: MovingAI's octile without corner cutting, path only or with the LTA); ``more``, the
-#: other metrics, cell costs, several goals, periodic and 3-D grids; ``field``, what a
-#: session ticks and streams.
+#: other metrics, cell costs, several goals, periodic and 3-D grids, MAPF (``/api/mapf``);
+#: ``field``, what a session ticks and streams.
 GROUPS = ("plan", "more", "field")
 
 
@@ -65,6 +66,21 @@ def _more_calls():
     cube = np.ones((3, 3, 3), dtype=bool)
     plan(cube, (0, 0, 0), (2, 2, 2), need_lta=False)
     plan(cube, (0, 0, 0), (2, 2, 2))
+    _mapf_calls()
+
+
+def _mapf_calls():
+    from neurofield.core.mapf import solve
+
+    free = _grid()
+    starts, goals = [(0, 0), (5, 5), (0, 5)], [(5, 5), (0, 0), (3, 0)]
+    for solver in ("lacam", "pibt"):
+        solve(free, starts, goals, solver=solver)
+    solve(free, starts[:2], goals[:2], solver="lacam*")  # two agents: its search ends soon
+    # 65,535 free cells or more: the distance fields are uint32, the kernels' other signature
+    wide = np.ones((256, 256), dtype=bool)
+    for solver in ("lacam", "pibt"):
+        solve(wide, [(0, 0), (0, 1)], [(0, 1), (0, 0)], solver=solver)
 
 
 def _field_calls():

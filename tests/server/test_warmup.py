@@ -32,7 +32,7 @@ _PROBE = textwrap.dedent(
     def signatures():
         out = {}
         for name, mod in list(sys.modules.items()):
-            if name.split(".")[0] not in ("core", "server"):
+            if not name.startswith(("neurofield.core", "neurofield.server")):
                 continue
             for key, value in vars(mod).items():
                 if isinstance(value, numba.core.dispatcher.Dispatcher):
@@ -75,6 +75,15 @@ _PROBE = textwrap.dedent(
         ok(c.post(f"/api/sessions/{sid}/step", json={"ticks": 5}))
         ok(c.post(f"/api/sessions/{sid}/run", json={}))
         ok(c.get(f"/api/sessions/{sid}/lta"))
+        agents = [{"start": [0, 0], "goal": [47, 47]}, {"start": [47, 47], "goal": [0, 0]}]
+        for solver in ("lacam", "lacam*", "pibt"):
+            ok(c.post("/api/mapf", json={"grid": {"rows": rows}, "agents": agents,
+                                         "solver": solver, "time_limit": 5}))
+        wide = ["." * 300] * 300  # 90,000 free cells: uint32 distance fields
+        swap = [{"start": [0, 0], "goal": [0, 1]}, {"start": [0, 1], "goal": [0, 0]}]
+        for solver in ("lacam", "pibt"):
+            ok(c.post("/api/mapf", json={"grid": {"rows": wide}, "agents": swap,
+                                         "solver": solver}))
     after = signatures()
     print(json.dumps({
         "new": sorted(k for k in after if after[k] != before.get(k, 0)),
@@ -96,6 +105,9 @@ def test_warm_up_compiles_every_kernel_the_first_requests_use():
         "neurofield.core._jps.jps_search",
         "neurofield.core._astar.astar_search",
         "neurofield.core._exact.bfs_hops",
+        "neurofield.core.mapf._fields._bfs_fields",
+        "neurofield.core.mapf._pibt.pibt_step",
+        "neurofield.core.mapf._pibt.pibt_run",
     ):
         assert kernel in compiled
 
