@@ -69,6 +69,7 @@ nav:
       - Python API: python.md
       - 3-D worlds and tori: nd.md
       - Costmaps, goals, many robots: costmaps.md
+      - "Fleets (MAPF)": mapf.md
       - Living maps: living.md
       - A planar arm: arm.md
       - Maps and the command line: maps.md
@@ -85,5 +86,6 @@ nav:
   - API reference:
       - neurofield.core: reference/core.md
       - neurofield.core.cspace: reference/cspace.md
+      - neurofield.core.mapf: reference/mapf.md
       - neurofield.core.maps: reference/maps.md
       - neurofield.server: reference/server.md

@@ -63,6 +63,9 @@ def test_the_api_reference_documents_every_public_name_of_core(site):
         assert f'id="neurofield.core.{name}"' in html, name
     cspace = (out / "reference" / "cspace.html").read_text()
     assert 'id="neurofield.core.cspace.PlanarArm"' in cspace
+    mapf = (out / "reference" / "mapf.html").read_text()
+    for name in ("solve", "validate", "distance_fields", "read_instance", "MapfResult"):
+        assert f'id="neurofield.core.mapf.{name}"' in mapf, name
     server = (out / "reference" / "server.html").read_text()
     assert 'id="neurofield.server.app.create_app"' in server
     # the docstrings themselves, not only the names
