@@ -4,10 +4,13 @@ timeline draws every agent on its path's cell at that tick, never two on one cel
 
 from __future__ import annotations
 
+from pathlib import Path
+
 import httpx
 import numpy as np
 import pytest
-from neurofield.core.mapf import validate
+from neurofield.core.mapf import read_instance, validate
+from neurofield.core.maps import format_rows
 
 pytestmark = pytest.mark.browser
 VIEW = {"width": 1400, "height": 900}
@@ -253,4 +256,43 @@ def test_an_unreachable_goal_is_the_servers_422_in_words(browser, live_server):
     assert "agents[0].goal" in message and "cannot be reached" in message
     assert page.get_attribute("#message", "data-kind") == "error"
     assert page.is_disabled("#btn-play") and page.is_disabled("#timeline")
+    assert page.errors == []
+
+
+def test_a_scenario_file_gives_its_first_n_agents_on_its_movingai_map(browser, live_server):
+    data = Path(__file__).resolve().parents[1] / "data" / "mapf"
+    scen = data / "random-32-32-20-random-1.scen"
+    free, inst = read_instance(data / "random-32-32-20.map", scen, agents=50)
+    r = httpx.put(
+        f"{live_server.url}/api/maps/random-32-32-20",
+        json={"grid": {"rows": format_rows(free)}},
+        timeout=30,
+    )
+    assert r.status_code in (200, 201), r.text
+    page = open_fleet_page(browser, live_server)
+    page.fill("#n-agents", "50")
+    # on the blank 24 x 24 grid the scenario does not fit: said, and no agent placed
+    page.set_input_files("#scen-file", str(scen))
+    page.wait_for_function("document.body.dataset.scenLoads === '1'")
+    assert "for a 32 × 32 map, this one is 24 × 24" in page.text_content("#message")
+    assert state(page)["agents"] == []
+
+    page.select_option("#map-select", "map:random-32-32-20")
+    page.wait_for_function("window.neurofieldFleet.state().mapName === 'random-32-32-20'")
+    page.set_input_files("#scen-file", str(scen))
+    page.wait_for_function("document.body.dataset.scenLoads === '2'")
+    agents = [
+        {"start": list(s), "goal": list(g)} for s, g in zip(inst.starts, inst.goals, strict=True)
+    ]
+    assert state(page)["agents"] == agents
+
+    s = solve(page)
+    assert s["body"] == {"map": "random-32-32-20", "agents": agents, "solver": "lacam",
+                         "time_limit": 5}  # fmt: skip
+    direct = post_mapf(live_server, s["body"])
+    assert s["plan"]["solved"] and direct["solved"]
+    for key in ("paths", "sum_of_costs", "makespan", "lower_bound", "gap", "nodes"):
+        assert s["plan"][key] == direct[key], key
+    validate(free, inst.starts, inst.goals, direct["paths"])
+    assert page.text_content("#fig-soc") == str(direct["sum_of_costs"])
     assert page.errors == []

@@ -5,6 +5,7 @@
 import { api } from "./api.js";
 import { agentColour } from "./colours.js";
 import { FleetModel } from "./model.js";
+import { parseScen } from "./scen.js";
 import { FleetView } from "./view.js";
 
 const $ = (id) => document.getElementById(id);
@@ -245,6 +246,19 @@ $("btn-random-agents").addEventListener("click", () =>
     say(`${model.agents.length} random agents`);
   }),
 );
+$("scen-file").addEventListener("change", async (e) => {
+  const file = e.target.files[0];
+  e.target.value = ""; // the same file again is a new choice
+  if (!file) return;
+  const text = await file.text();
+  guarded(() => {
+    const n = intInput("n-agents", 1, 4096);
+    model.scenarioAgents(parseScen(text, file.name), n);
+    instanceChanged();
+    say(`the first ${n} agents of ${file.name}`);
+  });
+  document.body.dataset.scenLoads = String(Number(document.body.dataset.scenLoads || 0) + 1);
+});
 $("btn-clear").addEventListener("click", () => {
   model.clearAgents();
   instanceChanged();

@@ -193,6 +193,20 @@ export class FleetModel {
     this.changed();
   }
 
+  // The first `n` agents of a parsed scenario (scen.js), checked against this grid.
+  scenarioAgents(scen, n) {
+    if (scen.height !== this.height || scen.width !== this.width) {
+      throw new Error(`the scenario is for a ${scen.height} × ${scen.width} map, this one is ${this.height} × ${this.width}`);
+    }
+    if (n > scen.agents.length) throw new Error(`N: the scenario has ${scen.agents.length} agents, ${n} were asked for`);
+    const agents = scen.agents.slice(0, n);
+    const bad = agents.findIndex((a) => !this.isFree(a.start) || !this.isFree(a.goal));
+    if (bad >= 0) throw new Error(`agent ${bad} of the scenario starts or ends on a wall of this map`);
+    this.agents = agents.map((a) => ({ start: [...a.start], goal: [...a.goal] }));
+    this.pending = null;
+    this.changed();
+  }
+
   // The POST /api/mapf body for this instance.
   body(solver, timeLimit) {
     const grid = this.mapName != null ? { map: this.mapName } : { grid: { rows: this.rows() } };
