@@ -250,8 +250,10 @@ def bench_memory(n, rows):
     _ = field.lta
     _, peak = tracemalloc.get_traced_memory()
     tracemalloc.stop()
-    state = sum(v.nbytes for v in vars(field).values() if isinstance(v, np.ndarray))
-    state += sum(v.nbytes for v in vars(field._bin).values() if isinstance(v, np.ndarray))
+    # the arrays of the field, its map, its engine and the kernel's state, each once
+    parts = (field, field._map, field._engine, field._engine.state)
+    arrays = {id(v): v for p in parts for v in vars(p).values() if isinstance(v, np.ndarray)}
+    state = sum(v.nbytes for v in arrays.values())
     rows.append((f"{n}²", "field state bytes per cell (binary path)", state / free.size, "", None))
     rows.append(
         (f"{n}²", "field peak traced bytes per cell (tracemalloc)", peak / free.size, "", None)

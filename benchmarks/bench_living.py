@@ -91,7 +91,7 @@ def case(name, new_free, new_goal, new_cost, old_free, goal, kw, cost):
     run_out(field, IncrementalDistance(old_free, goal, cost=cost, **kw).distance)
     t0 = time.process_time()
     field.edit(free=new_free, goal=new_goal, cost=new_cost)
-    purged = field._bin.purged
+    purged = field.purged
     ticks = 0
     while not field.settled:
         field.step()

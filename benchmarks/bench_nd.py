@@ -131,7 +131,8 @@ def bench_field(name, case, repeat, rows):
             t_field,
         )
     )
-    arrays = [field.free, field._lat.pfree, field._bin.rho, field._bin.order, field._lat.canon]
+    kernel = field._engine.state  # the wavefront kernel's arrays
+    arrays = [field.free, kernel.lat.pfree, kernel.rho, kernel.order, kernel.lat.canon]
     state = sum(a.nbytes for a in arrays)
     rows.append((name, "field arrays, bytes per cell", state / free.size, "report", None))
 

@@ -1,20 +1,25 @@
 """The oscillatory neural field: Eq. 4 (STA) and Eq. 5 (LTA), synchronous (docs/design.md §1).
 
-``reference_step`` is the literal numpy transcription of the two equations and the
-reference every fast path is tested against.  Grids of any ndim >= 1; the neighbourhood
-is the ``3**ndim - 1`` Moore cells, wrapped on periodic axes.
+:class:`NeuralField` checks its arguments, keeps its map (``core._field_map``) and runs on
+one engine chosen when it is made (``core._field_engine``): the numpy reference
+(``core._field_reference``, whose ``reference_step`` every fast path is tested against)
+or the compiled wavefront (``core._field_wave``).  Grids of any ndim >= 1; the
+neighbourhood is the ``3**ndim - 1`` Moore cells, wrapped on periodic axes.
 """
 
 from __future__ import annotations
 
 import numpy as np
 
-from ._constants import LTA_NOISE_MODELS, STATE_LTA_NOISE_MODELS, inhibition_bound, neighbour_count
-from ._coupling import coupling_masks, shifted
-from ._delays import OutputHistory, delay_arrays, delayed_lateral, max_delay
+from ._constants import LTA_NOISE_MODELS, inhibition_bound, neighbour_count
+from ._delays import max_delay
 from ._exact import hops_field
-from ._lattice import Lattice, check_periodic, moves
-from ._metrics import is_chebyshev, metric_kernel, move_costs
+from ._field_engine import FieldEngine, TickNoise
+from ._field_map import FieldMap, goals_on_free
+from ._field_reference import ReferenceEngine, reference_step
+from ._field_wave import WaveEngine
+from ._lattice import check_periodic
+from ._metrics import metric_kernel
 from ._validate import (
     check_bits,
     check_bool,
@@ -26,7 +31,6 @@ from ._validate import (
     check_goals,
     check_inhibition,
     check_int,
-    check_not_blocked,
     make_rng,
 )
 
@@ -40,6 +44,8 @@ __all__ = [
 ]
 
 IMPLEMENTATIONS = ("auto", "reference", "binary")
+#: the engine of each implementation (``core._field_engine``)
+ENGINES: dict[str, type[FieldEngine]] = {"reference": ReferenceEngine, "binary": WaveEngine}
 
 
 def tick_limit(n_free: int, max_delay: int = 1) -> int:
@@ -70,47 +76,28 @@ def period_two_holds(inhibition: float, disturbance: float, ndim: int) -> bool:
     return bool(np.all(goal <= 0.0) and np.all(other <= 0.0))
 
 
-def reference_step(
-    sta,
-    lta,
-    lam,
-    y,
-    inhibition,
-    masks,
-    sta_noise=None,
-    lta_noise=None,
-    *,
-    periodic=False,
-    lateral=None,
-):
-    """One synchronous tick of Eq. 4 and Eq. 5 (numpy, float STA); returns ``(sta, lta)``.
-
-    ``lam`` is the rate constant (1 free, 0 obstacle), ``y`` the disturbance array,
-    ``masks`` the coupling from :func:`coupling_masks` (built with the same ``periodic``).
-    ``sta_noise`` is added inside Eq. 4 on free neurons that are active, hear an active
-    neighbour or get the disturbance; ``lta_noise`` is added to Eq. 5 on free neurons.
-    ``lateral``, if given, is the neighbourhood sum ``sum_k D_k f_k`` over the neighbours
-    (the delayed outputs of the cost field, ``core._delays``); by default it is the coupled
-    neighbours' outputs now (``masks``), every delay one tick.
-    """
-    periodic = check_periodic(periodic, sta.shape)
-    f = (sta > 0).astype(np.float64)
-    if lateral is None:
-        lateral = np.zeros_like(sta)
-        for j, d in enumerate(moves(sta.ndim)):
-            lateral += np.where(masks[j], shifted(f, d, periodic), 0.0)
-    drive = lateral - inhibition * f  # sum over N_i of D_k f(x_k)
-    z = sta + lam * y + lam * drive
-    if sta_noise is not None:
-        # circuit noise rides on the neuron's input currents: a silent neighbourhood carries
-        # none (else any noise > 0 would fire every idle neuron, f being a step at 0)
-        driven = (y > 0) | (f > 0) | (lateral > 0)
-        z = z + lam * np.where(driven, sta_noise, 0.0)
-    new_sta = np.maximum(z, 0.0)  # G
-    new_lta = lta + np.abs((new_sta > 0).astype(np.float64) - f)
-    if lta_noise is not None:
-        new_lta = new_lta + lam * lta_noise
-    return new_sta, new_lta
+def choose_implementation(implementation, inhibition, disturbance, sta_noise_bits, ndim):
+    """``(implementation, warnings)``: the implementation to run (``"auto"`` resolved), and
+    why the field may not compute hop distances (``A`` below the period-2 bound)."""
+    implementation = check_choice(implementation, "implementation", IMPLEMENTATIONS)
+    holds = period_two_holds(inhibition, disturbance, ndim)
+    bound = inhibition_bound(ndim, disturbance)
+    binary_ok = holds and sta_noise_bits is None
+    if implementation == "binary" and not binary_ok:
+        raise ValueError(
+            f"implementation 'binary' needs inhibition >= {bound:g} (the period-2 bound "
+            "3^N - 1 + 2y) and no STA noise"
+        )
+    warnings: list[str] = []
+    if not holds:
+        where = "below" if inhibition < bound else "at (float rounding keeps it on)"
+        warnings.append(
+            f"inhibition: A = {inhibition:g} is {where} the period-2 bound "
+            f"3^{ndim} - 1 + 2y = {bound:g}; neurons can stay on and the LTA can be wrong"
+        )
+    if implementation == "auto":
+        implementation = "binary" if binary_ok else "reference"
+    return implementation, warnings
 
 
 class NeuralField:
@@ -203,158 +190,71 @@ class NeuralField:
         cost=None,
     ):
         obstacles = check_free(free)
-        self._obstacles = obstacles.copy()
-        self.cost = check_cost(cost, obstacles)
-        self.free = obstacles.copy() if self.cost is None else obstacles & np.isfinite(self.cost)
-        self.free.flags.writeable = False
-        self.goals = check_goals(goal, obstacles)
-        for i, g in enumerate(self.goals):
-            check_not_blocked(g, self.free, "goal" if len(self.goals) == 1 else f"goal[{i}]")
-        self.goal = self.goals[0]
-        self.shape = self.free.shape
-        self.ndim = self.free.ndim
-        self.kernel = metric_kernel(metric, self.ndim)
-        self.max_delay = max_delay(self.kernel, self.cost, self.free)
-        self._allowed = np.isfinite(move_costs(self.kernel))
-        # the paper's field: every move couples with a delay of one tick
-        self._delayed = not (is_chebyshev(self.kernel) and self.max_delay == 1)
-        self.inhibition = check_inhibition(inhibition, self.ndim)
+        cost = check_cost(cost, obstacles)
+        cells = obstacles if cost is None else obstacles & np.isfinite(cost)
+        goals = goals_on_free(check_goals(goal, obstacles), cells)
+        kernel = metric_kernel(metric, obstacles.ndim)
+        longest = max_delay(kernel, cost, cells)
+        self.inhibition = check_inhibition(inhibition, obstacles.ndim)
         self.disturbance = check_disturbance(disturbance)
         self.sta_noise_bits = check_bits(sta_noise_bits, "sta_noise_bits")
         self.lta_noise_bits = check_bits(lta_noise_bits, "lta_noise_bits")
         self.lta_noise_model = check_choice(lta_noise_model, "lta_noise_model", LTA_NOISE_MODELS)
         self.corner_cutting = check_bool(corner_cutting, "corner_cutting")
-        self.periodic = check_periodic(periodic, self.shape)
-        self._rng = make_rng(seed)
-        self.implementation = self._choose(implementation)
-        self._lat = Lattice(self.free, self.periodic, self.corner_cutting)
-        self._masks_cache = None
-        self._lam_cache = None
-        self._start()
-
-    def _start(self) -> None:
-        """The field at rest on its map (tick 0)."""
-        self.tick = 0
-        self._bin = self._compiled_state() if self.implementation == "binary" else None
-        if self._bin is None:
-            self._y = np.zeros(self.shape)
-            for g in self.goals:
-                self._y[g] = self.disturbance
-            self._sta = np.zeros(self.shape)
-            self._lta = np.zeros(self.shape)
-            self._reached = np.zeros(self.shape, dtype=bool)
-            self._history = OutputHistory(self.shape, self.max_delay) if self._delayed else None
-            self._delays_cache = None
-        self._lta_noisy = None  # binary path with state LTA noise: float LTA kept per tick
-        # after an edit of a noisy field: the noise part of the LTA (lta = clean + this)
-        self._noise_part = None
-
-    def _choose(self, implementation) -> str:
-        """The implementation to run, and ``warnings`` when the theorem's ``A`` is missing."""
-        implementation = check_choice(implementation, "implementation", IMPLEMENTATIONS)
-        holds = period_two_holds(self.inhibition, self.disturbance, self.ndim)
-        bound = inhibition_bound(self.ndim, self.disturbance)
-        binary_ok = holds and self.sta_noise_bits is None
-        if implementation == "binary" and not binary_ok:
-            raise ValueError(
-                f"implementation 'binary' needs inhibition >= {bound:g} (the period-2 bound "
-                "3^N - 1 + 2y) and no STA noise"
-            )
-        self.warnings: list[str] = []
-        if not holds:
-            where = "below" if self.inhibition < bound else "at (float rounding keeps it on)"
-            self.warnings.append(
-                f"inhibition: A = {self.inhibition:g} is {where} the period-2 bound "
-                f"3^{self.ndim} - 1 + 2y = {bound:g}; neurons can stay on and the LTA "
-                "can be wrong"
-            )
-        if implementation == "auto":
-            implementation = "binary" if binary_ok else "reference"
-        return implementation
-
-    def _compiled_state(self):
-        """The wavefront kernel's state: unit delays, or the bucket queue of delays."""
-        if not self._delayed:
-            from ._field_binary import BinaryState
-
-            return BinaryState(self._lat, list(self.goals), self.disturbance)
-        from ._field_cost import CostState
-
-        pcost = None
-        if self.cost is not None:
-            pcost = self._lat.pad(np.where(self.free, self.cost, 1.0), fill=1.0)
-        else:
-            pcost = np.ones(self._lat.size)
-        base = move_costs(self.kernel)[self._allowed]
-        return CostState(
-            self._lat,
-            list(self.goals),
-            self.disturbance,
-            base,
-            self._allowed,
-            pcost,
-            self.max_delay,
+        self.periodic = check_periodic(periodic, obstacles.shape)
+        self._noise = TickNoise(
+            make_rng(seed),
+            obstacles.shape,
+            self.sta_noise_bits,
+            self.lta_noise_bits,
+            self.lta_noise_model,
         )
+        self.ndim = obstacles.ndim
+        self.implementation, self.warnings = choose_implementation(
+            implementation, self.inhibition, self.disturbance, self.sta_noise_bits, self.ndim
+        )
+        self._engine_type = ENGINES[self.implementation]
+        fmap = FieldMap(
+            obstacles, cost, cells, goals, kernel, longest, self.periodic, self.corner_cutting
+        )
+        self._take(fmap)
+        self._engine = self._engine_type(fmap, self.disturbance, self.inhibition)
 
-    def _lam(self) -> np.ndarray:
-        """Rate constants lambda (1.0 free, 0.0 obstacle), built on first use."""
-        if self._lam_cache is None:
-            self._lam_cache = self.free.astype(np.float64)
-        return self._lam_cache
-
-    def _masks(self) -> np.ndarray:
-        """Who hears whom: the coupling, minus the moves the metric forbids."""
-        if self._masks_cache is None:
-            masks = coupling_masks(self.free, self.corner_cutting, periodic=self.periodic)
-            masks[~self._allowed] = False
-            self._masks_cache = masks
-        return self._masks_cache
-
-    def _delays(self) -> np.ndarray:
-        if self._delays_cache is None:
-            self._delays_cache = delay_arrays(self.kernel, self.cost, self._masks(), self.periodic)
-        return self._delays_cache
+    def _take(self, fmap: FieldMap) -> None:
+        """``fmap`` is the field's map from now on: its public attributes follow."""
+        self._map = fmap
+        self.free, self.cost, self.goals = fmap.free, fmap.cost, fmap.goals
+        self.goal = fmap.goals[0]
+        self.shape, self.kernel, self.max_delay = fmap.shape, fmap.kernel, fmap.max_delay
 
     # -- state ---------------------------------------------------------------------------
     @property
-    def _noisy(self) -> bool:
-        """The compiled field carries state LTA noise (its LTA is not the closed form)."""
-        return self._lta_noisy is not None or self._noise_part is not None
+    def tick(self) -> int:
+        """Ticks run since the field was at rest (a restart after :meth:`edit` sets it to 0)."""
+        return self._engine.tick
 
     @property
     def sta(self) -> np.ndarray:
         """Short-term activity x (float64 of the grid's shape, a copy)."""
-        return self._bin.sta() if self._bin is not None else self._sta.copy()
+        return self._engine.sta()
 
     @property
     def active(self) -> np.ndarray:
         """Outputs f(x) = x > 0 (bool of the grid's shape)."""
-        return self._bin.active() if self._bin is not None else self._sta > 0
+        return self._engine.active()
 
     @property
     def lta(self) -> np.ndarray:
         """Long-term activity w (float64 of the grid's shape): output toggles, plus state
         noise if any."""
-        if self._bin is None:
-            return self._lta.copy()
-        if self._lta_noisy is not None:
-            return self._lta_noisy.copy()
-        if self._noise_part is not None:
-            return self._bin.lta() + self._noise_part
-        return self._bin.lta()
+        return self._engine.lta()
 
     def active_packed(self) -> tuple[np.ndarray, int]:
         """``(np.packbits(self.active.ravel(), bitorder="little"), active count)``: the
         active map as the stream's frames carry it.  On the wavefront fast path it never
         reads the grid (each cell is packed once, when the wave reaches it), so a big
         field's frame costs a copy of its bits instead of a pass over every cell."""
-        if self._bin is not None:
-            from ._field_binary import BinaryState
-
-            if type(self._bin) is BinaryState:  # unit delays (not the delays' subclass)
-                return self._bin.active_packed()
-        active = self.active
-        return np.packbits(active.ravel(), bitorder="little"), int(np.count_nonzero(active))
+        return self._engine.active_packed()
 
     def lta_block_max(self, factor: int) -> np.ndarray:
         """float64 (ceil(H / factor), ceil(W / factor)) of a 2-D field: the largest LTA in
@@ -366,72 +266,29 @@ class NeuralField:
         factor = int(factor)
         if factor < 1:
             raise ValueError(f"factor: must be >= 1, got {factor}")
-        if self._bin is not None and not self._noisy:
-            return self._bin.lta_block_max(factor)
-        lta = np.maximum(self.lta, 0.0)
-        h, w = lta.shape
-        hd, wd = -(-h // factor), -(-w // factor)
-        padded = np.zeros((hd * factor, wd * factor))
-        padded[:h, :w] = lta
-        return padded.reshape(hd, factor, wd, factor).max(axis=(1, 3))
+        return self._engine.lta_block_max(factor)
 
     @property
     def reached(self) -> np.ndarray:
         """Neurons that have been active at least once (bool of the grid's shape)."""
-        return self._bin.reached() if self._bin is not None else self._reached.copy()
+        return self._engine.reached()
 
     def has_fired(self, cell) -> bool:
         """Whether the neuron at ``cell`` has been active at least once (cheap)."""
-        cell = tuple(cell)
-        if self._bin is not None:
-            return bool(self._bin.rho[self._lat.index(cell)] >= 0)
-        return bool(self._reached[cell])
+        return self._engine.has_fired(tuple(cell))
+
+    def lta_at(self, cell) -> float:
+        """The LTA of one neuron (cheap: no copy of the field)."""
+        return self._engine.lta_at(tuple(cell))
+
+    def lta_padded(self):
+        """``(lattice, flat padded LTA)`` for the engines (the binary path avoids a copy)."""
+        return self._map.lat, self._engine.lta_padded(self._map)
 
     # -- dynamics ------------------------------------------------------------------------
-    def _noise(self, bits, *, positive=False):
-        if bits is None:
-            return None
-        amp = 2.0 ** (-bits)
-        return self._rng.uniform(0.0 if positive else -amp, amp, size=self.shape)
-
     def step(self) -> None:
         """Advance one synchronous tick of Eq. 4 and Eq. 5."""
-        sta_noise = self._noise(self.sta_noise_bits)
-        lta_noise = None
-        if self.lta_noise_model in STATE_LTA_NOISE_MODELS:
-            positive = self.lta_noise_model == "state_positive"
-            lta_noise = self._noise(self.lta_noise_bits, positive=positive)
-        if self._bin is not None:
-            if lta_noise is None:
-                self._bin.step()
-            elif self._noise_part is not None:  # edited: the clean field plus its noise
-                self._bin.step()
-                self._noise_part += self._lam() * lta_noise
-            else:  # same float operations, in the same order, as reference_step
-                if self._lta_noisy is None:
-                    self._lta_noisy = np.zeros(self.shape)
-                self._bin.step_with_lta_noise(self._lta_noisy, self._lam(), lta_noise)
-        else:
-            lateral = None
-            if self._history is not None:  # conduction delays: what arrives now
-                self._history.push(self.tick, self._sta > 0)
-                lateral = delayed_lateral(
-                    self._history, self.tick, self._masks(), self._delays(), self.periodic
-                )
-            self._sta, self._lta = reference_step(
-                self._sta,
-                self._lta,
-                self._lam(),
-                self._y,
-                self.inhibition,
-                self._masks(),
-                sta_noise,
-                lta_noise,
-                periodic=self.periodic,
-                lateral=lateral,
-            )
-            self._reached |= self._sta > 0
-        self.tick += 1
+        self._engine.step(*self._noise.draw())
 
     def run(self, ticks: int) -> None:
         """Advance ``ticks`` ticks."""
@@ -440,14 +297,11 @@ class NeuralField:
 
     def is_active(self, cell) -> bool:
         """Whether the neuron at ``cell`` is active now."""
-        cell = tuple(cell)
-        if self._bin is not None:
-            return self._bin.is_active(self._lat.index(cell))
-        return bool(self._sta[cell] > 0)
+        return self._engine.is_active(tuple(cell))
 
     def tick_limit(self) -> int:
         """The default tick budget of :meth:`run_until_active`."""
-        return tick_limit(self._lat.n_free, self.max_delay)
+        return tick_limit(self._map.lat.n_free, self.max_delay)
 
     def run_until_active(self, cell, max_ticks=None) -> bool:
         """Tick until the neuron at ``cell`` is active (the paper's stop rule).
@@ -461,53 +315,14 @@ class NeuralField:
             return True
         if max_ticks is None:
             if self.sta_noise_bits is None:
-                sources = self._lat.indices(self.goals)
-                allowed = None if self._allowed.all() else self._allowed
-                hops = hops_field(self._lat, sources, allowed)
+                lat, allowed = self._map.lat, self._map.allowed
+                hops = hops_field(lat, lat.indices(self.goals), None if allowed.all() else allowed)
                 if hops[cell] < 0:
                     return False
             max_ticks = self.tick_limit()
         else:
             max_ticks = check_int(max_ticks, "max_ticks", minimum=0)
-        if self._bin is not None and self.lta_noise_bits is None:
-            self._bin.run_until(self._lat.index(cell), max_ticks)
-            self.tick = self._bin.tick
-            return self.is_active(cell)
-        for _ in range(max_ticks):
-            self.step()
-            if self.is_active(cell):
-                return True
-        return False
-
-    # -- a changing map (core._field_living) ------------------------------------------
-    @property
-    def settled(self) -> bool:
-        """Whether the field is the exact field of its map again after :meth:`edit`
-        (``lta = max(0, tick - D)``); always True for a field never edited."""
-        return True if self._bin is None else self._bin.settled
-
-    @property
-    def quiet(self) -> bool:
-        """Whether the wave can bring nothing new: settled, no wavefront left (so a neuron
-        that has not fired never will).  Only the compiled field knows; the reference
-        implementation answers False."""
-        if self._bin is None or self.tick == 0:
-            return False
-        b = self._bin
-        if self._delayed:
-            return not b.living and int(b.queued[0]) == 0
-        return not b.living and b.span[0] == b.span[1]
-
-    def lta_at(self, cell) -> float:
-        """The LTA of one neuron (cheap: no copy of the field)."""
-        cell = tuple(cell)
-        if self._bin is not None and self._lta_noisy is None:
-            r = int(self._bin.rho[self._lat.index(cell)])
-            clean = float(self.tick - r) if 0 <= r < self.tick else 0.0
-            return clean if self._noise_part is None else clean + float(self._noise_part[cell])
-        if self._bin is not None:
-            return float(self._lta_noisy[cell])
-        return float(self._lta[cell])
+        return self._engine.run_until_active(cell, max_ticks, self._noise)
 
     def climb(self, cell, *, avoid=None, aside=False):
         """The controller's step (generalised Eq. 7, ``core._controller``, without selection
@@ -521,34 +336,27 @@ class NeuralField:
         ``avoid`` (a set of cells, tuples) names cells not to step on (where a moving
         obstacle will be); ``aside=True`` takes the best coupled neighbour not avoided even
         if its LTA is not higher (stepping out of a mover's way)."""
-        cell = tuple(int(v) for v in cell)
-        lat = self._lat
-        p = lat.index(cell)
-        best, here = None, self.lta_at(cell)
-        if here <= 0.0 and not aside:
-            return None
-        base = move_costs(self.kernel)
-        top = -np.inf if aside else here - float(base[self._allowed].min())
-        for j, d in enumerate(moves(self.ndim)):
-            if not self._allowed[j]:
-                continue
-            q = p + int(lat.offsets[j])
-            if not lat.pfree[q]:
-                continue
-            sides = lat.side_offsets[lat.side_start[j] : lat.side_start[j + 1]]
-            if not all(lat.pfree[p + int(s)] for s in sides):
-                continue
-            m = tuple(
-                (v + dv) % n if wrap else v + dv
-                for v, dv, n, wrap in zip(cell, d, self.shape, self.periodic, strict=True)
-            )
-            if avoid is not None and m in avoid:
-                continue
-            step = float(base[j]) * (1.0 if self.cost is None else float(self.cost[m]))
-            value = self.lta_at(m) - step
-            if value > top:
-                best, top = m, value
-        return best
+        return self._map.best_move(cell, self._engine.lta_at, avoid=avoid, aside=aside)
+
+    # -- a changing map (core._field_living) ------------------------------------------
+    @property
+    def settled(self) -> bool:
+        """Whether the field is the exact field of its map again after :meth:`edit`
+        (``lta = max(0, tick - D)``); always True for a field never edited."""
+        return self._engine.settled
+
+    @property
+    def quiet(self) -> bool:
+        """Whether the wave can bring nothing new: settled, no wavefront left (so a neuron
+        that has not fired never will).  Only the compiled field knows; the reference
+        implementation answers False."""
+        return self._engine.quiet
+
+    @property
+    def purged(self) -> int:
+        """The neurons the last :meth:`edit` re-initialised where it followed the change
+        in place (0 before any edit, and for the reference implementation)."""
+        return self._engine.purged
 
     def edit(self, *, free=None, goal=None, cost=None) -> bool:
         """Change the map (``free``, the whole grid, same shape), the goal(s) and/or the cost
@@ -583,61 +391,9 @@ class NeuralField:
         >>> field.settled, field.lta.tolist()
         (True, [[15.0, 14.0, 11.0, 10.0, 9.0]])
         """
-        obstacles = self._obstacles if free is None else check_free(free)
-        if obstacles.shape != self.shape:
-            raise ValueError(f"free must have shape {self.shape}, got {obstacles.shape}")
-        cost = self.cost if cost is None else check_cost(cost, obstacles)
-        new_free = obstacles if cost is None else obstacles & np.isfinite(cost)
-        goals = self.goals if goal is None else check_goals(goal, obstacles)
-        for i, g in enumerate(goals):
-            check_not_blocked(g, new_free, "goal" if len(goals) == 1 else f"goal[{i}]")
-        longest = max_delay(self.kernel, cost, new_free)  # refuses what it cannot realise
-        new_free = new_free.copy()
-        new_free.flags.writeable = False
-        self._obstacles = obstacles.copy()
-        self.cost = cost
-        self.free = new_free
-        self.goals = goals
-        self.goal = goals[0]
-        self.max_delay = longest
-        self._lat = Lattice(self.free, self.periodic, self.corner_cutting)
-        self._masks_cache = None
-        self._lam_cache = None
-        delayed = not (is_chebyshev(self.kernel) and longest == 1)
-        if self._bin is None or self.tick == 0:  # at tick 0 the new map's field is at rest
-            self._delayed = delayed
-            self._start()
-            return self.tick == 0 and self._bin is not None
-        if self._lta_noisy is not None:  # from now on: the clean field plus its noise
-            self._noise_part = self._lta_noisy - self._bin.lta()
-            self._lta_noisy = None
-        from ._field_cost import CostState
-
-        if type(self._bin) is not CostState and not delayed:
-            self._bin.edit(self._lat, list(goals))
-        else:
-            pcost = self._lat.pad(
-                np.ones(self.shape) if cost is None else np.where(self.free, cost, 1.0), fill=1.0
-            )
-            pending = None
-            if type(self._bin) is not CostState:  # the first delay longer than one tick
-                base = move_costs(self.kernel)[self._allowed]
-                self._bin, pending = CostState.from_unit(self._bin, base, self._allowed, longest)
-            self._bin.edit(self._lat, list(goals), pcost, longest, pending)
-            self._delayed = True
-        if self._noise_part is not None:  # re-initialised neurons: w = 0, noise and all
-            lat = self._lat
-            inverse = np.full(lat.size, -1, dtype=np.int64)
-            inverse[lat.view(np.arange(lat.size)).ravel()] = np.arange(self.free.size)
-            flat = self._noise_part.reshape(-1)
-            flat[inverse[self._bin.last_purged]] = 0.0
-            self._noise_part[~self.free] = 0.0
-        return True
-
-    def lta_padded(self):
-        """``(lattice, flat padded LTA)`` for the engines (the binary path avoids a copy)."""
-        if self._bin is not None and not self._noisy:
-            return self._lat, self._bin.lta_padded()
-        flat = np.zeros(self._lat.size)
-        flat.reshape(self._lat.pshape)[self._lat.interior] = self.lta
-        return self._lat, flat
+        fmap = self._map.edited(free=free, goal=goal, cost=cost)
+        self._take(fmap)
+        if self._engine.edit(fmap):
+            return True
+        self._engine = self._engine_type(fmap, self.disturbance, self.inhibition)
+        return False

@@ -29,7 +29,7 @@ from __future__ import annotations
 import numba
 import numpy as np
 
-from ._closed_form import closed_form_active, closed_form_block_max_lta, closed_form_lta
+from ._closed_form import closed_form_active, closed_form_lta
 from ._exact import _sides_free
 from ._field_living import living_ticks, neighbourhoods, purge
 from ._lattice import Lattice
@@ -171,6 +171,9 @@ def sorted_unique(cells: np.ndarray, size: int) -> np.ndarray:
 class BinaryState:
     """Wavefront field state for :class:`NeuralField` (see the module docstring)."""
 
+    #: conduction delays longer than one tick (the bucket queue of ``core._field_cost``)
+    delays = False
+
     def __init__(self, lat: Lattice, goals, disturbance):
         # the lattice is built here from the field's arrays, never borrowed with a bound
         # method of the field: a field must be freed as soon as it is dropped (no cycle)
@@ -229,6 +232,11 @@ class BinaryState:
     def settled(self) -> bool:
         """Whether the field is the exact field of its map again (no edit being followed)."""
         return not self.living or self.calm >= 1
+
+    @property
+    def quiet(self) -> bool:
+        """No edit being followed and no wavefront left (once the wave has started)."""
+        return not self.living and self.span[0] == self.span[1]
 
     def edit(self, lat: Lattice, goals) -> None:
         """Take the new map ``lat`` (same shape) and goals; the two rules of
@@ -370,9 +378,7 @@ class BinaryState:
 
     def lta_block_max(self, factor: int) -> np.ndarray:
         """The largest LTA of each block (2-D): kept up to date from what changed since
-        the last read (``core._block_heights``) for unit delays, else one pass over rho."""
-        if type(self) is not BinaryState:  # the delays' subclass keeps no activation order
-            return closed_form_block_max_lta(self.rho, self.tick, self.lat, factor)
+        the last read (``core._block_heights``)."""
         heights = self._heights.get(factor)
         if heights is None:
             from ._block_heights import BlockHeights

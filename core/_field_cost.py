@@ -20,6 +20,7 @@ from __future__ import annotations
 import numba
 import numpy as np
 
+from ._closed_form import closed_form_block_max_lta
 from ._delay_ring import NONE, _link, _unlink
 from ._exact import _sides_free
 from ._field_binary import BinaryState, sorted_unique
@@ -194,6 +195,8 @@ class CostState(BinaryState):
     flat padded per-cell costs (finite on free cells); every ``base * cost`` is a whole
     number of ticks (checked by the field)."""
 
+    delays = True
+
     def __init__(self, lat: Lattice, goals, disturbance, base, allowed, pcost, max_delay):
         super().__init__(lat, goals, disturbance)
         self.rho = self.rho.astype(np.int64)
@@ -226,11 +229,26 @@ class CostState(BinaryState):
         self.tick += done
         return total + done
 
+    # -- reading: the closed forms (no activation order is kept here) --------------------
+    def active_packed(self) -> tuple[np.ndarray, int]:
+        """``(np.packbits(active.ravel(), bitorder="little"), active count)``."""
+        active = self.active()
+        return np.packbits(active.ravel(), bitorder="little"), int(np.count_nonzero(active))
+
+    def lta_block_max(self, factor: int) -> np.ndarray:
+        """The largest LTA of each block (2-D): one pass over rho."""
+        return closed_form_block_max_lta(self.rho, self.tick, self.lat, factor)
+
     # -- edits (core._field_living, the rules with delays) --------------------------------
     @property
     def settled(self) -> bool:
         """Whether the field is the exact field of its map again: no fast signal is due."""
         return not self.living or int(self.fast[0]) < self.tick
+
+    @property
+    def quiet(self) -> bool:
+        """No edit being followed and nothing queued to fire."""
+        return not self.living and int(self.queued[0]) == 0
 
     @classmethod
     def from_unit(cls, unit: BinaryState, base, allowed, max_delay) -> tuple[CostState, np.ndarray]:

@@ -94,6 +94,125 @@ REPAIR_STEP_MIN = 1024
 REPAIR_EARLY = 1.5
 
 
+class DistanceRepair:
+    """The distances ``g`` on one lattice and the two phases that repair them (module
+    docstring): the move tables, phase 1's scratch and phase 2's three queues.
+
+    The owner (:class:`IncrementalDistance`) changes the lattice's cells and the arrays
+    ``pcost`` (flat padded per-cell costs) and ``isgoal`` it hands in, then asks for a
+    :meth:`search` or a :meth:`repair`."""
+
+    def __init__(self, lat, kernel, pcost: np.ndarray, percell: bool, isgoal: np.ndarray):
+        self.lat = lat
+        self.kernel = kernel
+        costs = move_costs(kernel)
+        self.off, self.side_start, self.side_off = lat.table(np.isfinite(costs))
+        self.cost = np.ascontiguousarray(costs[np.isfinite(costs)])
+        # phase 1's neighbours: the Moore moves a cell or its neighbour may make (the
+        # reverse of Moore move d is move -1 - d), with the costs both ways
+        back = costs[::-1]
+        near = np.isfinite(costs) | np.isfinite(back)
+        self.nbr, self.nside_start, self.nside_off = lat.table(near)
+        self.fcost, self.bcost = costs[near].copy(), back[near].copy()
+        self.pcost = pcost
+        self.percell = percell
+        self.isgoal = isgoal
+        idx = np.int32 if lat.size < 2**31 else np.int64
+        self.ring = np.empty(lat.size, dtype=idx)
+        self.bnd = np.empty(lat.size, dtype=idx)
+        self.inq = np.zeros(lat.size, dtype=np.bool_)
+        self.seen = np.zeros(lat.size, dtype=np.int32)
+        self.stamp = 0
+        self._queues: dict[str, np.ndarray] = {}
+        # one move cost everywhere: phase 2 is a BFS
+        unit = uniform_cost(kernel)
+        self.unit = unit if unit is not None and not percell else None
+        self.g = np.zeros(0)
+
+    def _scratch(self, *names: str) -> tuple[np.ndarray, ...]:
+        """Phase 2's queue arrays (made when first needed; ``pos`` all -1, ``queued`` all
+        False between repairs)."""
+        size = self.lat.size
+        if names[0] not in self._queues:
+            for name in names:
+                if name == "queued":
+                    self._queues[name] = np.zeros(size, dtype=np.bool_)
+                else:
+                    self._queues[name] = np.full(size, -1, dtype=self.ring.dtype)
+        return tuple(self._queues[name] for name in names)
+
+    def search(self, sources: np.ndarray) -> None:
+        """Distances from scratch to the padded cells ``sources``, as ``exact_distance``
+        searches them (BFS, bucket or heap Dijkstra: the sums the repair adds), except that
+        equal non-whole move costs are added up (Dijkstra) rather than multiplied by the
+        hops.  Blocked cells (and the ghosts of non-periodic axes) hold -inf, the repair's
+        sentinel."""
+        lat = self.lat
+        unit = uniform_cost(self.kernel)
+        if unit is not None and unit != round(unit) and not self.percell:
+            tables = (self.off, self.side_start, self.side_off, self.cost)
+            common = (lat.pfree, lat.canon, lat.wrap)
+            self.g = dijkstra_heap(*common, *tables, sources, self.pcost, self.percell)
+        else:
+            pcost = self.pcost if self.percell else None
+            self.g = cost_field_padded(lat, sources, self.kernel, pcost)
+        _mark_blocked(self.g, lat.pfree)
+        self.inq.fill(False)
+
+    def queue(self, highest: float) -> tuple[str, float, float]:
+        """Phase 2's queue (module docstring): ``"bfs"``, ``"buckets"`` or ``"heap"``, with
+        the buckets' inverse width (0 if none; also what the seeds are sorted by) and the
+        dearest move, ``highest`` the dearest cost of a free cell."""
+        cmin = float(self.cost.min()) if self.cost.size else 1.0
+        cmax = float(self.cost.max()) * highest if self.cost.size else 1.0
+        if cmax > BUCKET_MAX_RATIO * cmin:
+            return "heap", 0.0, cmax
+        return "bfs" if self.unit is not None else "buckets", 1.0 / (cmin * (1.0 - 1e-6)), cmax
+
+    def repair(self, cells, added, highest, limit, early, step) -> tuple[int, int]:
+        """Phase 1 then phase 2 after the padded cells ``cells`` changed (``added``: the
+        goals new among them), phase 1 giving up past ``limit`` checks or a projection past
+        ``early`` (every ``step`` checks).  Returns ``(checks, settled)``: phase 1's
+        support checks (``-checks`` when it gave up) and the cells phase 2 settled (-1 when
+        it gave up or did not run)."""
+        lat = self.lat
+        self.stamp += 2  # phase 1 marks cells with stamp - 1, the seeds with stamp
+        if self.stamp >= np.iinfo(np.int32).max - 1:
+            self.seen.fill(0)
+            self.stamp = 2
+        common = (lat.pfree, lat.canon, lat.wrap)
+        # the hot kernels are compiled apart for a flat grid (canon None), without per-cell
+        # costs (pcost None) and with corner cutting (sides None): no such tests inside
+        bare = (lat.pfree, lat.canon if lat.wrap else None)
+        pcost = self.pcost if self.percell else None
+        moves = (self.off, self.side_start, self.side_off, self.cost)
+        sides = self.nside_off if self.nside_off.size else None
+        fast_sides = self.side_off if self.side_off.size else None
+        near = (self.nbr, self.fcost, self.bcost, self.nside_start, sides)
+        checks, _, nb = _raise(
+            *bare, lat.offsets, *near, pcost, self.isgoal, self.g, cells, self.ring,
+            self.inq, self.bnd, self.seen, self.stamp - 1, limit, early, step,
+            1.0 / (float(self.cost.min()) if self.cost.size else 1.0),
+        )  # fmt: skip
+        if checks < 0:
+            return checks, -1
+        queue, inv, cmax = self.queue(highest)
+        seeds = _seeds(
+            *common, lat.offsets, *moves, self.pcost, self.percell, self.g, cells, added,
+            self.bnd, nb, self.seen, self.stamp, inv,
+        )  # fmt: skip
+        if queue == "bfs":
+            fifo = (self.off, self.side_start, fast_sides, self.unit, self.g, seeds)
+            return checks, _lower_fifo(*bare, *fifo, self.ring)
+        if queue == "buckets":
+            lists = self._scratch("nxt", "prv", "queued")
+            fast = (self.off, self.side_start, fast_sides, self.cost, pcost, self.g)
+            return checks, _lower_buckets(*bare, *fast, seeds, inv, cmax, *lists)
+        heap = self._scratch("heap", "pos")
+        costs = (self.pcost, self.percell, self.g, seeds)
+        return checks, _lower_heap(*common, *moves, *costs, *heap)
+
+
 class IncrementalDistance:
     """The exact distance field to ``goal``, repaired in place after edits.
 
@@ -124,6 +243,14 @@ class IncrementalDistance:
     wasted : int
         The support checks the last :meth:`update` did before it gave up (0 if it did
         not, or gave up before checking any).
+    repair_step_min : int
+        The fewest support checks between two of those projections (default
+        :data:`REPAIR_STEP_MIN`; a small one makes a small map project, and give up early).
+    queue : str
+        Phase 2's queue for the current costs (``"bfs"``, ``"buckets"`` or ``"heap"``).
+
+    The defaults are the class's ``REPAIR_LIMIT``, ``REPAIR_STEP`` and ``REPAIR_STEP_MIN``
+    (the module's constants).
 
     Examples
     --------
@@ -146,6 +273,10 @@ class IncrementalDistance:
     [[4.0, 3.0, 2.0, 1.0, 0.0]]
     """
 
+    REPAIR_LIMIT = REPAIR_LIMIT
+    REPAIR_STEP = REPAIR_STEP
+    REPAIR_STEP_MIN = REPAIR_STEP_MIN
+
     def __init__(
         self, free, goal, *, metric="chebyshev", corner_cutting=True, periodic=False, cost=None
     ):
@@ -153,17 +284,7 @@ class IncrementalDistance:
         cost = check_cost(cost, obstacles)
         self.kernel = metric_kernel(metric, obstacles.ndim)
         cells = obstacles if cost is None else obstacles & np.isfinite(cost)
-        self._lat = check_lattice_args(cells, periodic, corner_cutting)
-        lat = self._lat
-        costs = move_costs(self.kernel)
-        self._off, self._side_start, self._side_off = lat.table(np.isfinite(costs))
-        self._cost = np.ascontiguousarray(costs[np.isfinite(costs)])
-        # phase 1's neighbours: the Moore moves a cell or its neighbour may make (the
-        # reverse of Moore move d is move -1 - d), with the costs both ways
-        back = costs[::-1]
-        near = np.isfinite(costs) | np.isfinite(back)
-        self._nbr, self._nside_start, self._nside_off = lat.table(near)
-        self._fcost, self._bcost = costs[near].copy(), back[near].copy()
+        self._lat = lat = check_lattice_args(cells, periodic, corner_cutting)
         self._percell = cost is not None
         self._pcost = NO_CELL_COST.copy() if cost is None else np.ones(lat.size)
         self._obstacles = obstacles.copy()
@@ -177,63 +298,16 @@ class IncrementalDistance:
         if self._percell:
             self._write_pcost()
         self.goals = self._check_goals(goal)
-        self._isgoal = np.zeros(lat.size, dtype=np.bool_)
-        self._isgoal[lat.indices(self.goals)] = True
-        idx = np.int32 if lat.size < 2**31 else np.int64
-        self._ring = np.empty(lat.size, dtype=idx)
-        self._bnd = np.empty(lat.size, dtype=idx)
+        isgoal = np.zeros(lat.size, dtype=np.bool_)
+        isgoal[lat.indices(self.goals)] = True
         self._changes = np.empty(lat.size, dtype=np.int64)
-        self._inq = np.zeros(lat.size, dtype=np.bool_)
-        self._seen = np.zeros(lat.size, dtype=np.int32)
-        self._stamp = 0
-        # one move cost everywhere: phase 2 is a BFS
-        unit = uniform_cost(self.kernel)
-        self._unit = unit if unit is not None and cost is None else None
-        self._search()
+        self._phases = DistanceRepair(lat, self.kernel, self._pcost, self._percell, isgoal)
+        self._phases.search(lat.indices(self.goals))
         self.popped = 0
         self.searched = True
-        self.repair_limit = REPAIR_LIMIT["bfs" if self._unit is not None else "dijkstra"]
+        self.repair_limit = REPAIR_LIMIT["bfs" if self._phases.unit is not None else "dijkstra"]
         self.wasted = 0
-        self._step_min = REPAIR_STEP_MIN  # (tests project after a few checks)
-
-    def _scratch(self, *names: str) -> tuple[np.ndarray, ...]:
-        """Phase 2's queue arrays (made when first needed; ``_pos`` all -1, ``_queued``
-        all False between repairs)."""
-        lat = self._lat
-        if not hasattr(self, names[0]):
-            for name in names:
-                if name == "_queued":
-                    setattr(self, name, np.zeros(lat.size, dtype=np.bool_))
-                else:
-                    setattr(self, name, np.full(lat.size, -1, dtype=self._ring.dtype))
-        return tuple(getattr(self, name) for name in names)
-
-    def _search(self) -> None:
-        """Distances from scratch, as ``exact_distance`` searches them (BFS, bucket or heap
-        Dijkstra: the sums the repair adds), except that equal non-whole move costs are
-        added up (Dijkstra) rather than multiplied by the hops.  Blocked cells (and the
-        ghosts of non-periodic axes) hold -inf, the repair's sentinel."""
-        lat = self._lat
-        sources = lat.indices(self.goals)
-        unit = uniform_cost(self.kernel)
-        if unit is not None and unit != round(unit) and not self._percell:
-            self._g = dijkstra_heap(
-                lat.pfree,
-                lat.canon,
-                lat.wrap,
-                self._off,
-                self._side_start,
-                self._side_off,
-                self._cost,
-                sources,
-                self._pcost,
-                self._percell,
-            )
-        else:
-            pcost = self._pcost if self._percell else None
-            self._g = cost_field_padded(lat, sources, self.kernel, pcost)
-        _mark_blocked(self._g, lat.pfree)
-        self._inq.fill(False)
+        self.repair_step_min = REPAIR_STEP_MIN
 
     # -- state ---------------------------------------------------------------------------
     @property
@@ -247,11 +321,11 @@ class IncrementalDistance:
 
     @property
     def distance(self) -> np.ndarray:
-        return np.abs(self._lat.unpad(self._g))  # blocked cells: -inf inside, inf outside
+        return np.abs(self._lat.unpad(self._phases.g))  # blocked cells: -inf inside, inf outside
 
     def distance_at(self, cell) -> float:
         """The distance of one cell (no copy of the field)."""
-        return abs(float(self._g[self._lat.index(tuple(cell))]))
+        return abs(float(self._phases.g[self._lat.index(tuple(cell))]))
 
     def _effective_free(self) -> np.ndarray:
         if self._cell_cost is None:
@@ -360,15 +434,11 @@ class IncrementalDistance:
             _wrap_ghosts(lat.pfree.reshape(lat.pshape), lat.periodic)
         return self._repair(changed, self.goals)
 
-    def _queue(self) -> tuple[str, float, float]:
-        """Phase 2's queue (module docstring): ``"bfs"``, ``"buckets"`` or ``"heap"``, with
-        the buckets' inverse width (0 if none; also what the seeds are sorted by) and the
-        dearest move."""
-        cmin = float(self._cost.min()) if self._cost.size else 1.0
-        cmax = float(self._cost.max()) * self._highest if self._cost.size else 1.0
-        if cmax > BUCKET_MAX_RATIO * cmin:
-            return "heap", 0.0, cmax
-        return "bfs" if self._unit is not None else "buckets", 1.0 / (cmin * (1.0 - 1e-6)), cmax
+    @property
+    def queue(self) -> str:
+        """Phase 2's queue for the current costs: ``"bfs"`` (every move costs the same),
+        ``"buckets"`` or ``"heap"`` (module docstring)."""
+        return self._phases.queue(self._highest)[0]
 
     def _repair(self, changed: np.ndarray, goals) -> int:
         """Repair after the cells ``changed`` (padded indices) changed and the goals became
@@ -381,8 +451,8 @@ class IncrementalDistance:
             new = lat.indices(goals)
             added = np.setdiff1d(new, old)
             edited += [np.setdiff1d(old, new), added]
-            self._isgoal[old] = False
-            self._isgoal[new] = True
+            self._phases.isgoal[old] = False
+            self._phases.isgoal[new] = True
             self.goals = goals
         cells = np.concatenate(edited).astype(np.int64)
         self.searched = False
@@ -395,52 +465,14 @@ class IncrementalDistance:
         big = np.iinfo(np.int64).max
         limit = big if limit >= 2**62 else int(limit)
         early = float(big) if early >= 2**62 else early
-        step = max(int(REPAIR_STEP * lat.n_free), self._step_min)
-        if 2 * cells.size > limit:  # each edited cell queues about two checks: search at once
-            self._search()
-            self.searched = True
-            self.popped = lat.n_free
-            return self.popped
-        self._stamp += 2  # phase 1 marks cells with stamp - 1, the seeds with stamp
-        if self._stamp >= np.iinfo(np.int32).max - 1:
-            self._seen.fill(0)
-            self._stamp = 2
-        common = (lat.pfree, lat.canon, lat.wrap)
-        # the hot kernels are compiled apart for a flat grid (canon None), without per-cell
-        # costs (pcost None) and with corner cutting (sides None): no such tests inside
-        bare = (lat.pfree, lat.canon if lat.wrap else None)
-        pcost = self._pcost if self._percell else None
-        moves = (self._off, self._side_start, self._side_off, self._cost)
-        sides = self._nside_off if self._nside_off.size else None
-        fast_sides = self._side_off if self._side_off.size else None
-        near = (self._nbr, self._fcost, self._bcost, self._nside_start, sides)
-        checks, _, nb = _raise(
-            *bare, lat.offsets, *near, pcost, self._isgoal, self._g, cells, self._ring,
-            self._inq, self._bnd, self._seen, self._stamp - 1, limit, early, step,
-            1.0 / (float(self._cost.min()) if self._cost.size else 1.0),
-        )  # fmt: skip
-        settled = -1
-        if checks < 0:
-            self.wasted = -checks
-        else:
-            queue, inv, cmax = self._queue()
-            seeds = _seeds(
-                *common, lat.offsets, *moves, self._pcost, self._percell, self._g, cells, added,
-                self._bnd, nb, self._seen, self._stamp, inv,
-            )  # fmt: skip
-            if queue == "bfs":
-                fifo = (self._off, self._side_start, fast_sides, self._unit, self._g, seeds)
-                settled = _lower_fifo(*bare, *fifo, self._ring)
-            elif queue == "buckets":
-                lists = self._scratch("_nxt", "_prv", "_queued")
-                fast = (self._off, self._side_start, fast_sides, self._cost, pcost, self._g)
-                settled = _lower_buckets(*bare, *fast, seeds, inv, cmax, *lists)
-            else:
-                heap = self._scratch("_heap", "_pos")
-                costs = (self._pcost, self._percell, self._g, seeds)
-                settled = _lower_heap(*common, *moves, *costs, *heap)
+        step = max(int(REPAIR_STEP * lat.n_free), self.repair_step_min)
+        checks, settled = 0, -1
+        # each edited cell queues about two checks: past the limit, search at once
+        if 2 * cells.size <= limit:
+            checks, settled = self._phases.repair(cells, added, self._highest, limit, early, step)
+            self.wasted = max(-checks, 0)
         if settled < 0:
-            self._search()
+            self._phases.search(lat.indices(self.goals))
             self.searched = True
             self.popped = lat.n_free
         else:

@@ -74,35 +74,16 @@ def _apply_cost(pcost, pfree, starts, length, cost_flat, out, n):
 
 
 @numba.njit(cache=True, nogil=True)
-def _raise(
-    pfree, canon, moore, nbr, fcost, bcost, side_start, side_off, pcost, isgoal,
-    g, edited, ring, inq, bnd, seen, stamp, limit, early, step, inv_step,
-):  # fmt: skip
-    """Phase 1 (module docstring): invalidate (``g = inf``) every cell left without
-    support.  ``g`` is -inf on blocked cells (so no test below needs ``pfree``).
-
-    One scan over a checked cell ``v``'s neighbours ``v + nbr[i]`` (the Moore moves ``v``
-    or its neighbour may make: ``fcost[i]`` the cost of ``v``'s move there, ``bcost[i]``
-    of the move back, inf if not allowed; ``side_start``/``side_off`` the cells on the
-    way of each, ``side_off`` None with corner cutting) finds at once whether one
-    supports it, which rely on it and which are valid.  The cells an invalidated cell
-    moves to that were valid then go to ``bnd``, each once (``seen`` set to ``stamp``):
-    those still valid at the end are phase 2's way back in.
-
-    Gives up past ``limit`` checks, or early: every ``step`` checks it projects the checks
-    still to come as if every cell queued carried its invalidation on out to the largest
-    distance on the map, a cell per ``1 / inv_step`` of distance (a cut region's front
-    moving outwards; the small fronts of boxes and scattered cells have mostly died out by
-    the first ``step``), and past ``early`` projected checks in all it gives up then.
-    Returns ``(checks, invalidated, len(bnd))``, or ``(-checks, 0, 0)`` when it gave up."""
+def _raise_start(pfree, canon, moore, side_off, pcost, g, edited, ring, inq):
+    """Phase 1's first queue, into ``ring`` from 0: the edited cells still valid (a removed
+    goal, a cost changed) and the valid neighbours of the edited cells that may have relied
+    on them (on their values before, or without corner cutting on moves past them).  Sets
+    ``g`` of the blocked edited cells to -inf and of the freed ones to inf (unreached until
+    phase 2).  Returns ``(tail, count)`` of the ring."""
     n = g.size
-    nn = nbr.size
     corner = side_off is not None  # None: corner cutting (compiled apart: no test below)
-    head = 0
     tail = 0
     count = 0
-    # the values the edited cells had: a blocked one's neighbours that relied on it (or,
-    # without corner cutting, on moves past it) are checked
     old = np.empty(edited.size)
     for i in range(edited.size):
         c = edited[i]
@@ -130,6 +111,60 @@ def _raise(
                 ring[tail] = k
                 tail = tail + 1 if tail + 1 < n else 0
                 count += 1
+    return tail, count
+
+
+@numba.njit(cache=True, nogil=True)
+def _largest(g):
+    """The largest finite distance (-1 if none)."""
+    gmax = -1.0
+    for q in range(g.size):
+        gq = g[q]
+        gmax = max(gmax, gq if gq < _INF else 0.0)
+    return gmax
+
+
+@numba.njit(cache=True, nogil=True)
+def _rest(g, ring, head, count, gmax):
+    """The distance the ``count`` cells queued from ``ring[head]`` still valid would carry
+    their invalidation out to ``gmax``, summed: phase 1's projection of its checks to come."""
+    n = g.size
+    rest = 0.0
+    p = head
+    for _ in range(count):
+        u = ring[p]
+        if 0.0 <= g[u] < _INF:
+            rest += gmax - g[u]
+        p = p + 1 if p + 1 < n else 0
+    return rest
+
+
+@numba.njit(cache=True, nogil=True)
+def _raise(
+    pfree, canon, moore, nbr, fcost, bcost, side_start, side_off, pcost, isgoal,
+    g, edited, ring, inq, bnd, seen, stamp, limit, early, step, inv_step,
+):  # fmt: skip
+    """Phase 1 (module docstring): invalidate (``g = inf``) every cell left without
+    support.  ``g`` is -inf on blocked cells (so no test below needs ``pfree``).
+
+    One scan over a checked cell ``v``'s neighbours ``v + nbr[i]`` (the Moore moves ``v``
+    or its neighbour may make: ``fcost[i]`` the cost of ``v``'s move there, ``bcost[i]``
+    of the move back, inf if not allowed; ``side_start``/``side_off`` the cells on the
+    way of each, ``side_off`` None with corner cutting) finds at once whether one
+    supports it, which rely on it and which are valid.  The cells an invalidated cell
+    moves to that were valid then go to ``bnd``, each once (``seen`` set to ``stamp``):
+    those still valid at the end are phase 2's way back in.
+
+    Gives up past ``limit`` checks, or early: every ``step`` checks it projects the checks
+    still to come as if every cell queued carried its invalidation on out to the largest
+    distance on the map, a cell per ``1 / inv_step`` of distance (a cut region's front
+    moving outwards; the small fronts of boxes and scattered cells have mostly died out by
+    the first ``step``), and past ``early`` projected checks in all it gives up then.
+    Returns ``(checks, invalidated, len(bnd))``, or ``(-checks, 0, 0)`` when it gave up."""
+    n = g.size
+    nn = nbr.size
+    head = 0
+    tail, count = _raise_start(pfree, canon, moore, side_off, pcost, g, edited, ring, inq)
     deps = np.empty(nn, dtype=np.int64)
     near = np.empty(nn, dtype=np.int64)
     checks = 0
@@ -151,17 +186,8 @@ def _raise(
         if checks == due:
             due += step
             if gmax < 0.0:  # the largest distance (once: phase 1 only lowers it)
-                for q in range(n):
-                    gq = g[q]
-                    gmax = max(gmax, gq if gq < _INF else 0.0)
-            rest = 0.0
-            p = head
-            for _ in range(count):
-                u = ring[p]
-                if 0.0 <= g[u] < _INF:
-                    rest += gmax - g[u]
-                p = p + 1 if p + 1 < n else 0
-            if checks + rest * inv_step > early:
+                gmax = _largest(g)
+            if checks + _rest(g, ring, head, count, gmax) * inv_step > early:
                 return -checks, 0, 0
         # branch-free: whether a neighbour supports v is a coin toss for the branch
         # predictor, and a mispredicted branch costs more than the scan

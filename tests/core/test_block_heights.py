@@ -7,7 +7,7 @@ from coresupport import grids, periodic_flags
 from hypothesis import given, settings
 from hypothesis import strategies as st
 from neurofield.core import NeuralField
-from neurofield.core._block_heights import EditedPlanes, dilate
+from neurofield.core._block_heights import EditedPlanes, dilate  # private, vs references
 from test_repair import apply, edits
 
 
@@ -99,8 +99,10 @@ def test_frames_after_edits_are_packbits_of_active_read_at_any_gaps(grid, corner
     field = NeuralField(free, goal, corner_cutting=corner_cutting, periodic=periodic)
     field.run(data.draw(st.integers(0, 15)))
     goals = [goal]
-    # small blocks too, so that reads miss blocks if the tracking is wrong
-    field._bin._edited_planes = EditedPlanes(field._bin, data.draw(st.sampled_from([3, 32])))
+    # small blocks too, so that reads miss blocks if the tracking is wrong (the private
+    # repacking checked against the closed form: no public knob sets its block size)
+    state = field._engine.state
+    state._edited_planes = EditedPlanes(state, data.draw(st.sampled_from([3, 32])))
     for _ in range(data.draw(st.integers(1, 5))):
         if data.draw(st.booleans()):
             goals = data.draw(st.sampled_from([[goal], [other], [goal, other]]))
@@ -124,7 +126,8 @@ def test_frames_on_a_torus_whose_side_is_not_a_multiple_of_the_block_follow_the_
     free = np.ones((1, 40), dtype=bool)
     field = NeuralField(free, (0, 1), corner_cutting=False, periodic=(False, True))
     field.run(1)
-    field._bin._edited_planes = EditedPlanes(field._bin, 3)
+    state = field._engine.state  # the private repacking, in blocks of 3 (see above)
+    state._edited_planes = EditedPlanes(state, 3)
     assert field.edit(free=free, goal=[(0, 1)])
     for ticks in (0, 3, 1, 1, 5):
         field.run(ticks)

@@ -12,7 +12,6 @@ from coresupport import cell_costs, grids, nd_cases
 from hypothesis import given, settings
 from hypothesis import strategies as st
 from neurofield.core import IncrementalDistance, NeuralField
-from neurofield.core._closed_form import closed_form_lta
 from test_repair import apply, edits
 
 from neurofield import core
@@ -26,6 +25,12 @@ def settle(field, limit):
     assert field.settled, "the field did not settle"
 
 
+def theorem_lta(d, n):
+    """The LTA after ``n`` ticks of a field whose neurons are ``d`` from the goal:
+    ``max(0, n - d)`` (0 where unreached, ``d`` inf)."""
+    return np.where(d < n, n - d, 0.0)
+
+
 def check_right(
     field, free, goal, corner_cutting=True, periodic=False, metric="chebyshev", cost=None
 ):
@@ -33,8 +38,7 @@ def check_right(
         free, goal, corner_cutting=corner_cutting, periodic=periodic, metric=metric, cost=cost
     )
     d = dist.distance
-    rho = np.where(np.isfinite(d), d, -1).astype(np.int64)
-    np.testing.assert_array_equal(field.lta, closed_form_lta(rho, field.tick))
+    np.testing.assert_array_equal(field.lta, theorem_lta(d, field.tick))
     fresh = NeuralField(
         free, goal, corner_cutting=corner_cutting, periodic=periodic, metric=metric, cost=cost
     )
@@ -55,8 +59,7 @@ def never_closer(field, free, goal, corner_cutting, periodic, metric, cost):
     d = IncrementalDistance(
         free, goal, corner_cutting=corner_cutting, periodic=periodic, metric=metric, cost=cost
     ).distance
-    rho = np.where(np.isfinite(d), d, -1).astype(np.int64)
-    assert (field.lta <= closed_form_lta(rho, field.tick)).all()
+    assert (field.lta <= theorem_lta(d, field.tick)).all()
 
 
 @settings(max_examples=150, deadline=None)
@@ -112,7 +115,7 @@ def test_a_wall_behind_the_wave_is_followed_in_a_few_ticks():
     field.run(60)  # the wave is over
     free[10, :30] = False  # a wall: every cell below it is farther now
     field.edit(free=free)
-    assert not field.settled and field._bin.purged > 0
+    assert not field.settled and field.purged > 0
     ticks = 0
     while not field.settled:
         field.step()
@@ -238,7 +241,7 @@ def test_a_cost_painted_behind_the_wave_is_followed_at_the_delays_speed():
     field.run(200)  # the wave is over
     cost[10:12, :25] = 4.0  # a slow band: everything below it is farther now
     assert field.edit(cost=cost)
-    assert not field.settled and field._bin.purged > 0
+    assert not field.settled and field.purged > 0
     ticks = 0
     while not field.settled:
         field.step()
@@ -389,7 +392,7 @@ def test_bad_edits_change_nothing():
 @settings(max_examples=60, deadline=None)
 @given(st.lists(st.integers(0, 499), max_size=300))
 def test_sorted_unique_is_np_unique(cells):
-    from neurofield.core._field_binary import sorted_unique
+    from neurofield.core._field_binary import sorted_unique  # private, against numpy's
 
     got = sorted_unique(np.asarray(cells, dtype=np.int64), 500)
     assert got.dtype == np.int64

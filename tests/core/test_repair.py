@@ -9,7 +9,11 @@ from coresupport import cell_costs, grids, kernels, nd_cases
 from hypothesis import given, settings
 from hypothesis import strategies as st
 from neurofield.core import METRIC_PRESETS, IncrementalDistance, exact_distance
-from neurofield.core._repair import REPAIR_LIMIT, REPAIR_STEP, REPAIR_STEP_MIN
+
+# the repair's tuning defaults, as the class publishes them
+REPAIR_LIMIT = IncrementalDistance.REPAIR_LIMIT
+REPAIR_STEP = IncrementalDistance.REPAIR_STEP
+REPAIR_STEP_MIN = IncrementalDistance.REPAIR_STEP_MIN
 
 
 @st.composite
@@ -60,7 +64,7 @@ def test_repaired_distances_equal_a_search_from_scratch(grid, metric, corner_cut
     # repairs that give up (limit 0: search at once; a small one: part way) or never do
     field.repair_limit = data.draw(st.sampled_from([*REPAIR_LIMIT.values(), 0.0, 0.05, math.inf]))
     # ... and ones projecting their first phase's total every few checks (early give-ups)
-    field._step_min = data.draw(st.sampled_from([REPAIR_STEP_MIN, 1, 5]))
+    field.repair_step_min = data.draw(st.sampled_from([REPAIR_STEP_MIN, 1, 5]))
     for mask, blocked in data.draw(edits(free.shape, [goal])):
         free = apply(free, mask, blocked, [goal])
         field.update(free=free)
@@ -248,8 +252,9 @@ def test_every_queue_repairs_mixed_edits_exactly(grid, queue, corner_cutting, da
         assert not field.searched
         want = exact_distance(free, goal, cost=cost, **kw)
         same(field.distance, want, exact=True)
-    expect = "buckets" if queue == "heap" and field._highest <= 64 else queue
-    assert field._queue()[0] == expect
+    highest = cost[free & np.isfinite(cost)].max(initial=1.0) if cost is not None else 1.0
+    expect = "buckets" if queue == "heap" and highest <= 64 else queue
+    assert field.queue == expect
 
 
 def test_freeing_a_cell_next_to_the_goal_lowers_the_way_behind_it():
