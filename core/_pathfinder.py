@@ -137,6 +137,12 @@ class PathFinder:
         self._landmarks = landmarks
 
     @property
+    def jump_tables(self) -> bool:
+        """Whether jump point search reads precomputed jump tables (maps up to
+        ``TABLE_MAX_CELLS`` cells; bigger ones scan for jump points)."""
+        return self._tables.shape[0] > 0
+
+    @property
     def landmarks(self) -> int:
         """Landmarks built so far (jump point search's heuristic uses them)."""
         return int(self._landmarks.shape[1])

@@ -9,10 +9,12 @@ import pytest
 from coresupport import cost_to_goal, grids, kernels, move_ok, nd_cases, preset_kernel
 from hypothesis import given, settings
 from hypothesis import strategies as st
-from neurofield.core import METRIC_PRESETS, metric_kernel, plan
+from neurofield.core import METRIC_PRESETS, metric_kernel, moves, plan
+
+# the compiled searches on the private padded lattice, checked against plain references
 from neurofield.core._astar import HEURISTIC_SLACK, _scratch, astar_path, heuristic_weights
 from neurofield.core._jps import jps_applies, jps_path
-from neurofield.core._lattice import Lattice, moves
+from neurofield.core._lattice import Lattice
 from neurofield.core._metrics import move_costs
 from test_plan import assert_legal, move_of
 

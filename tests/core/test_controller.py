@@ -8,15 +8,18 @@ from coresupport import grids, nd_cases
 from hypothesis import given, settings
 from hypothesis import strategies as st
 from neurofield.core import (
+    check_periodic,
     count_spurious_maxima,
     exact_distance,
     maxnet_winner,
     metric_kernel,
     plan,
 )
+
+# the compiled ascent checked against the Python controller it implements (Eq. 7)
 from neurofield.core._ascent_fast import ascend_compiled
 from neurofield.core._controller import ascend
-from neurofield.core._lattice import Lattice, check_periodic
+from neurofield.core._lattice import Lattice
 from neurofield.core._metrics import move_costs
 
 

@@ -5,7 +5,7 @@ import importlib
 
 import pytest
 
-MODULES = [
+MODULES = [  # the modules whose docstrings hold examples (private ones too)
     "neurofield.core._constants",
     "neurofield.core._lattice",
     "neurofield.core._closed_form",

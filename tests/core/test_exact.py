@@ -8,7 +8,9 @@ import pytest
 from coresupport import cost_to_goal, grids, hop_distance, kernels, nd_cases, preset_kernel
 from hypothesis import given, settings
 from hypothesis import strategies as st
-from neurofield.core import METRIC_PRESETS, exact_distance, metric_kernel
+from neurofield.core import METRIC_PRESETS, check_periodic, exact_distance, metric_kernel
+
+# the compiled searches on the private padded lattice, each checked against a reference
 from neurofield.core._exact import (
     NO_CELL_COST,
     bfs_hops,
@@ -16,7 +18,7 @@ from neurofield.core._exact import (
     dijkstra_heap,
     hops_field,
 )
-from neurofield.core._lattice import Lattice, check_periodic
+from neurofield.core._lattice import Lattice
 from neurofield.core._metrics import move_costs
 
 SETTINGS = settings(max_examples=40, deadline=None)

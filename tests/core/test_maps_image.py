@@ -247,7 +247,7 @@ def test_postscript_never_reaches_pillows_eps_plugin(tmp_path):
 def test_no_pillow_plugin_outside_the_allow_list_is_even_asked(monkeypatch):
     # Every plugin Pillow would try (its accept test, then its parser) is replaced by a spy:
     # a file of any other format, named or not, must be refused without one being consulted.
-    from neurofield.core.maps._image import IMAGE_FORMATS
+    from neurofield.core.maps._image import IMAGE_FORMATS  # the private allow-list itself
 
     Image.init()
     asked: list[str] = []

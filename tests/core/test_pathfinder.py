@@ -11,6 +11,8 @@ from coresupport import cost_to_goal, grids, kernels, nd_cases, periodic_flags, 
 from hypothesis import given, settings
 from hypothesis import strategies as st
 from neurofield.core import METRIC_PRESETS, PathFinder, metric_kernel, plan
+
+# private kernels, each checked against its reference below
 from neurofield.core._jps import jps_run, jump_tables, landmark_slack
 from neurofield.core._lattice import Lattice
 from neurofield.core._pathfinder import build_landmarks
@@ -136,13 +138,14 @@ def test_maps_too_big_for_jump_tables_or_landmarks_scan_and_get_the_same_paths(m
     monkeypatch.setattr(pathfinder, "TABLE_MAX_CELLS", 0)
     monkeypatch.setattr(pathfinder, "LANDMARK_MAX_CELLS", 0)
     scanning = PathFinder(free, metric="octile", corner_cutting=False)
-    assert scanning._tables.shape[0] == 0 and not scanning._auto
+    assert with_tables.jump_tables and not scanning.jump_tables
     for s in scenarios:
         a, b = scanning.plan(s.start, s.goal), with_tables.plan(s.start, s.goal)
         same_result(a, b)
         same_result(
             a, plan(free, s.start, s.goal, metric="octile", corner_cutting=False, engine="astar")
         )
+    assert scanning.landmarks == 0  # too big for landmarks: none built on the way
 
 
 @settings(max_examples=50, deadline=None)

@@ -242,7 +242,7 @@ def test_core_constants_load_without_numba_or_numpy():
 )
 def test_the_plain_int_cell_check_agrees_with_the_general_one(r, c, as_list, allow_blocked):
     # (r, c) of plain ints takes check_cell's short path; numpy ints take the general one
-    from neurofield.core._validate import check_cell, check_goals
+    from neurofield.core import check_cell, check_goals
 
     cell = [r, c] if as_list else (r, c)
     general = (np.int64(r), np.int64(c))
