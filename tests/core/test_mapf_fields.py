@@ -8,7 +8,7 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 from neurofield.core.mapf import distance_fields
-from neurofield.core.mapf._fields import field_dtype
+from neurofield.core.mapf._fields import field_dtype  # private: its dtype threshold
 
 
 def manhattan_hops(free, goal) -> np.ndarray:
