@@ -71,7 +71,7 @@ def neural_fields(free: np.ndarray, graph: Graph, goals: np.ndarray) -> np.ndarr
     The field is run until its wave has died out (``NeuralField.quiet``); a neuron then
     holds ``lta = tick - D`` (D its hop distance, 4-connected) and an unreached one 0.
     """
-    from neurofield.core import NeuralField
+    from neurofield.core._field import NeuralField
 
     dtype = field_dtype(graph.size)
     out = np.empty((len(goals), graph.size), dtype=dtype)

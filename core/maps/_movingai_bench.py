@@ -51,11 +51,11 @@ def bench_movingai_scen(
     dict with ``map``, ``scenarios`` (run), ``of`` (in the file), ``matches``, ``mean_ms``
     and ``p99_ms`` per query, and ``mismatches`` (line, start, goal, ours, printed).
     """
-    from neurofield.core import (  # the engines measured (core's front door)
-        PathFinder,
-        exact_distance,
-        plan,
-    )
+    # the engines measured, from their own modules (the package's front door would make
+    # core -> maps -> core a circle)
+    from neurofield.core._exact import exact_distance
+    from neurofield.core._pathfinder import PathFinder
+    from neurofield.core._plan import plan
 
     map_path = _map_for(scen_path)
     free = read_movingai_map(map_path)
