@@ -75,6 +75,7 @@ nav:
       - Maps and the command line: maps.md
       - The page: page.md
       - The 3-D scene: scene.md
+      - The demo without an install: demo.md
   - REST and websocket: rest.md
   - Design and contracts: design.md
   - The paper:

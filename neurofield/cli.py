@@ -19,6 +19,7 @@ SUBCOMMANDS = {
     "plan": ("neurofield._plan", "plan a path on a map file and print it"),
     "bench": ("neurofield._bench", "benchmark runners (e.g. `bench movingai DIR`)"),
     "reproduce": ("neurofield._reproduce", "regenerate the paper's figures and report"),
+    "export-demo": ("neurofield._export_demo", "write the no-install demo (static files)"),
 }
 
 
