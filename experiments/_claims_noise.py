@@ -163,26 +163,37 @@ def _scaling_basis(s: dict) -> str:
     )
 
 
+def _p_spurious(s: dict, model: str) -> str:
+    """The exact binomial bound at ``bits_free`` in words (largest over the run lengths)."""
+    rows = [r for r in s["noise_scaling"]["rows"] if r["model"] == model]
+    runs = min(r["runs"] for r in rows)
+    return f"{max(r['p_spurious_hi'] for r in rows):.2%} (0 of {runs} runs)"
+
+
 def _scaling_claim(s: dict) -> dict:
     st, pos, ro = (_fit(s, m) for m in ("state", "state_positive", "readout"))
     pos_med = _fit(s, "state_positive", "bits_median")
+    st_med = _fit(s, "state", "bits_median")
+    pos_q, st_q = _fit(s, "state_positive", "bits_p99"), _fit(s, "state", "bits_p99")
     return {
         "figure": "noise_scaling",
         "paper": "(not in the paper) Where do the paper's 3 bits come from, and why does the "
         "`state` model need more on the demo map?",
         "measured": (
-            f"bits_free grows like {st['slope']:.2f} [{st['slope_lo']:.2f}, "
-            f"{st['slope_hi']:.2f}] bits per doubling of the run length under `state` and "
-            f"{pos['slope']:.2f} [{pos['slope_lo']:.2f}, {pos['slope_hi']:.2f}] under "
-            f"`state_positive` (prediction 1/2 plus a small extreme-value term); "
-            f"`state_positive` needs {pos['offset_to_state']:.2f} "
-            f"[{pos['offset_to_state_lo']:.2f}, {pos['offset_to_state_hi']:.2f}] bits less "
+            f"The worst run's bits (bits_free) grow like {_ci(st, 'slope')} bits per doubling "
+            f"of the run length under `state` and {_ci(pos, 'slope')} under `state_positive`, "
+            f"the median run's like {_ci(st_med, 'slope')} and {_ci(pos_med, 'slope')} "
+            f"(prediction 1/2 plus a small extreme-value term, larger for one run); "
+            f"`state_positive` needs {_ci(pos, 'offset_to_state')} bits less "
             f"(prediction: exactly 1); `readout` stays at {f(ro['bits_at_paper_ticks'])}"
             f" bits (slope {ro['slope']:.2f}; bound: < 1 always). The paper's positive noise "
             f"needs exactly 3 bits for runs of {_ticks_at_3(s, pos)} ticks (no spurious maximum "
             f"in any run) to {_ticks_at_3(s, pos_med)} ticks (in a typical run); the 81-tick "
-            f"demo run needs {_ci(pos, 'bits_at_paper_ticks', 1)} "
-            f"(`state`: {_ci(st, 'bits_at_paper_ticks', 1)})."
+            f"demo run needs {_ci(pos, 'bits_at_paper_ticks', 1)} bits for no spurious maximum "
+            "in any run (there a run has one with probability at most "
+            f"{_p_spurious(s, 'state_positive')}, exact binomial 95 % bound) and "
+            f"{_ci(pos_q, 'bits_at_paper_ticks', 1)} for 99 % of the runs (`state`: "
+            f"{_ci(st, 'bits_at_paper_ticks', 1)} and {_ci(st_q, 'bits_at_paper_ticks', 1)})."
         ),
         "basis": _scaling_basis(s),
         "verdict": "explains the 3 bits: positive per-tick noise on a short run",
@@ -193,7 +204,8 @@ def _analog_claim(s: dict) -> dict:
     summary = analog_summary(s["analog"]["rows"], s["analog"]["threshold"])
     thetas = theta_summary(s["analog"]["rows"], s["config"])
     theta_text = _theta_sentence(thetas, s["analog"]["threshold"])
-    parts = [f"A = {a:g}: {f(v)}" for a, v in summary["spread_ok"].items()]
+    parts = _spread_text(summary["spread_by_leak"])
+    lta_parts = _spread_text(summary["lta_spread_by_leak"])
     noise = "; ".join(
         f"{f(v)} full-scale bits with leak {leak:g}" for leak, v in summary["noise_ok"].items()
     )
@@ -203,7 +215,9 @@ def _analog_claim(s: dict) -> dict:
         "implementations; analog dynamic ranges are at most 6 to 8 bits.",
         "measured": (
             f"Largest mismatch spread at which the robot reaches the goal in >= {SUCCESS:.0%} "
-            f"of runs (exact registers, no noise): {', '.join(parts)}. Ungated noise (A = 18, "
+            f"of runs (exact registers, no noise): {parts}; at which the LTA is also the ideal "
+            f"field's in >= {SUCCESS:.0%} of runs: {lta_parts}{_arrives_wrong(s)}. Ungated "
+            "noise (A = 18, "
             f"no mismatch, exact registers) needs {noise}. Registers: the STA needs "
             f"{f(summary['register_ok'].get('sta'))} bits, the LTA "
             f"{f(summary['register_ok'].get('lta'))} bits (it must count the ~81 toggles). "
@@ -220,6 +234,39 @@ def _analog_claim(s: dict) -> dict:
         "and noise seeds per setting; runs until the robot fires (ideally 81 ticks)",
         "verdict": summary["verdict"] + _theta_verdict(thetas, s["analog"]["threshold"]),
     }
+
+
+def _spread_text(by_leak: dict) -> str:
+    """``leak 0: A = 10: 0, A = 12: 0.05, ...; leak 0.1: ...``."""
+    return "; ".join(
+        f"leak {leak:g}: " + ", ".join(f"A = {a:g}: {f(v)}" for a, v in per_a.items())
+        for leak, per_a in by_leak.items()
+    )
+
+
+def _arrives_wrong(s: dict) -> str:
+    """The cell where the two criteria part most: the robot arrives, the LTA is wrong."""
+    rows = [
+        r
+        for r in s["analog"]["rows"]
+        if r["register"] == "both"
+        and r.get("threshold", s["analog"]["threshold"]) == s["analog"]["threshold"]
+        and r["sta_bits"] is None
+        and r["noise_bits"] is None
+        and r["success_rate"] >= SUCCESS
+        and "lta_right_rate" in r
+    ]
+    if not rows:
+        return ""
+    r = min(rows, key=lambda r: (r["lta_right_rate"], r["leak"], -r["inhibition"]))
+    if r["lta_right_rate"] >= SUCCESS:
+        return ""
+    right = round(r["lta_right_rate"] * r["runs"])
+    return (
+        f" (at A = {r['inhibition']:g}, leak {r['leak']:g}, spread {r['spread']:g} the robot "
+        f"arrives in {r['success_rate']:.0%} of runs but the LTA is right in only {right} of "
+        f"{r['runs']}: the robot needs an LTA that ascends to the goal, not the ideal one)"
+    )
 
 
 def _or_none(v) -> str:
@@ -337,17 +384,29 @@ def _bits_key(b):
     return math.inf if b is None else b
 
 
+def _tolerated(ok: set, spreads: list[float]) -> float | None:
+    """The largest spread up to which every spread of the grid is in ``ok`` (None: not 0)."""
+    best = None
+    for sp in spreads:
+        if sp not in ok:
+            break
+        best = sp
+    return best
+
+
 def _real_ranges(both: list[dict], a: float) -> dict[float, list[str]]:
     """Per leak, the (register, noise) pairs within 6-8 bits that work at ``A = a``.
 
-    "Works" means success >= SUCCESS with mismatch 0.05 (robust) or at least without
-    mismatch (marked "no mismatch").
+    "Works" means success >= SUCCESS up to mismatch 0.05 (robust) or at least without
+    mismatch; a pair that works only below 0.05 says up to which spread ("up to mismatch
+    0.02", "no mismatch" when only at 0).
     """
+    spreads = sorted({r["spread"] for r in both})
     out: dict[float, list[str]] = {}
     for leak in sorted({r["leak"] for r in both}):
         pairs = []
         for bits in (6, 7, 8):
-            robust, clean = [], []
+            robust, weak = [], {}
             for noise in (6.0, 7.0, 8.0):
                 ok = {
                     r["spread"]
@@ -358,16 +417,17 @@ def _real_ranges(both: list[dict], a: float) -> dict[float, list[str]]:
                     and r["noise_bits"] == noise
                     and r["success_rate"] >= SUCCESS
                 }
-                if {0.0, 0.05} <= ok:
+                upto = _tolerated(ok, spreads)
+                if upto is not None and upto >= 0.05:
                     robust.append(f"{noise:g}")
-                elif 0.0 in ok:
-                    clean.append(f"{noise:g}")
+                elif upto is not None:
+                    weak.setdefault(upto, []).append(f"{noise:g}")
             if robust:
                 pairs.append(f"{bits}-bit registers with {' or '.join(robust)}-bit noise")
-            if clean:
-                pairs.append(
-                    f"{bits}-bit registers with {' or '.join(clean)}-bit noise and no mismatch"
-                )
+            for upto, noises in sorted(weak.items()):
+                limit = "no mismatch" if upto == 0 else f"mismatch up to {upto:g}"
+                noise = " or ".join(noises)
+                pairs.append(f"{bits}-bit registers with {noise}-bit noise and {limit}")
         if pairs:
             out[leak] = pairs
     return out
@@ -391,14 +451,21 @@ def analog_summary(rows: list[dict], threshold: float) -> dict:
         r = index.get((a, leak, bits, spread, noise))
         return r is not None and r["success_rate"] >= SUCCESS
 
-    spread_ok = {}
-    for a in a_values:
-        best = None
-        for sp in spreads:
-            if not ok(a, 0.0, None, sp, None):
-                break
-            best = sp
-        spread_ok[a] = best
+    def lta_ok(a, leak, spread):
+        r = index.get((a, leak, None, spread, None))
+        return r is not None and r.get("lta_right_rate", 0.0) >= SUCCESS
+
+    # mismatch tolerance (exact registers, no noise) per leak: the robot reaches the goal,
+    # and (stricter) the LTA is the ideal one
+    spread_by_leak, lta_spread_by_leak = {}, {}
+    for leak in leaks:
+        spread_by_leak[leak], lta_spread_by_leak[leak] = {}, {}
+        for a in a_values:
+            arrive = {sp for sp in spreads if ok(a, leak, None, sp, None)}
+            right = {sp for sp in spreads if lta_ok(a, leak, sp)}
+            spread_by_leak[leak][a] = _tolerated(arrive, spreads)
+            lta_spread_by_leak[leak][a] = _tolerated(right, spreads)
+    spread_ok = spread_by_leak.get(0.0, {a: None for a in a_values})
     noise_ok = {}
     a_top = max(a_values) if a_values else None
     for leak in leaks:
@@ -429,6 +496,8 @@ def analog_summary(rows: list[dict], threshold: float) -> dict:
         )
     return {
         "spread_ok": spread_ok,
+        "spread_by_leak": spread_by_leak,
+        "lta_spread_by_leak": lta_spread_by_leak,
         "noise_ok": noise_ok,
         "register_ok": register_ok,
         "real": real,
@@ -528,7 +597,8 @@ def _ticks_at_3(s: dict, fit: dict) -> str:
     if not t:
         return "never (flat)"
     shortest = min(r["ticks"] for r in s["noise_scaling"]["rows"])
-    text = f"{t:.0f} [{fit['ticks_at_3_bits_lo']:.0f}, {fit['ticks_at_3_bits_hi']:.0f}]"
+    lo, hi = fit["ticks_at_3_bits_lo"], fit["ticks_at_3_bits_hi"]
+    text = f"{t:.0f}" if lo is None or hi is None else f"{t:.0f} [{lo:.0f}, {hi:.0f}]"
     return text + (" (extrapolated below the shortest runs)" if t < shortest else "")
 
 
@@ -536,6 +606,7 @@ def _scaling_notes(s: dict) -> list:
     fits = s["noise_scaling"]["fits"]
     st, pos, ro = (_fit(s, m) for m in ("state", "state_positive", "readout"))
     pos_med, st_med = _fit(s, "state_positive", "bits_median"), _fit(s, "state", "bits_median")
+    pos_q = _fit(s, "state_positive", "bits_p99")
     rows = s["noise_scaling"]["rows"]
     corr = _corrections(s)
     c_free, c_med = corr["bits_free"], corr["bits_median"]
@@ -565,9 +636,15 @@ def _scaling_notes(s: dict) -> list:
             "interval of amplitudes; tested against `core.count_spurious_maxima`). "
             "`bits_free` is the largest of these over all runs of a side - the smallest bits "
             "from which the mean spurious count is 0 - and `bits_median` the median run's; the "
-            "fits are least squares on `log2 n` (n = median run length of the side). The "
-            "bootstrap of a largest value cannot exceed it, so `bits_free`'s upper bound is the "
-            "value itself.",
+            "fits are least squares on `log2 n` (n = median run length of the side). A "
+            "percentile bootstrap of a largest value can never exceed it, so `bits_free` and "
+            "what the fit predicts from it carry no bootstrap interval; instead, at "
+            "`bits_free` none of a side's runs has a spurious maximum, so a run has one there "
+            "with probability at most `1 - 0.025**(1/N)` for N runs (the exact binomial, "
+            f"Clopper-Pearson, 95 % bound: {_p_spurious(s, 'state')} here; the runs count as "
+            "independent trials). `bits_p99`, the bits from which 99 % of the runs are clean, "
+            "has an interval that can exceed it (95 % percentile bootstrap over maps, each "
+            "with all its seeds), and so have `bits_median` and every slope and offset.",
         ),
         (
             "p",
@@ -622,8 +699,10 @@ def _scaling_notes(s: dict) -> list:
             f"for runs of {_ticks_at_3(s, pos)} ticks when no run of {runs} may have a spurious "
             f"maximum, and of {_ticks_at_3(s, pos_med)} ticks for a typical single run - a robot "
             "that many cells from the goal. The 81-tick demo run needs "
-            f"{_ci(pos, 'bits_at_paper_ticks', 1)} bits ({_ci(pos_med, 'bits_at_paper_ticks', 1)} "
-            f"for a single run), the zero-mean `state` model {_ci(st, 'bits_at_paper_ticks', 1)}; "
+            f"{_ci(pos, 'bits_at_paper_ticks', 1)} bits when none of {runs} runs may have a "
+            f"spurious maximum ({_ci(pos_q, 'bits_at_paper_ticks', 1)} for 99 % of the runs, "
+            f"{_ci(pos_med, 'bits_at_paper_ticks', 1)} for the median run), "
+            f"the zero-mean `state` model {_ci(st, 'bits_at_paper_ticks', 1)}; "
             "fig. 4 measures both on the paper's maps directly. The paper does not say how far "
             "its noisy runs went or how many it made: its 3 bits fit positive per-tick noise on "
             "runs of a few tens of ticks, or readout-like noise at any length (which needs less "
@@ -691,11 +770,11 @@ def _analog_notes(s: dict) -> list:
             "ul",
             [
                 "**Mismatch against the margin over A = 8 + 2y.** Largest spread with success "
-                f">= {SUCCESS:.0%} (no noise, exact registers): "
-                + ", ".join(
-                    f"A = {a:g} ({a / 10 - 1:+.0%}): {f(v)}"
-                    for a, v in summary["spread_ok"].items()
-                )
+                f"(the robot arrives) >= {SUCCESS:.0%} (no noise, exact registers): "
+                + _spread_text(summary["spread_by_leak"])
+                + f"; with the LTA right (the ideal field's) in >= {SUCCESS:.0%} of runs: "
+                + _spread_text(summary["lta_spread_by_leak"])
+                + _arrives_wrong(s)
                 + ".",
                 "**Ungated noise.** Smallest noise bits with success "
                 f">= {SUCCESS:.0%} (A = {max(summary['spread_ok']):g}, no mismatch, exact "

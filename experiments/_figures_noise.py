@@ -16,7 +16,8 @@ def _bits_label(bits) -> str:
 
 @styled
 def noise_scaling_figure(rows, fits, path: Path) -> None:
-    """bits_free vs run length (log2 axis) with the fitted law, and P(free at 3 bits)."""
+    """bits_free vs run length (log2 axis) with the fitted law, the 99th percentile run's bits
+    with their bootstrap intervals, and P(free at 3 bits)."""
     fig = new_figure(figsize=(13, 5.2))
     a, b = fig.subplots(1, 2)
     for model in MODELS:
@@ -26,9 +27,11 @@ def noise_scaling_figure(rows, fits, path: Path) -> None:
         colour = MODEL_COLOURS[model]
         x = np.log2(_col(rs, "ticks"))
         y = _col(rs, "bits_free")
-        err = np.vstack([y - _col(rs, "bits_free_lo"), _col(rs, "bits_free_hi") - y])
         fit = next(f for f in fits if f["model"] == model and f["statistic"] == "bits_free")
-        a.errorbar(x, y, yerr=np.clip(err, 0, None), fmt="o", color=colour, capsize=3)
+        a.plot(x, y, "o", color=colour)
+        q = _col(rs, "bits_p99")
+        err = np.vstack([q - _col(rs, "bits_p99_lo"), _col(rs, "bits_p99_hi") - q])
+        a.errorbar(x, q, yerr=np.clip(err, 0, None), fmt="x", color=colour, capsize=3, alpha=0.8)
         xs = np.linspace(x.min(), x.max(), 20)
         a.plot(
             xs,
@@ -40,13 +43,14 @@ def noise_scaling_figure(rows, fits, path: Path) -> None:
         b.plot(
             _col(rs, "ticks"), _col(rs, "free_rate_3bits"), marker="o", color=colour, label=model
         )
+    a.plot([], [], "x", color="gray", label="x: 99th percentile run (95 % CI)")
     a.plot([], [], marker=".", linestyle=":", color="gray", label="dotted: median run's b*")
     a.axhline(PAPER_BITS, color="gray", linestyle="--", linewidth=1.0)
     a.axvline(math.log2(PAPER_TICKS), color="gray", linestyle=":", linewidth=1.0)
     a.text(math.log2(PAPER_TICKS) + 0.05, 0.2, f"paper demo\nrun, {PAPER_TICKS} ticks", fontsize=9)
     a.set_xlabel("log2 run length n (ticks until the robot's neuron fires)")
     a.set_ylabel("bits_free: no spurious maximum in any run above it")
-    a.set_title("noise_scaling - LTA noise needed vs run length (95 % CI)")
+    a.set_title("noise_scaling - LTA noise needed vs run length")
     a.legend(loc="upper left", fontsize=9)
     b.set_xscale("log", base=2)
     b.set_ylim(-0.03, 1.03)

@@ -23,13 +23,17 @@ def _by_model(rows, model):
 
 def test_noise_scaling_has_every_model_and_run_lengths_from_10_to_200(quick_run: QuickRun):
     rows = quick_run.csv("noise_scaling.csv")
-    assert {"model", "ticks", "bits_free", "bits_free_lo", "bits_free_hi"} <= set(rows[0])
+    assert {"model", "ticks", "bits_free", "p_spurious_hi", "bits_p99", "bits_p99_hi"} <= set(
+        rows[0]
+    )
+    assert "bits_free_hi" not in rows[0]  # a bootstrap of a maximum is capped at it: none
     for model in MODELS:
         rs = _by_model(rows, model)
         assert float(rs[0]["ticks"]) <= 12 and float(rs[-1]["ticks"]) >= 200
         for r in rs:
-            assert _f(r["bits_free_lo"]) <= _f(r["bits_free"]) <= _f(r["bits_free_hi"])
-            assert _f(r["bits_median"]) <= _f(r["bits_free"])
+            assert _f(r["bits_p99_lo"]) <= _f(r["bits_p99"]) <= _f(r["bits_p99_hi"])
+            assert _f(r["bits_median"]) <= _f(r["bits_p99"]) <= _f(r["bits_free"])
+            assert _f(r["p_spurious_hi"]) == pytest.approx(1 - 0.025 ** (1 / int(r["runs"])))
 
 
 @pytest.mark.parametrize("model", ["state", "state_positive"])

@@ -8,6 +8,7 @@ import math
 import numpy as np
 import pytest
 from neurofield.experiments import _aggregate, _analog, _analog_rows, _config, _pipeline, _scaling
+from neurofield.experiments._claims_noise import _real_ranges, analog_summary
 from neurofield.experiments._scaling_rows import fit_line, scaling_rows
 
 from neurofield import core
@@ -122,11 +123,23 @@ def test_bits_free_is_the_worst_run_and_the_fit_recovers_a_known_law():
     rows, fits = scaling_rows(("state",), sides, runs, _rng_for, n_boot=50)
     for row, side in zip(rows, sides, strict=True):
         assert row["bits_free"] == pytest.approx(1 + 0.5 * math.log2(side))
-        assert row["bits_free_lo"] <= row["bits_free"] == row["bits_free_hi"]
+        assert "bits_free_lo" not in row and "bits_free_hi" not in row  # no capped interval
+        # 0 of 4 runs spurious at bits_free: the exact 95 % bound 1 - 0.025**(1/4)
+        assert row["p_spurious_hi"] == pytest.approx(1 - 0.025**0.25)
+        crit = [1 + 0.5 * math.log2(side) - 0.1 * m for m in range(4)]
+        assert row["bits_p99"] == pytest.approx(np.percentile(crit, 99))
+        assert row["bits_p99_lo"] <= row["bits_p99"] <= row["bits_p99_hi"]
+        # a resample that repeats map 0 has a 99th percentile above the estimate's
+        assert row["bits_p99_hi"] > row["bits_p99"]
         assert row["maps"] == 4 and row["runs"] == 4
     fit = next(f for f in fits if f["statistic"] == "bits_free")
     assert fit["slope"] == pytest.approx(0.5) and fit["intercept"] == pytest.approx(1.0)
     assert fit["ticks_at_3_bits"] == pytest.approx(16.0)  # 1 + 0.5 log2 16 = 3
+    assert fit["ticks_at_3_bits_lo"] is None and fit["bits_at_paper_ticks_hi"] is None
+    p99 = next(f for f in fits if f["statistic"] == "bits_p99")
+    assert p99["slope"] == pytest.approx(0.5)
+    lo, hi = p99["bits_at_paper_ticks_lo"], p99["bits_at_paper_ticks_hi"]
+    assert lo <= p99["bits_at_paper_ticks"] <= hi
     assert fit_line([0, 1, 2], [1, 3, 5]) == pytest.approx((2.0, 1.0))
 
 
@@ -143,3 +156,43 @@ def test_mcnemar_and_wilson_match_their_definitions():
 @pytest.mark.parametrize("module", [_aggregate, _analog, _analog_rows, _config, _pipeline])
 def test_docstring_examples_hold(module):
     assert doctest.testmod(module).failed == 0
+
+
+def _analog_row(leak, a, spread, success, lta_right, *, sta_bits=None, noise_bits=None):
+    return {
+        "register": "both",
+        "threshold": 0.5,
+        "inhibition": a,
+        "leak": leak,
+        "sta_bits": sta_bits,
+        "lta_bits": sta_bits,
+        "spread": spread,
+        "noise_bits": noise_bits,
+        "runs": 24,
+        "success_rate": success,
+        "lta_right_rate": lta_right,
+    }
+
+
+def test_the_analog_summary_says_how_much_mismatch_and_by_which_criterion():
+    spreads = (0.0, 0.02, 0.05, 0.1, 0.15)
+    rows = []
+    for leak, arrive, right in ((0.0, (1, 1, 1, 1, 1), (1, 1, 1, 23 / 24, 9 / 24)),
+                                (0.1, (1, 1, 1, 0.5, 0), (1, 1, 0.9, 0, 0))):  # fmt: skip
+        rows += [
+            _analog_row(leak, 18.0, sp, s, r)
+            for sp, s, r in zip(spreads, arrive, right, strict=True)
+        ]
+    # 7-bit registers, 8-bit noise, no leak: 23 of 24 arrive at spread 0.02, 12 at 0.05
+    rows += [
+        _analog_row(0.0, 18.0, sp, s, s, sta_bits=7, noise_bits=8.0)
+        for sp, s in zip(spreads, (1, 23 / 24, 0.5, 0, 0), strict=True)
+    ]
+    summary = analog_summary(rows, 0.5)
+    assert summary["spread_by_leak"] == {0.0: {18.0: 0.15}, 0.1: {18.0: 0.05}}
+    assert summary["lta_spread_by_leak"] == {0.0: {18.0: 0.1}, 0.1: {18.0: 0.02}}
+    assert summary["spread_ok"] == {18.0: 0.15}
+    both = [r for r in rows if r["sta_bits"] == 7]
+    assert _real_ranges(both, 18.0) == {
+        0.0: ["7-bit registers with 8-bit noise and mismatch up to 0.02"]
+    }
