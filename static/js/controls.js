@@ -2,7 +2,7 @@
 // Controls send changes to the session model; model changes update them.
 
 import { applyRange, config, fillSelect, inhibitionBound } from "./config.js";
-import { costCss } from "./render.js";
+import { costCss } from "./render/palette.js";
 
 const $ = (id) => document.getElementById(id);
 

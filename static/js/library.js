@@ -5,7 +5,7 @@
 import { api, ApiError } from "./api.js";
 import { askConfirm } from "./confirm.js";
 import { Grid, randomGrid } from "./grid.js";
-import { packBits, packCost } from "./session.js";
+import { packBits, packCost } from "./session/codec.js";
 
 const $ = (id) => document.getElementById(id);
 const words = (names) => names.join(" and ");

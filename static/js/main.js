@@ -187,8 +187,7 @@ $("btn-robot").addEventListener("click", async () => {
   const robot = model.robot;
   const walking = robot && (robot.state === "walking" || robot.state === "blocked");
   try {
-    await model.flushPaint();
-    await api.robot(model.id, walking ? { action: "stop" } : { action: "walk", speed: 8 });
+    await model.robotAction(walking ? { action: "stop" } : { action: "walk", speed: 8 });
   } catch (err) {
     notify(err.message);
   }
