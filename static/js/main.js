@@ -44,6 +44,7 @@ function syncRenderer() {
     cost: model.cost,
     sta: model.sta,
     lta: model.lta,
+    ltaMin: model.ltaMin,
     ltaMax: model.ltaMax,
     start: model.start,
     goal: model.goal,

@@ -23,7 +23,7 @@ const sameCells = (a, b) =>
 // Whether two models draw the same map and overlays (the surfaces' pixels aside).
 function sameLook(a, b) {
   if (!a) return false;
-  for (const k of ["grid", "cost", "lta", "ltaMax", "mode", "path"]) if (a[k] !== b[k]) return false;
+  for (const k of ["grid", "cost", "lta", "ltaMin", "ltaMax", "mode", "path"]) if (a[k] !== b[k]) return false;
   return sameCell(a.start, b.start) && sameCell(a.goal, b.goal) && sameCells(a.goals, b.goals) &&
     sameCells(a.stops, b.stops);
 }
@@ -35,7 +35,7 @@ export class Renderer {
     this.camera = new Camera();
     this.surfaces = [null, null]; // by tick parity (see Surface; one shared while few differ)
     this.surface = null; // the one shown
-    this.model = null; // set by main: { grid, cost, sta, lta, ltaMax, start, goal, goals, path, stops, mode }
+    this.model = null; // set by main: { grid, cost, sta, lta, ltaMin, ltaMax, start, goal, goals, path, stops, mode }
     this.walk = null; // the plan's walking robot (render/walk.js)
     this.preview = null; // { which: "start" | "goal", cell, index } while the painter drags a marker
     this.layers = [...LAYERS];
@@ -96,7 +96,7 @@ export class Renderer {
     const before = this.surface;
     const surface = (this.surface = this.surfaceFor(sta, g));
     const live = [...new Set(this.surfaces.filter(Boolean))];
-    const keep = old && ["grid", "cost", "lta", "ltaMax", "mode"].every((k) => old[k] === model[k]);
+    const keep = old && ["grid", "cost", "lta", "ltaMin", "ltaMax", "mode"].every((k) => old[k] === model[k]);
     if (!keep) {
       for (const s of live) s.invalidate();
     } else if (cells) {

@@ -17,7 +17,7 @@ import { SessionWire } from "./session/wire.js";
 // The state's fields, read-only through the model.
 const STATE_FIELDS = [
   "grid", "start", "goal", "goals", "cost", "params", "tick", "activeCount", "startActive",
-  "reachedTick", "settled", "playing", "fps", "viewers", "sta", "lta", "ltaMax", "ltaTick",
+  "reachedTick", "settled", "playing", "fps", "viewers", "sta", "lta", "ltaMin", "ltaMax", "ltaTick",
   "plan", "warnings", "planCount", "movers", "robot", "volume", "z", "start3", "goal3",
   "goals3", "frame3", "lta3", "plan3", "closedReason", "startCell", "goalCell", "goalCells",
 ];

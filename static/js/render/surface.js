@@ -24,14 +24,16 @@ function tileCanvas(cw, ch) {
   return { canvas, ctx };
 }
 
-// Cells [r0, r1) x [c0, c1) of model m ({grid, cost, sta, lta, ltaMax, mode}) into pixels px.
+// Cells [r0, r1) x [c0, c1) of model m ({grid, cost, lta, ltaMin, ltaMax, mode}) into
+// pixels px, with the STA frame's bits; the heat ramp spans ltaMin .. ltaMax.
 export function composeCells(px, m, bits, { r0, c0, r1, c1 }) {
   const g = m.grid;
   const W = g.width;
   const free = g.free;
   const n = free.length;
   const lta = (m.mode === "both" || m.mode === "lta") && m.lta && m.lta.length === n ? m.lta : null;
-  const inv = lta && m.ltaMax > 0 ? 1 / m.ltaMax : 0;
+  const lo = m.ltaMin ?? 0;
+  const inv = lta && m.ltaMax > lo ? 1 / (m.ltaMax - lo) : 0;
   const cost = m.cost && m.cost.length === n ? m.cost : null;
   for (let r = r0; r < r1; r++) {
     for (let k = r * W + c0, end = r * W + c1; k < end; k++) {
@@ -43,7 +45,7 @@ export function composeCells(px, m, bits, { r0, c0, r1, c1 }) {
       const c = cost ? cost[k] : 1;
       const terrain = c > 1 ? (Number.isFinite(c) ? COST_RAMP[costIndex(c)] : COST_BLOCKED) : 0;
       if (lta && lta[k] > 0) {
-        const i = heatIndex(lta[k] * inv);
+        const i = heatIndex((lta[k] - lo) * inv);
         px[k] = active ? HEAT_ACTIVE[i] : terrain ? mix(HEAT[i], terrain) : HEAT[i];
       } else if (active) {
         px[k] = COLORS.wave;

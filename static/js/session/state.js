@@ -14,15 +14,25 @@ import { config } from "../config.js";
 import { Grid, sameCell } from "../grid.js";
 import { countActive } from "../stream.js";
 import { decodeCost, parseLta, sliceFrame, unpackBits } from "./codec.js";
-import { fitsVolume, onSlice, sliceGrid, sliceLta, slicePlan, volumeLtaMax, volumeOf } from "./volume.js";
+import { fitsVolume, onSlice, sliceGrid, sliceLta, slicePlan, volumeOf } from "./volume.js";
 
 const clone = (x) => JSON.parse(JSON.stringify(x));
 
-// The largest LTA over the free cells.
-function ltaMaxOver(lta, free) {
-  let max = 0;
-  for (let k = 0; k < lta.length; k++) if (lta[k] > max && free[k]) max = lta[k];
-  return max;
+// The smallest and the largest LTA over the free cells the wave reached (LTA > 0): the
+// heat map's ramp spans them, so it shows the distances at every tick (every reached
+// cell's LTA grows by one every other tick: from 0 to the maximum, a field that ran long
+// is near-uniform). [0, 0] when none is reached.
+function ltaRange(lta, free) {
+  let lo = Infinity;
+  let hi = 0;
+  for (let k = 0; k < lta.length; k++) {
+    const v = lta[k];
+    if (v > 0 && free[k]) {
+      if (v < lo) lo = v;
+      if (v > hi) hi = v;
+    }
+  }
+  return hi > 0 ? [lo, hi] : [0, 0];
 }
 
 // The box of the cells painted since the renderer last looked (so a stroke on a big map
@@ -120,6 +130,7 @@ export class SessionState {
     this.frame3 = null;
     this.lta3 = null;
     this.plan3 = null;
+    this.ltaMin = 0; // the LTA's range over the reached cells shown (see ltaRange)
     this.ltaMax = 0;
     this.ltaTick = -1;
     this.plan = null;
@@ -231,7 +242,7 @@ export class SessionState {
     this.grid = sliceGrid(this.volume, this.z);
     this.projectMarkers();
     this.sta = this.frame3 ? sliceFrame(this.frame3, this.z) : null;
-    this.lta = sliceLta(this.lta3, this.volume, this.z);
+    this.showLta(sliceLta(this.lta3, this.volume, this.z));
     this.plan = slicePlan(this.plan3, this.z);
     return ["volume", "grid", "markers", "sta", "lta", "plan"];
   }
@@ -267,19 +278,22 @@ export class SessionState {
   setLta(data, tick = undefined) {
     if (!this.grid) return false;
     if (this.volume) {
-      const max = volumeLtaMax(data, this.volume);
-      if (max === null) return false;
+      if (!Array.isArray(data) || data.length !== this.volume.depth) return false;
       this.lta3 = data;
-      this.ltaMax = max;
-      this.lta = sliceLta(this.lta3, this.volume, this.z);
+      this.showLta(sliceLta(data, this.volume, this.z));
     } else {
       const lta = parseLta({ lta: data }, this.grid.height, this.grid.width);
       if (!lta) return false;
-      this.lta = lta;
-      this.ltaMax = ltaMaxOver(lta, this.grid.free);
+      this.showLta(lta);
     }
     if (tick !== undefined) this.ltaTick = tick;
     return true;
+  }
+
+  // The LTA of the map shown (a 3-D session: its slice), and its range there.
+  showLta(lta) {
+    this.lta = lta;
+    [this.ltaMin, this.ltaMax] = lta ? ltaRange(lta, this.grid.free) : [0, 0];
   }
 
   setPlan(result) {

@@ -31,22 +31,6 @@ export function sliceLta(lta3, { height, width }, z) {
   return lta3 ? parseLta({ lta: lta3[z] }, height, width) : null;
 }
 
-// The largest LTA over the free cells of a nested [z][r][c] list, or null when the list
-// does not have the volume's depth.
-export function volumeLtaMax(nested, { depth, height, width, free }) {
-  if (!Array.isArray(nested) || nested.length !== depth) return null;
-  let max = 0;
-  for (let z = 0; z < depth; z++) {
-    for (let r = 0; r < height; r++) {
-      const row = nested[z]?.[r] || [];
-      for (let c = 0; c < width; c++) {
-        if (row[c] > max && free[(z * height + r) * width + c]) max = row[c];
-      }
-    }
-  }
-  return max;
-}
-
 // Whether an STA3 frame fits the volume.
 export const fitsVolume = (frame, v) =>
   !!v && frame.depth === v.depth && frame.height === v.height && frame.width === v.width;
