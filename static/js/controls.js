@@ -1,7 +1,7 @@
 // The toolbar and side-panel controls (running, field parameters, noise, replanning).
 // Controls send changes to the session model; model changes update them.
 
-import { applyRange, config, fillSelect, inhibitionBound } from "./config.js";
+import { applyRange, config, fillSelect, inhibitionBound, inhibitionRange } from "./config.js";
 import { costCss } from "./render/palette.js";
 
 const $ = (id) => document.getElementById(id);
@@ -240,14 +240,20 @@ export class Controls {
   // distances (the server's warning says so too, in the Stats card).
   showBound(a) {
     const y = this.model.params?.disturbance ?? config().defaults.disturbance;
-    const bound = inhibitionBound(y);
-    const { formula, ndim } = config().inhibition_bound;
+    const ndim = this.ndim();
+    const bound = inhibitionBound(y, ndim);
+    const { formula } = config().inhibition_bound;
     const el = $("inhibition-bound");
     const below = a < bound;
     el.textContent = `period-2 bound: A ≥ ${+bound.toFixed(3)} (${formula}, N = ${ndim}, y = ${y})` +
       (below ? ": below it the waves break up and the LTA may not hold the distances" : "");
     el.classList.toggle("warn", below);
     $("inhibition").setAttribute("aria-describedby", "inhibition-bound");
+  }
+
+  // The session's number of axes (a 3-D session's volume: 3).
+  ndim() {
+    return this.model.volume ? 3 : config().inhibition_bound.ndim;
   }
 
   showBits(outId, bits) {
@@ -304,6 +310,7 @@ export class Controls {
     }
     $("corner-cutting").checked = !!p.corner_cutting;
     if (typeof p.inhibition === "number") {
+      applyRange($("inhibition"), inhibitionRange(this.ndim())); // before the value: it clamps
       $("inhibition").value = String(p.inhibition);
       $("inhibition-out").textContent = String(p.inhibition);
       this.showBound(p.inhibition);
