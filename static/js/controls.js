@@ -1,8 +1,9 @@
-// The toolbar and side-panel controls (running, field parameters, noise, replanning).
+// The toolbar and side-panel controls (running, field parameters, noise, replanning; the
+// costs card is costs.js).
 // Controls send changes to the session model; model changes update them.
 
 import { applyRange, config, fillSelect, inhibitionBound, inhibitionRange } from "./config.js";
-import { costCss } from "./render/palette.js";
+import { onNumber } from "./fields.js";
 
 const $ = (id) => document.getElementById(id);
 
@@ -10,24 +11,6 @@ const $ = (id) => document.getElementById(id);
 // from core.metric_kernel), d_row, d_col order; null = move forbidden, centre unused.
 export function presetKernel(name) {
   return config().kernels[name];
-}
-
-// Number fields act when the user stops typing (or leaves the field / presses Enter).
-function onNumber(input, fn, delay = 450) {
-  let timer = null;
-  const fire = () => {
-    clearTimeout(timer);
-    timer = null;
-    if (document.activeElement !== input) delete input.dataset.editing;
-    fn();
-  };
-  input.addEventListener("input", () => {
-    input.dataset.editing = "true";
-    clearTimeout(timer);
-    timer = setTimeout(fire, delay);
-  });
-  input.addEventListener("blur", () => delete input.dataset.editing);
-  input.addEventListener("change", fire);
 }
 
 // Where a preset comes from, shown next to its name.
@@ -94,32 +77,6 @@ export class Controls {
       this.painter.brushSize = Number(brush.value);
       $("brush-size-out").textContent = brush.value;
     });
-    const costValue = $("cost-value");
-    const showCost = () => {
-      this.painter.costValue = Number(costValue.value);
-      $("cost-value-out").textContent = costValue.value;
-      $("cost-swatch").style.background = costCss(Number(costValue.value));
-    };
-    costValue.addEventListener("input", showCost);
-    $("cost-scale").addEventListener("change", () => {
-      costValue.max = $("cost-scale").value;
-      if (Number(costValue.value) > Number(costValue.max)) costValue.value = costValue.max;
-      showCost();
-    });
-    showCost();
-    $("btn-inflate").addEventListener("click", guard(async () => {
-      const radius = Math.max(0, Number($("inflate-radius").value) || 0);
-      const inscribed = Math.max(0, Number($("inflate-inscribed").value) || 0);
-      await m.inflate({ inflation_radius: radius, inscribed_radius: inscribed });
-    }));
-    $("btn-clear-cost").addEventListener("click", guard(() => m.clearCost()));
-    onNumber($("goal-tolerance"), () => {
-      const v = $("goal-tolerance").value.trim();
-      const tol = v === "" ? null : Math.max(0, Number(v));
-      if (tol !== (m.params.goal_tolerance ?? null)) m.setParams({ goal_tolerance: tol });
-    });
-    $("nearest-reachable").addEventListener("change", () =>
-      m.setParams({ nearest_reachable: $("nearest-reachable").checked }));
 
     $("btn-play").addEventListener("click", () => this.togglePlay());
     $("btn-step").addEventListener("click", guard(() => m.step(1)));
@@ -330,9 +287,6 @@ export class Controls {
     const seed = $("noise-seed");
     if (!seed.dataset.editing) seed.value = noise.seed == null ? "" : String(noise.seed);
     $("replan").checked = !!p.replan;
-    $("nearest-reachable").checked = !!p.nearest_reachable;
-    const tol = $("goal-tolerance");
-    if (!tol.dataset.editing) tol.value = p.goal_tolerance == null ? "" : String(p.goal_tolerance);
     const maxReplans = $("max-replans");
     if (typeof p.max_replans === "number" && !maxReplans.dataset.editing) {
       maxReplans.value = String(p.max_replans);

@@ -4,11 +4,13 @@
 
 import { api, ApiError } from "./api.js";
 import { askConfirm } from "./confirm.js";
+import { ownCosts } from "./costs.js";
 import { Grid, randomGrid } from "./grid.js";
 import { packBits, packCost } from "./session/codec.js";
 
 const $ = (id) => document.getElementById(id);
 const words = (names) => names.join(" and ");
+const PAPER_DEMO = "paper-demo"; // the built-in map Paper demo loads (the server's /demo)
 
 export class Library {
   constructor(model, { notify }) {
@@ -103,10 +105,47 @@ export class Library {
     }
   }
 
+  // What loading the paper's demo would replace of the user's work: "14 walls and 5 cells
+  // with costs", or "" (a blank map, or the demo map itself unchanged).
+  async workOnMap() {
+    const m = this.model;
+    const free = m.volume ? m.volume.free : m.grid?.free;
+    if (!free) return "";
+    let walls = 0;
+    for (let k = 0; k < free.length; k++) if (!free[k]) walls++;
+    const costs = ownCosts(m.cost, m.grid);
+    if (!walls && !costs) return "";
+    if (!costs && !m.volume) {
+      const demo = await api.getMap(PAPER_DEMO).catch(() => null);
+      const rows = demo?.grid?.rows;
+      if (rows && JSON.stringify(rows) === JSON.stringify(m.grid.toRows())) return "";
+    }
+    const parts = [];
+    if (walls) parts.push(`${walls} wall${walls === 1 ? "" : "s"}`);
+    if (costs) parts.push(`${costs} cell${costs === 1 ? "" : "s"} with costs`);
+    return words(parts);
+  }
+
+  // The paper's demo replaces the map: it asks first when the map holds the user's walls
+  // or costs, and says what it did.
   async demo() {
     const m = this.model;
+    await m.flushPaint();
+    const work = await this.workOnMap();
+    if (work) {
+      const ok = await askConfirm(
+        `Paper demo replaces this map, its ${work}, its start and goals with the paper's ` +
+          "100 × 100 map. Replace this map?",
+        { ok: "Replace", cancel: "Cancel" },
+      );
+      if (!ok) {
+        this.notify("kept this map; the paper demo was not loaded", "info", { timeout: 3000 });
+        return;
+      }
+    }
     const s = await api.demoMap(m.id, { seed: 0 });
     if (s) m.applySummary(s, { full: true });
+    if (work) this.notify(`replaced this map (${work}) with the paper's demo`, "info", { timeout: 3000 });
   }
 
   async refreshList(select = null) {

@@ -4,6 +4,7 @@
 import { api, ApiError } from "./api.js";
 import { loadConfig } from "./config.js";
 import { Controls } from "./controls.js";
+import { CostsCard } from "./costs.js";
 import { Grid } from "./grid.js";
 import { installShortcuts } from "./keys.js";
 import { Library } from "./library.js";
@@ -165,6 +166,7 @@ async function planAndWalk() {
 }
 
 const controls = new Controls(model, { renderer, painter, notify, plan: planAndWalk });
+const costs = new CostsCard(model, { painter, notify });
 const library = new Library(model, { notify });
 const stats = new Stats(model);
 
@@ -259,6 +261,7 @@ window.neurofield = {
   renderer,
   painter,
   controls,
+  costs,
   library,
   stats,
   api,

@@ -106,8 +106,8 @@ def test_the_stats_forget_the_wave_when_a_cost_change_restarts_the_field(
     reached = state(page)["reachedTick"]
     assert start_stat(page) == f"yes, tick {reached}"
     page.get_by_role("button", name=button).click()
-    if page.locator("#confirm").is_visible():  # Inflate over a cost layer asks first
-        page.locator("#confirm-ok").click()
+    if button == "Inflate":  # the layer is new: nothing of the user's to replace, no question
+        page.wait_for_function("window.neurofield.state().cost !== null")
     page.wait_for_function("window.neurofield.state().tick === 0", timeout=20_000)
     session = httpx.get(f"{live_server.url}/api/sessions/{sid}", timeout=30).json()
     assert session["tick"] == 0 and session["reached_tick"] is None
