@@ -13,7 +13,6 @@ from tests.pagesupport import (
     drag,
     get_session,
     make_session,
-    messages,
     obstacles,
     open_page,
     settle,
@@ -21,6 +20,13 @@ from tests.pagesupport import (
 )
 
 pytestmark = pytest.mark.browser
+
+
+def wait_message(page, word: str) -> None:
+    """Wait until a message in the page says `word` (the page answers the dialog async)."""
+    page.wait_for_function(
+        "w => document.getElementById('messages').innerText.toLowerCase().includes(w)", arg=word
+    )
 
 
 def test_paper_demo_asks_before_it_replaces_painted_walls(browser, live_server):
@@ -38,14 +44,14 @@ def test_paper_demo_asks_before_it_replaces_painted_walls(browser, live_server):
     page.locator("#confirm-cancel").click()
     assert not dialog.is_visible()
     assert obstacles(get_session(live_server, sid)["grid"]["rows"]) == wall  # kept
-    assert "kept" in messages(page).lower()
+    wait_message(page, "kept")
     page.get_by_role("button", name="Paper demo").click()
     dialog.wait_for(state="visible")
     page.locator("#confirm-ok").click()
     page.wait_for_function("window.neurofield.state().rows?.length === 100")
     demo = httpx.get(f"{live_server.url}/api/maps/paper-demo", timeout=30).json()
     assert get_session(live_server, sid)["grid"]["rows"] == demo["grid"]["rows"]
-    assert "replaced" in messages(page).lower()
+    wait_message(page, "replaced")
     # the demo itself, unchanged: nothing of the user's to lose, no question
     page.get_by_role("button", name="Paper demo").click()
     page.wait_for_timeout(300)
@@ -71,12 +77,12 @@ def test_inflate_asks_before_it_replaces_painted_costs(browser, live_server):
     assert "5 cells" in page.locator("#confirm-text").inner_text()
     page.locator("#confirm-cancel").click()
     assert state(page)["cost"] == painted.ravel().tolist()
-    assert "kept" in messages(page).lower()
+    wait_message(page, "kept")
     page.get_by_role("button", name="Inflate").click()
     page.locator("#confirm").wait_for(state="visible")
     page.locator("#confirm-ok").click()
     page.wait_for_function("window.neurofield.state().cost?.[3 * 24 + 5] !== 9")
-    assert "replaced" in messages(page).lower()
+    wait_message(page, "replaced")
     assert page.errors == []
     page.context.close()
 

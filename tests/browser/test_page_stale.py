@@ -44,7 +44,9 @@ def test_the_lta_heat_map_spans_the_whole_ramp_however_long_the_field_ran(browse
     height, width, goal = 12, 40, [6, 2]
     sid = make_session(live_server, blank_rows(height, width), start=[6, 38], goal=goal)
     for ticks in (30, 400):
-        r = httpx.post(f"{live_server.url}/api/sessions/{sid}/step", json={"ticks": ticks}, timeout=60)
+        r = httpx.post(
+            f"{live_server.url}/api/sessions/{sid}/step", json={"ticks": ticks}, timeout=60
+        )
         assert r.status_code == 200, r.text
     page = open_page(browser, live_server, session_id=sid, viewport=LAPTOP)
     page.select_option("#view-mode", "lta")
@@ -98,7 +100,11 @@ def test_the_stats_forget_the_wave_when_a_cost_change_restarts_the_field(
     params = {"inhibition": 8}
     sid = make_session(live_server, rows, start=[2, 2], goal=[10, 17], params=params)
     if button == "Flat ground":  # a cost layer to clear
-        r = httpx.post(f"{live_server.url}/api/sessions/{sid}/inflate", json={"inflation_radius": 2}, timeout=30)
+        r = httpx.post(
+            f"{live_server.url}/api/sessions/{sid}/inflate",
+            json={"inflation_radius": 2},
+            timeout=30,
+        )
         assert r.status_code == 200, r.text
     page = open_page(browser, live_server, session_id=sid, viewport=LAPTOP)
     page.get_by_role("button", name="Run to start").click()
