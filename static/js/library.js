@@ -243,11 +243,7 @@ export class Library {
     const map = await api.getMap(name);
     if (!map.grid.rows && map.shape.length === 3) {
       // a 3-D map opens as a new 3-D session, shown slice by slice
-      await this.model.create({ map: name });
-      const url = new URL(location.href);
-      url.searchParams.set("session", this.model.id);
-      history.replaceState(null, "", url);
-      document.body.dataset.session = this.model.id;
+      await this.model.create({ map: name }); // (the page shows and remembers it)
       $("map-name").value = name;
       return;
     }

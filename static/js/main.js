@@ -12,6 +12,7 @@ import { notify } from "./messages.js";
 import { Painter } from "./paint.js";
 import { Renderer } from "./render.js";
 import { SessionModel } from "./session.js";
+import { rememberedSession, rememberSession, SessionList } from "./sessions.js";
 import { Stats } from "./stats.js";
 
 const $ = (id) => document.getElementById(id);
@@ -107,9 +108,6 @@ model.addEventListener("change", async (e) => {
   const reason = model.closedReason;
   try {
     await newSession();
-    setUrl(model.id);
-    syncRenderer();
-    renderer.fit();
     notify(`started a new session: the one this page showed was ${reason}`, "info", {
       timeout: 8000,
     });
@@ -169,6 +167,11 @@ const controls = new Controls(model, { renderer, painter, notify, plan: planAndW
 const costs = new CostsCard(model, { painter, notify });
 const library = new Library(model, { notify });
 const stats = new Stats(model);
+const sessions = new SessionList(model, {
+  notify,
+  open: (id) => model.open(id),
+  fresh: () => newSession(),
+});
 
 installShortcuts({
   playPause: () => controls.togglePlay(),
@@ -196,12 +199,24 @@ $("btn-robot").addEventListener("click", async () => {
   }
 });
 
-function setUrl(id) {
+// A session the model attached (opened, created, a 3-D map loaded): the URL names it, this
+// browser remembers it for its next visit, the map fits it.
+function showSession() {
+  const id = model.id;
   const url = new URL(location.href);
   url.searchParams.set("session", id);
   history.replaceState(null, "", url);
   document.body.dataset.session = id;
+  rememberSession(id);
+  controls.showFps(model.fps);
+  syncRenderer();
+  renderer.fit();
+  if (model.tick > 0) model.scheduleLta(0);
+  sessions.refresh().catch((err) => notify(err.message));
 }
+model.addEventListener("change", (e) => {
+  if (e.detail === "session") showSession();
+});
 
 async function newSession() {
   // The paper's demo map from the library when the server has it, else a small blank map.
@@ -226,24 +241,21 @@ async function boot() {
       "_blank", "noopener");
   });
 
+  // the session named in the URL, else the one this browser showed last, else a new one
   const wanted = new URL(location.href).searchParams.get("session");
-  if (wanted) {
+  const id = wanted || rememberedSession();
+  if (id) {
     try {
-      await model.open(wanted);
+      await model.open(id);
     } catch (err) {
       if (!(err instanceof ApiError) || err.status !== 404) throw err;
-      notify(`session ${wanted} no longer exists; started a new one`, "info");
+      if (wanted) notify(`session ${wanted} no longer exists; started a new one`, "info");
       await newSession();
     }
   } else {
     await newSession();
   }
-  setUrl(model.id);
-  controls.showFps(model.fps);
-  syncRenderer();
-  renderer.fit();
   await library.refreshList().catch((err) => notify(err.message));
-  if (model.tick > 0) model.scheduleLta(0);
 }
 
 const ready = boot()
@@ -263,6 +275,7 @@ window.neurofield = {
   controls,
   costs,
   library,
+  sessions,
   stats,
   api,
   ready,

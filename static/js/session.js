@@ -4,7 +4,8 @@
 // events mean (session/follow.js). The model runs the user's commands through them and
 // announces every change with a "change" event whose detail says what changed ("grid",
 // "cost", "markers", "params", "status", "sta", "lta", "plan", "volume", "movers", "robot",
-// "warnings", "closed", "stream-open", "stream-closed"). The state's fields read through
+// "warnings", "session" (another session attached), "closed", "stream-open",
+// "stream-closed"). The state's fields read through
 // the model (model.grid, model.plan, ...) and are changed only by the model's parts.
 
 import { api } from "./api.js";
@@ -100,6 +101,7 @@ export class SessionModel extends EventTarget {
     this.publish(this.state.begin()); // the last session's waves, LTA and plan are not this one's
     this.wire.attach(summary.id);
     this.applySummary(summary, { full: true });
+    this.emit("session");
   }
 
   applySummary(s, { full = false } = {}) {
