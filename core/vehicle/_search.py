@@ -1,0 +1,343 @@
+"""The compiled kernels of the heading lattice: free states, usable moves, and the three
+searches (Dijkstra, A*, and the neural field's fast path).
+
+A state is ``s = ((gear * H + row) * W + col) * B + bin`` (``B`` heading bins).  ``gear`` is
+the direction of the move that reached the state and exists only when a direction change
+costs something (``G = 2`` layers, 0 forward, 1 reverse; otherwise ``G = 1``).  Costs are
+whole ticks: a primitive's ``delay`` (its length, times the reverse penalty, in ticks rounded
+up), plus ``change`` ticks when the gear changes.
+
+Blocked cells are read through ``prefix``, the row-wise prefix sums of the blocked grid
+padded by ``pad`` blocked cells on every side (off the map is blocked): a run ``(d_row, a,
+b)`` of cells from ``(row, col)`` is clear iff ``prefix[i, col + b + 1 + pad] - prefix[i,
+col + a + pad] == 0`` with ``i = row + d_row + pad``.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numba
+import numpy as np
+
+from .._exact import _heap_pop, _heap_push
+from ._dubins import dubins_length
+
+INF = np.iinfo(np.int64).max // 4
+
+
+@numba.njit(cache=True, nogil=True)
+def _clear(prefix, pad, ptr, runs, j, row, col):
+    """Whether every cell of run set ``j`` placed at ``(row, col)`` is free."""
+    for k in range(ptr[j], ptr[j + 1]):
+        i = row + runs[k, 0] + pad
+        if prefix[i, col + runs[k, 2] + 1 + pad] - prefix[i, col + runs[k, 1] + pad] != 0:
+            return False
+    return True
+
+
+def blocked_prefix(free: np.ndarray, pad: int) -> np.ndarray:
+    """Row prefix sums of the blocked grid padded by ``pad`` blocked cells (int32)."""
+    h, w = free.shape
+    blocked = np.ones((h + 2 * pad, w + 2 * pad), dtype=np.int32)
+    blocked[pad : pad + h, pad : pad + w] = ~free
+    out = np.zeros((h + 2 * pad, w + 2 * pad + 1), dtype=np.int32)
+    np.cumsum(blocked, axis=1, out=out[:, 1:])
+    return out
+
+
+@numba.njit(cache=True, nogil=True)
+def free_states(prefix, pad, h, w, ptr, runs):
+    """``free[row, col, bin]``: the grown footprint at the state touches no blocked cell
+    (run set ``bin`` = that bin's footprint)."""
+    bins = ptr.size - 1
+    out = np.zeros((h, w, bins), dtype=np.bool_)
+    for r in range(h):
+        for c in range(w):
+            for b in range(bins):
+                out[r, c, b] = _clear(prefix, pad, ptr, runs, b, r, c)
+    return out
+
+
+@numba.njit(cache=True, nogil=True)
+def _heuristic(mode, s, h, w, bins, h2d, kappa_q, goal, radius, q, bin_width):
+    """A lower bound on the ticks from state ``s`` to the goal (module docstring of
+    ``core.vehicle``): 0 (``mode`` 0), or the max of the 2-D bound and the obstacle-free one
+    (``mode`` 1 Dubins, forward only; ``mode`` 2 Euclid and turning, with reverse; ``mode`` 3
+    the 2-D bound alone, for a goal region)."""
+    if mode == 0:
+        return 0.0
+    cell = s // bins
+    b = s - cell * bins
+    rc = cell % (h * w)
+    row = rc // w
+    col = rc - row * w
+    flat = h2d[row, col]
+    if mode == 3 or not math.isfinite(flat):
+        return flat * kappa_q
+    x, y, th = float(col), float(-row), b * bin_width
+    gx, gy, gth = goal[0], goal[1], goal[2]
+    if mode == 1:
+        free_ = dubins_length(x, y, th, gx, gy, gth, radius)
+    else:
+        turn = abs((gth - th + math.pi) % (2.0 * math.pi) - math.pi)
+        free_ = max(math.hypot(gx - x, gy - y), radius * turn)
+    return max(flat * kappa_q, free_ * q * (1.0 - 1e-12))
+
+
+@numba.njit(cache=True, nogil=True)
+def best_first(
+    h,
+    w,
+    bins,
+    gears,
+    prefix,
+    pad,
+    by_start,
+    drow,
+    dcol,
+    end,
+    delay,
+    rev,
+    ptr,
+    runs,
+    change,
+    starts,
+    goal_mask,
+    mode,
+    h2d,
+    kappa_q,
+    goal,
+    radius,
+    q,
+):
+    """Dijkstra (``mode`` 0) or A* (``mode`` > 0, :func:`_heuristic`) from ``starts`` to the
+    first goal state popped (``goal_mask`` over the ``H * W * B`` states of one gear).
+
+    Returns ``(goal_state, cost, parent, via, expansions)``: ``goal_state = -1`` when no goal
+    is reachable; ``parent[s]`` the state ``s`` was reached from and ``via[s]`` by which
+    primitive.  A state whose cost falls after it was expanded is queued again, so the answer
+    is optimal for any admissible bound (ours are consistent as well; see ``core.vehicle``).
+    """
+    layer = h * w * bins
+    n = gears * layer
+    bin_width = 2.0 * math.pi / bins
+    g = np.full(n, INF, dtype=np.int64)
+    key = np.full(n, np.inf)
+    parent = np.full(n, -1, dtype=np.int64)
+    via = np.full(n, -1, dtype=np.int32)
+    heap = np.empty(n, dtype=np.int64)
+    pos = np.full(n, -1, dtype=np.int64)
+    size = 0
+    for s in starts:
+        g[s] = 0
+        key[s] = _heuristic(mode, s, h, w, bins, h2d, kappa_q, goal, radius, q, bin_width)
+        size = _heap_push(heap, pos, key, size, s)
+    expansions = 0
+    while size > 0:
+        s, size = _heap_pop(heap, pos, key, size, -2)
+        if goal_mask[s % layer]:
+            return s, g[s], parent, via, expansions
+        expansions += 1
+        gear = s // layer
+        cell = (s - gear * layer) // bins
+        b = s % bins
+        row = cell // w
+        col = cell - row * w
+        for p in range(by_start[b], by_start[b + 1]):
+            if not _clear(prefix, pad, ptr, runs, p, row, col):
+                continue
+            ng = rev[p] if gears == 2 else 0
+            cost = g[s] + delay[p] + (change if ng != gear else 0)
+            t = ((ng * h + row + drow[p]) * w + col + dcol[p]) * bins + end[p]
+            if cost < g[t]:
+                hv = _heuristic(mode, t, h, w, bins, h2d, kappa_q, goal, radius, q, bin_width)
+                if not math.isfinite(hv):
+                    continue  # the 2-D bound says no goal is reachable from there
+                g[t] = cost
+                parent[t] = s
+                via[t] = p
+                key[t] = cost + hv
+                size = _heap_push(heap, pos, key, size, t)
+    return -1, INF, parent, via, expansions
+
+
+@numba.njit(cache=True, nogil=True)
+def _link(k, t, head, nxt, prv):
+    b = t % head.size
+    first = head[b]
+    nxt[k] = first
+    prv[k] = -1
+    if first >= 0:
+        prv[first] = k
+    head[b] = k
+
+
+@numba.njit(cache=True, nogil=True)
+def _unlink(k, t, head, nxt, prv):
+    a = prv[k]
+    z = nxt[k]
+    if a >= 0:
+        nxt[a] = z
+    else:
+        head[t % head.size] = z
+    if z >= 0:
+        prv[z] = a
+
+
+@numba.njit(cache=True, nogil=True)
+def field_wave(
+    h,
+    w,
+    bins,
+    gears,
+    prefix,
+    pad,
+    start,
+    by_end,
+    by_end_ids,
+    drow,
+    dcol,
+    delay,
+    rev,
+    ptr,
+    runs,
+    change,
+    goals,
+    targets,
+    max_ticks,
+):
+    """The neural field's wave over the lattice, tick by tick (the fast path of the delayed
+    field, ``docs/cost_field.md``): returns ``(D, ticks)``, ``D[s]`` the tick before neuron
+    ``s`` first fires (its cost to the goal) for the neurons that have fired, ``-1`` for the
+    rest, and ``ticks`` the tick the first target fired (``-1``: none ever will, or not
+    within ``max_ticks``).
+
+    Neuron ``k`` hears neuron ``m`` through each primitive ``p`` usable from ``k`` that ends
+    on ``m``, after ``delay[p]`` ticks (plus ``change`` when the move changes gear).  The
+    goals fire at tick 1; a neuron that fires at ``t`` tells every neuron that hears it the
+    latest tick it will fire, and the ring of buckets pops one tick at a time, so the
+    state after each tick is the field's.  It stops once the bucket of the first target's
+    tick is done (the paper's stop rule).
+    """
+    layer = h * w * bins
+    n = gears * layer
+    none = np.iinfo(np.int64).max
+    depth = 1
+    for p in range(delay.size):
+        depth = max(depth, delay[p] + change + 1)
+    d = np.full(n, -1, dtype=np.int64)
+    tent = np.full(n, none, dtype=np.int64)
+    head = np.full(depth, -1, dtype=np.int64)
+    nxt = np.full(n, -1, dtype=np.int64)
+    prv = np.full(n, -1, dtype=np.int64)
+    is_target = np.zeros(n, dtype=np.bool_)
+    for s in targets:
+        is_target[s] = True
+    queued = 0
+    for s in goals:
+        if tent[s] != 0:
+            tent[s] = 0
+            _link(s, 0, head, nxt, prv)
+            queued += 1
+    tick = 0
+    while queued > 0 and tick <= max_ticks:
+        b = tick % depth
+        m = head[b]
+        head[b] = -1
+        hit = False
+        while m >= 0:
+            after = nxt[m]
+            queued -= 1
+            d[m] = tick
+            tent[m] = none
+            if is_target[m]:
+                hit = True
+            gear = m // layer
+            cell = (m - gear * layer) // bins
+            mb = m % bins
+            row = cell // w
+            col = cell - row * w
+            for j in range(by_end[mb], by_end[mb + 1]):
+                p = by_end_ids[j]
+                if gears == 2 and rev[p] != gear:
+                    continue  # m was reached in the other gear
+                kr = row - drow[p]
+                kc = col - dcol[p]
+                if kr < 0 or kr >= h or kc < 0 or kc >= w:
+                    continue
+                if not _clear(prefix, pad, ptr, runs, p, kr, kc):
+                    continue
+                for kg in range(gears):
+                    k = ((kg * h + kr) * w + kc) * bins + start[p]
+                    if d[k] >= 0:
+                        continue  # fired already
+                    t = tick + delay[p] + (change if kg != gear else 0)
+                    old = tent[k]
+                    if t < old:
+                        if old != none:
+                            _unlink(k, old, head, nxt, prv)
+                        else:
+                            queued += 1
+                        tent[k] = t
+                        _link(k, t, head, nxt, prv)
+            m = after
+        if hit:
+            return d, tick + 1
+        tick += 1
+    return d, -1
+
+
+@numba.njit(cache=True, nogil=True)
+def climb(
+    h,
+    w,
+    bins,
+    gears,
+    prefix,
+    pad,
+    by_start,
+    drow,
+    dcol,
+    end,
+    delay,
+    rev,
+    ptr,
+    runs,
+    change,
+    d,
+    s,
+):
+    """The robot's ascent of the field's LTA from state ``s`` (``D`` from :func:`field_wave`):
+    at each state the usable primitive whose end ``m`` has fired and minimises ``D[m] +
+    delay`` (the first in order on a tie), until ``D = 0``.  With ``D`` exact every step
+    keeps ``D[s] = delay + D[m]``, so the walk is a cheapest path.  Returns the primitives
+    taken (``-1`` ends them)."""
+    layer = h * w * bins
+    out = np.full(d[s] + 1, -1, dtype=np.int32)
+    k = 0
+    while d[s] > 0:
+        gear = s // layer
+        cell = (s - gear * layer) // bins
+        b = s % bins
+        row = cell // w
+        col = cell - row * w
+        best = INF
+        bp = -1
+        bt = -1
+        for p in range(by_start[b], by_start[b + 1]):
+            if not _clear(prefix, pad, ptr, runs, p, row, col):
+                continue
+            ng = rev[p] if gears == 2 else 0
+            t = ((ng * h + row + drow[p]) * w + col + dcol[p]) * bins + end[p]
+            if d[t] < 0:
+                continue
+            v = d[t] + delay[p] + (change if ng != gear else 0)
+            if v < best:
+                best, bp, bt = v, p, t
+        if bp < 0 or best != d[s]:
+            return out[:0]  # D is not a cost-to-go field: never for the field's own D
+        out[k] = bp
+        k += 1
+        s = bt
+    return out[:k]
