@@ -62,8 +62,9 @@ class Primitive:
     dx, dy : int -- the end cell minus the start cell [cells]
     length : float -- arc length [cells]
     reverse : bool -- driven backwards
-    word : str -- the Dubins word of the forward curve (``"LSR"``, ...; ``"S"`` straight)
-    params : (3,) float -- the word's segment lengths over the radius
+    word : str -- the Dubins word of the forward curve (``"LSR"``, ...)
+    params : (3,) float -- the word's segment lengths over the radius (0 for a segment the
+        curve does not need: a straight move is ``"LSL"`` with ``t = q = 0``)
     poses : (k, 3) float64 -- samples ``x, y`` [cells] and ``theta`` [rad, continuous] from
         the start pose (first) to the end pose (last)
     cells : (m, 2) int64 -- the swept cells ``(cx, cy)`` (module docstring)
@@ -81,6 +82,12 @@ class Primitive:
     poses: np.ndarray
     cells: np.ndarray
     hops: int
+
+    @property
+    def label(self) -> str:
+        """The word without its empty segments (``"S"`` for a straight move)."""
+        kept = [c for c, u in zip(self.word, self.params, strict=True) if u > 1e-12]
+        return "".join(kept) or "S"
 
 
 def control_set(headings: int) -> tuple[int, ...]:
@@ -160,7 +167,6 @@ def _forward(i, delta, headings, r, half_length, half_width, step) -> Primitive 
         return None
     poses = sample_curve((0.0, 0.0, th0), w, (t, p, q), r, step)
     poses[-1] = (dx, dy, th0 + (th1 - th0))  # the exact lattice state (sampling rounds)
-    word = "".join(c for c, u in zip(WORDS[w], (t, p, q), strict=True) if u * r > 1e-12)
     return Primitive(
         start=i % headings,
         end=(i + delta) % headings,
@@ -168,7 +174,7 @@ def _forward(i, delta, headings, r, half_length, half_width, step) -> Primitive 
         dy=dy,
         length=float(length),
         reverse=False,
-        word=word or "S",
+        word=WORDS[w],
         params=(float(t), float(p), float(q)),
         poses=poses,
         cells=touched_cells(poses, half_length, half_width),

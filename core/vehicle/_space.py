@@ -433,7 +433,7 @@ class CarSpace:
                     "end": p.end,
                     "dx": p.dx,
                     "dy": p.dy,
-                    "word": p.word,
+                    "word": p.label,
                     "reverse": bool(p.reverse),
                     "length": p.length * res,
                 }

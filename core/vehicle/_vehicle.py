@@ -40,7 +40,7 @@ class Vehicle:
     --------
     >>> car = Vehicle(length=0.5, width=0.3, turning_radius=1.0)
     >>> car
-    Vehicle(length=0.5, width=0.3, turning_radius=1.0, reverse=False, headings=72)
+    Vehicle(length=0.5, width=0.3, turning_radius=1, reverse=False, headings=72)
     >>> Vehicle(length=0.5, width=0.3, turning_radius=0.0)
     Traceback (most recent call last):
     ...

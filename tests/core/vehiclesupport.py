@@ -1,0 +1,113 @@
+"""Independent references for the car tests, written from DESIGN.md §11 and the
+``core.vehicle`` docstring, not from its code: polygons and cell squares by the separating
+axis theorem, Dubins segments integrated from their definition, and Dijkstra over an edge
+list with heapq."""
+
+from __future__ import annotations
+
+import heapq
+import math
+
+import numpy as np
+
+
+def rectangle(pose, length, width):
+    """Corners (4, 2) of a length x width rectangle centred on pose, long side along theta."""
+    x, y, th = pose
+    u = np.array([math.cos(th), math.sin(th)])
+    v = np.array([-math.sin(th), math.cos(th)])
+    c = np.array([x, y])
+    return np.array(
+        [
+            c - u * length / 2 - v * width / 2,
+            c + u * length / 2 - v * width / 2,
+            c + u * length / 2 + v * width / 2,
+            c - u * length / 2 + v * width / 2,
+        ]
+    )
+
+
+def footprint_hits(free, pose, length, width, resolution, origin=(0.0, 0.0)):
+    """Blocked cells (or off-map cells) the rectangle at pose touches: a list of (row, col).
+
+    Separating axes, vectorised over the candidate cells: the rectangle and a cell square
+    are disjoint iff their projections are disjoint on one of the rectangle's two edge
+    normals or on x or y.
+    """
+    h, w = free.shape
+    poly = rectangle(pose, length, width)
+    xs, ys = poly[:, 0], poly[:, 1]
+    c0 = math.floor((xs.min() - origin[0]) / resolution) - 1
+    c1 = math.floor((xs.max() - origin[0]) / resolution) + 1
+    r0 = h - 1 - (math.floor((ys.max() - origin[1]) / resolution) + 1)
+    r1 = h - 1 - (math.floor((ys.min() - origin[1]) / resolution) - 1)
+    rows, cols = np.meshgrid(np.arange(r0, r1 + 1), np.arange(c0, c1 + 1), indexing="ij")
+    rows, cols = rows.ravel(), cols.ravel()
+    inside = (rows >= 0) & (rows < h) & (cols >= 0) & (cols < w)
+    blocked = ~inside
+    blocked[inside] = ~free[rows[inside], cols[inside]]
+    rows, cols = rows[blocked], cols[blocked]
+    x0 = origin[0] + cols * resolution
+    y0 = origin[1] + (h - rows - 1) * resolution
+    corners = np.stack(
+        [
+            np.stack([x0, y0], -1),
+            np.stack([x0 + resolution, y0], -1),
+            np.stack([x0 + resolution, y0 + resolution], -1),
+            np.stack([x0, y0 + resolution], -1),
+        ],
+        1,
+    )  # (k, 4, 2)
+    th = pose[2]
+    axes = np.array(
+        [[1.0, 0.0], [0.0, 1.0], [math.cos(th), math.sin(th)], [-math.sin(th), math.cos(th)]]
+    )
+    touch = np.ones(len(rows), dtype=bool)
+    eps = 1e-12
+    for n in axes:
+        pr = poly @ n
+        pc = corners @ n  # (k, 4)
+        touch &= ~((pc.max(axis=1) < pr.min() - eps) | (pr.max() < pc.min(axis=1) - eps))
+    return list(zip(rows[touch].tolist(), cols[touch].tolist(), strict=True))
+
+
+def drive(pose, word, params, r):
+    """The end pose of a Dubins word (segment letters, lengths over r) from pose, each arc
+    integrated about its own centre."""
+    x, y, th = pose
+    for letter, u in zip(word, params, strict=False):
+        s = u * r
+        if letter == "S":
+            x, y = x + s * math.cos(th), y + s * math.sin(th)
+            continue
+        sign = 1.0 if letter == "L" else -1.0
+        cx, cy = x - sign * r * math.sin(th), y + sign * r * math.cos(th)
+        th = th + sign * u
+        x, y = cx + sign * r * math.sin(th), cy - sign * r * math.cos(th)
+    return x, y, th
+
+
+def dijkstra_to(n, src, dst, cost, goals):
+    """Cost from every node to the nearest goal over edges src -> dst (float, inf)."""
+    back = [[] for _ in range(n)]
+    for a, b, c in zip(src.tolist(), dst.tolist(), cost.tolist(), strict=True):
+        back[b].append((a, c))
+    dist = np.full(n, np.inf)
+    heap = []
+    for g in np.asarray(goals).tolist():
+        dist[g] = 0.0
+        heap.append((0.0, g))
+    heapq.heapify(heap)
+    while heap:
+        d, m = heapq.heappop(heap)
+        if d > dist[m]:
+            continue
+        for k, c in back[m]:
+            if d + c < dist[k]:
+                dist[k] = d + c
+                heapq.heappush(heap, (d + c, k))
+    return dist
+
+
+def wrap(a):
+    return (np.asarray(a) + np.pi) % (2 * np.pi) - np.pi
