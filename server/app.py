@@ -30,6 +30,7 @@ from neurofield.server.library import PAPER_DEMO, MapLibrary
 from neurofield.server.limits import BodyLimit
 from neurofield.server.routers import (
     arm,
+    car,
     experiments,
     health,
     map_files,
@@ -203,7 +204,7 @@ def create_app(
     )
     app.state.settings = settings
     errors.install(app)
-    for module in (health, plan, sessions, maps, map_files, experiments, arm, mapf):
+    for module in (health, plan, sessions, maps, map_files, experiments, arm, mapf, car):
         app.include_router(module.router)
 
     static_dir = settings.static_dir

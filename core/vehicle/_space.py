@@ -183,13 +183,15 @@ class CarSpace:
             "heading_offset": abs(_wrap(sth - th)),
         }
 
-    def _free_state(self, state, pose, name: str) -> None:
+    def _check_fits(self) -> None:
         if not self.free.any():
             v = self.vehicle
             raise ValueError(
                 f"vehicle: a {v.length:g} x {v.width:g} m footprint fits nowhere on this map "
                 "(in no cell, at no heading)"
             )
+
+    def _free_state(self, state, pose, name: str) -> None:
         if not self.free[state]:
             x, y, th = pose
             what = "touches an obstacle or leaves the map"
@@ -302,6 +304,7 @@ class CarSpace:
             engine = "astar"
         start = self._check_pose(start, "start")
         goal = self._check_pose(goal, "goal")
+        self._check_fits()
         s_state = self.snap(start, "start")
         g_state = self.snap(goal, "goal")
         self._free_state(s_state, start, "start")

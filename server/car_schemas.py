@@ -1,0 +1,154 @@
+"""Request and response bodies of ``POST /api/car/plan`` (pydantic only: a leaf module).
+
+Poses are metres and radians in the map's frame (ROS map_server's: cell ``(row, col)`` has
+its centre at ``x = ox + (col + 0.5) * resolution``, ``y = oy + (H - row - 0.5) *
+resolution``, row 0 at the top; ``theta`` counter-clockwise from ``+x``).
+"""
+
+from __future__ import annotations
+
+from typing import Annotated, Literal
+
+from pydantic import BaseModel, ConfigDict, Field, model_validator
+
+Metres = Annotated[float, Field(allow_inf_nan=False)]
+Positive = Annotated[float, Field(gt=0, allow_inf_nan=False)]
+CAR_ENGINES = ("auto", "exact", "astar", "field")
+ROW_PATTERN = "^[.#@]+$"
+
+
+class _Body(BaseModel):
+    model_config = ConfigDict(extra="forbid", strict=True)
+
+
+class CarGrid(_Body):
+    """A 2-D occupancy grid: text ``rows`` (``.`` free, ``#`` or ``@`` blocked, row 0 at the
+    top) or ``shape`` + ``packed`` (base64 of ``np.packbits(free.ravel(),
+    bitorder="little")``, C order, bit 1 = free), as ``/api/plan`` takes them."""
+
+    rows: list[Annotated[str, Field(min_length=1, pattern=ROW_PATTERN)]] | None = Field(
+        None, min_length=1
+    )
+    shape: list[int] | None = Field(None, min_length=2, max_length=2)
+    packed: str | None = None
+
+    @model_validator(mode="after")
+    def _one_form(self):
+        if self.rows is not None:
+            if self.shape is not None or self.packed is not None:
+                raise ValueError("give either rows or shape and packed, not both")
+        elif self.shape is None or self.packed is None:
+            raise ValueError('expected {"rows": [...]} or {"shape": [h, w], "packed": "..."}')
+        return self
+
+
+class Pose(_Body):
+    """A pose: ``x``, ``y`` [m] and ``theta`` [rad, counter-clockwise from +x]."""
+
+    x: Metres
+    y: Metres
+    theta: Metres = 0.0
+
+
+class CarVehicle(_Body):
+    """The car: a ``length`` x ``width`` rectangle centred on its pose [m], its minimum
+    turning radius [m], and whether it may reverse."""
+
+    length: Positive
+    width: Positive
+    turning_radius: Positive
+    reverse: bool = False
+    headings: int = Field(72, ge=8, le=360, description="heading bins, a multiple of 4")
+    reverse_penalty: float = Field(1.0, ge=1.0, le=100.0, allow_inf_nan=False)
+    direction_change_penalty: float = Field(0.0, ge=0.0, le=1e6, allow_inf_nan=False)
+
+
+class CarPlanRequest(_Body):
+    """Plan a car from ``start`` to ``goal`` on ``grid`` (or the stored map ``map``)."""
+
+    grid: CarGrid | None = None
+    map: str | None = Field(None, description="a stored map's name instead of grid")
+    resolution: Positive | None = Field(
+        None, description="metres per cell; default: the stored map's own (ROS maps)"
+    )
+    origin: list[Metres] | None = Field(
+        None,
+        min_length=2,
+        max_length=3,
+        description="[x, y] (or [x, y, 0]) of the grid's lower-left corner [m]; default the "
+        "stored map's own, else [0, 0]",
+    )
+    vehicle: CarVehicle
+    start: Pose
+    goal: Pose
+    engine: Literal[CAR_ENGINES] = "auto"
+    position_tolerance: float = Field(0.0, ge=0.0, le=1e6, allow_inf_nan=False)
+    heading_tolerance: float = Field(0.0, ge=0.0, le=7.0, allow_inf_nan=False)
+    nav_path: bool = Field(False, description="add the path as a ROS nav_msgs/Path (JSON)")
+    frame_id: str = Field("map", max_length=256)
+
+    model_config = ConfigDict(
+        extra="forbid",
+        strict=True,
+        json_schema_extra={
+            "examples": [
+                {
+                    "grid": {"rows": ["." * 40] * 30},
+                    "resolution": 0.05,
+                    "vehicle": {"length": 0.5, "width": 0.3, "turning_radius": 1.0},
+                    "start": {"x": 0.4, "y": 0.4, "theta": 0.0},
+                    "goal": {"x": 1.6, "y": 1.1, "theta": 1.5708},
+                }
+            ]
+        },
+    )
+
+    @model_validator(mode="after")
+    def _one_map(self):
+        if (self.grid is None) == (self.map is None):
+            raise ValueError("give either grid or map, not both and not neither")
+        return self
+
+
+class Snap(BaseModel):
+    """Where a pose snapped to on the lattice."""
+
+    pose: list[float]
+    state: list[int] = Field(description="[row, col, heading bin]")
+    snapped: list[float] = Field(description="the state's pose [x, y, theta]")
+    offset: float = Field(description="distance from the pose to the state's centre [m]")
+    heading_offset: float = Field(description="|theta - the bin's heading| [rad]")
+
+
+class Move(BaseModel):
+    start: int
+    end: int
+    dx: int
+    dy: int
+    word: str
+    reverse: bool
+    length: float
+
+
+class CarPlanResponse(BaseModel):
+    """A plan on the heading lattice (DESIGN §11): ``poses`` densely sampled from the
+    start's lattice state to the goal's, ``reverse`` per pose."""
+
+    reached: bool
+    cost: float | None = Field(description="metres plus penalties; null when not reached")
+    length: float
+    poses: list[list[float]]
+    reverse: list[bool]
+    states: list[list[int]]
+    primitives: list[Move]
+    cusps: int
+    engine: str
+    expansions: int
+    ticks: int | None
+    start: Snap
+    goal: Snap
+    reason: str | None
+    warnings: list[str]
+    resolution: float
+    origin: list[float]
+    nav_path: dict | None = None

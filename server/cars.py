@@ -1,0 +1,114 @@
+"""The thin layer between car requests and ``core.vehicle``: the map, the lattice, JSON.
+
+Lattices are cached (a few, least recently used first out) by map content, frame and
+vehicle, so repeated plans on one map skip the configuration space and reuse the A*
+heuristic's 2-D distance fields, which ``CarSpace`` caches per goal.  Errors are
+``ValueError("<field>: <problem>")`` (422) or ``TooLarge`` (413), named as on the wire.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import threading
+from collections import OrderedDict
+
+import numpy as np
+from neurofield.core.vehicle import CarSpace, Vehicle
+from neurofield.server import grids
+from neurofield.server.errors import NotFound, TooLarge
+
+#: The most lattice states (cells x headings) one request may ask for: a 384 x 384 map at 72
+#: headings is 10.6 million.
+MAX_STATES = 12_000_000
+CACHE_SIZE = 4
+
+_cache: OrderedDict[tuple, CarSpace] = OrderedDict()
+_lock = threading.Lock()
+
+
+def _map(body, settings, library) -> tuple[np.ndarray, float, tuple]:
+    """The grid, resolution and origin a request names (a stored map's own frame by
+    default)."""
+    meta = {}
+    if body.map is not None:
+        try:
+            stored = library.get(body.map)
+        except KeyError:
+            raise NotFound(f"map: no map named {body.map!r}") from None
+        free = np.asarray(stored["free"], dtype=bool)
+        meta = stored.get("meta") or {}
+        field = "map"
+    else:
+        free = grids.free_from_grid(body.grid, max_cells=settings.max_cells, field="grid")
+        field = "grid"
+    if free.ndim != 2:
+        raise ValueError(f"{field}: a car plans on a 2-D map, got {free.ndim} axes")
+    resolution = body.resolution if body.resolution is not None else meta.get("resolution")
+    if resolution is None:
+        raise ValueError("resolution: required (metres per cell) for this map")
+    origin = body.origin if body.origin is not None else meta.get("origin") or [0.0, 0.0]
+    return free, float(resolution), tuple(float(v) for v in origin)
+
+
+def space_for(body, settings, library) -> CarSpace:
+    """The (cached) lattice of the request's vehicle on its map."""
+    free, resolution, origin = _map(body, settings, library)
+    v = body.vehicle
+    if v.headings % 4:
+        raise ValueError(f"vehicle.headings: must be a multiple of 4, got {v.headings}")
+    states = free.size * v.headings * (2 if v.reverse and v.direction_change_penalty else 1)
+    if states > MAX_STATES:
+        raise TooLarge(
+            f"grid: {free.shape[0]} x {free.shape[1]} cells at {v.headings} headings is "
+            f"{states} lattice states, over the limit of {MAX_STATES}"
+        )
+    key = (
+        hashlib.blake2b(np.packbits(free).tobytes(), digest_size=16).hexdigest(),
+        free.shape,
+        resolution,
+        origin,
+        tuple(sorted(v.model_dump().items())),
+    )
+    with _lock:
+        hit = _cache.get(key)
+        if hit is not None:
+            _cache.move_to_end(key)
+            return hit
+    try:
+        car = Vehicle(
+            v.length,
+            v.width,
+            v.turning_radius,
+            v.reverse,
+            reverse_penalty=v.reverse_penalty,
+            direction_change_penalty=v.direction_change_penalty,
+            headings=v.headings,
+        )
+    except ValueError as exc:
+        raise ValueError(f"vehicle.{exc}") from None
+    space = car.cspace(free, resolution=resolution, origin=origin)
+    with _lock:
+        _cache[key] = space
+        while len(_cache) > CACHE_SIZE:
+            _cache.popitem(last=False)
+    return space
+
+
+def plan_json(body, settings, library) -> dict:
+    """The body of ``POST /api/car/plan``."""
+    space = space_for(body, settings, library)
+    start = (body.start.x, body.start.y, body.start.theta)
+    goal = (body.goal.x, body.goal.y, body.goal.theta)
+    result = space.plan(
+        start,
+        goal,
+        body.engine,
+        position_tolerance=body.position_tolerance,
+        heading_tolerance=body.heading_tolerance,
+    )
+    out = result.to_dict()
+    out["resolution"] = space.resolution
+    out["origin"] = list(space.origin)
+    if body.nav_path:
+        out["nav_path"] = result.to_nav_path(body.frame_id)
+    return out

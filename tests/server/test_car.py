@@ -1,0 +1,176 @@
+"""POST /api/car/plan over real HTTP against a real `neurofield serve` process."""
+
+from __future__ import annotations
+
+import base64
+import json
+import math
+import urllib.error
+import urllib.request
+
+import numpy as np
+import pytest
+from vehiclesupport import footprint_hits
+
+pytestmark = pytest.mark.slow
+
+CAR = {"length": 0.5, "width": 0.3, "turning_radius": 1.0}
+
+
+def http(method: str, url: str, body=None, timeout: float = 120.0):
+    data = None if body is None else json.dumps(body).encode()
+    req = urllib.request.Request(
+        url, data=data, method=method, headers={"content-type": "application/json"}
+    )
+    try:
+        with urllib.request.urlopen(req, timeout=timeout) as r:
+            raw = r.read()
+            return r.status, (json.loads(raw) if raw else None)
+    except urllib.error.HTTPError as exc:
+        return exc.code, json.loads(exc.read() or b"null")
+
+
+def wall_rows():
+    free = np.ones((60, 80), bool)
+    free[10:50, 38:42] = False
+    return free, ["".join("." if v else "#" for v in row) for row in free]
+
+
+def check(free, out, car, res=0.05, origin=(0.0, 0.0)):
+    poses = np.array(out["poses"])
+    assert out["reached"] is True and out["reason"] is None
+    assert len(out["reverse"]) == len(poses)
+    assert np.all(np.hypot(*np.diff(poses[:, :2], axis=0).T) <= res / 2 + 1e-12)
+    for pose in poses:
+        assert footprint_hits(free, pose, car["length"], car["width"], res, origin) == []
+    if not car.get("reverse"):
+        assert not any(out["reverse"])
+
+
+def test_the_contract_body_plans_around_a_wall_and_the_engines_agree(live_server):
+    free, rows = wall_rows()
+    body = {
+        "grid": {"rows": rows},
+        "resolution": 0.05,
+        "vehicle": CAR,
+        "start": {"x": 0.5, "y": 0.5, "theta": 0.0},
+        "goal": {"x": 3.5, "y": 2.5, "theta": math.pi / 2},
+    }
+    costs = set()
+    for engine in ("exact", "astar", "field", "auto"):
+        status, out = http("POST", f"{live_server.url}/api/car/plan", {**body, "engine": engine})
+        assert status == 200, out
+        check(free, out, CAR)
+        costs.add(round(out["cost"], 9))
+        assert out["engine"] == ("astar" if engine == "auto" else engine)
+        assert out["start"]["state"][:2] == [49, 10]  # y = 0.5 is row 60 - 1 - 10
+        assert out["poses"][-1][:2] == pytest.approx([3.525, 2.525])
+    assert len(costs) == 1
+
+
+def test_packed_grids_plan_like_rows_and_the_answer_carries_a_nav_path(live_server):
+    free, rows = wall_rows()
+    packed = base64.b64encode(np.packbits(free.ravel(), bitorder="little").tobytes()).decode()
+    common = {
+        "resolution": 0.05,
+        "origin": [10.0, -3.0],
+        "vehicle": {**CAR, "reverse": True},
+        "start": {"x": 10.5, "y": -2.5, "theta": 0.0},
+        "goal": {"x": 13.5, "y": -0.5, "theta": math.pi},
+        "nav_path": True,
+        "frame_id": "odom",
+    }
+    s1, a = http("POST", f"{live_server.url}/api/car/plan", {**common, "grid": {"rows": rows}})
+    grid = {"shape": [60, 80], "packed": packed}
+    s2, b = http("POST", f"{live_server.url}/api/car/plan", {**common, "grid": grid})
+    assert s1 == s2 == 200, (a, b)
+    assert a["cost"] == b["cost"] and a["poses"] == b["poses"]
+    check(free, a, common["vehicle"], origin=(10.0, -3.0))
+    assert a["origin"] == [10.0, -3.0]
+    nav = a["nav_path"]
+    assert nav["header"]["frame_id"] == "odom" and len(nav["poses"]) == len(a["poses"])
+    q = nav["poses"][-1]["pose"]["orientation"]
+    assert abs(q["z"]) == pytest.approx(1.0) and q["w"] == pytest.approx(0.0, abs=1e-9)
+
+
+def test_a_stored_map_plans_in_its_own_frame(live_server):
+    free, rows = wall_rows()
+    meta = {"resolution": 0.05, "origin": [1.0, 2.0, 0.0]}
+    status, _ = http(
+        "PUT", f"{live_server.url}/api/maps/car-yard", {"grid": {"rows": rows}, "meta": meta}
+    )
+    assert status in (200, 201)
+    body = {
+        "map": "car-yard",
+        "vehicle": CAR,
+        "start": {"x": 1.5, "y": 2.5, "theta": 0.0},
+        "goal": {"x": 4.5, "y": 4.5, "theta": math.pi / 2},
+    }
+    status, out = http("POST", f"{live_server.url}/api/car/plan", body)
+    assert status == 200, out
+    check(free, out, CAR, origin=(1.0, 2.0))
+    assert out["resolution"] == 0.05 and out["origin"] == [1.0, 2.0]
+
+
+def test_an_unreachable_goal_is_an_answer_not_an_error(live_server):
+    free = np.ones((30, 60), bool)
+    free[:, 29:31] = False
+    rows = ["".join("." if v else "#" for v in row) for row in free]
+    body = {
+        "grid": {"rows": rows},
+        "resolution": 0.05,
+        "vehicle": CAR,
+        "start": {"x": 0.5, "y": 0.75, "theta": 0.0},
+        "goal": {"x": 2.5, "y": 0.75, "theta": 0.0},
+    }
+    status, out = http("POST", f"{live_server.url}/api/car/plan", body)
+    assert status == 200, out
+    assert out["reached"] is False and out["cost"] is None and out["reason"]
+    assert out["poses"] == []
+
+
+@pytest.mark.parametrize(
+    ("change", "status", "detail"),
+    [
+        ({"grid": {"rows": ["." * 40] * 4}}, 422, "vehicle: a 0.5 x 0.3 m footprint fits nowhere"),
+        ({"start": {"x": 1.45, "y": 1.0, "theta": 0.0}}, 422, "start: the footprint at"),
+        ({"goal": {"x": 1.45, "y": 1.0, "theta": 0.0}}, 422, "goal: the footprint at"),
+        ({"start": {"x": 9.0, "y": 1.0, "theta": 0.0}}, 422, "start: (9, 1) is off the map"),
+        ({"goal": {"x": 1.0, "y": -0.1, "theta": 0.0}}, 422, "goal: (1, -0.1) is off the map"),
+        ({"vehicle": {**CAR, "length": 0}}, 422, "vehicle.length"),
+        ({"vehicle": {**CAR, "headings": 30}}, 422, "vehicle.headings: must be a multiple of 4"),
+        ({"vehicle": {**CAR, "turning_radius": 50.0}}, 422, "turning_radius: 50 m is 1000 cells"),
+        ({"map": "no-such-map"}, 422, "give either grid or map"),
+        ({"engine": "rrt"}, 422, "engine"),
+        ({"resolution": None}, 422, "resolution: required"),
+        ({"grid": {"shape": [2, 2, 2], "packed": "/w=="}}, 422, "grid.shape"),
+        ({"origin": [0.0, 0.0, 0.5]}, 422, "origin: a rotated map"),
+    ],
+)
+def test_bad_requests_get_a_detail_naming_the_problem(live_server, change, status, detail):
+    free = np.ones((40, 60), bool)
+    free[15:25, 28:31] = False
+    rows = ["".join("." if v else "#" for v in row) for row in free]
+    body = {
+        "grid": {"rows": rows},
+        "resolution": 0.05,
+        "vehicle": CAR,
+        "start": {"x": 0.5, "y": 1.0, "theta": 0.0},
+        "goal": {"x": 2.5, "y": 1.0, "theta": 0.0},
+    } | change
+    body = {k: v for k, v in body.items() if v is not None}
+    got, out = http("POST", f"{live_server.url}/api/car/plan", body)
+    assert got == status, out
+    assert detail in out["detail"], out["detail"]
+
+
+def test_an_unknown_map_is_a_404(live_server):
+    body = {
+        "map": "no-such-map",
+        "resolution": 0.05,
+        "vehicle": CAR,
+        "start": {"x": 0.5, "y": 1.0, "theta": 0.0},
+        "goal": {"x": 2.5, "y": 1.0, "theta": 0.0},
+    }
+    status, out = http("POST", f"{live_server.url}/api/car/plan", body)
+    assert status == 404 and out["detail"].startswith("map: no map named"), out
