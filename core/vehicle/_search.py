@@ -77,11 +77,14 @@ def _heuristic(mode, s, h, w, bins, h2d, kappa_q, goal, radius, q, bin_width):
         return flat * kappa_q
     x, y, th = float(col), float(-row), b * bin_width
     gx, gy, gth = goal[0], goal[1], goal[2]
+    euclid = math.hypot(gx - x, gy - y)
     if mode == 1:
-        free_ = dubins_length(x, y, th, gx, gy, gth, radius)
+        # far from the goal the 2-D bound wins anyway; a Dubins curve costs ~1 us
+        far = euclid > 4.0 * radius
+        free_ = euclid if far else dubins_length(x, y, th, gx, gy, gth, radius)
     else:
         turn = abs((gth - th + math.pi) % (2.0 * math.pi) - math.pi)
-        free_ = max(math.hypot(gx - x, gy - y), radius * turn)
+        free_ = max(euclid, radius * turn)
     return max(flat * kappa_q, free_ * q * (1.0 - 1e-12))
 
 
@@ -93,6 +96,7 @@ def best_first(
     gears,
     prefix,
     pad,
+    free,
     by_start,
     drow,
     dcol,
@@ -110,34 +114,45 @@ def best_first(
     goal,
     radius,
     q,
+    g,
+    key,
+    parent,
+    via,
+    heap,
+    pos,
+    touched,
 ):
     """Dijkstra (``mode`` 0) or A* (``mode`` > 0, :func:`_heuristic`) from ``starts`` to the
     first goal state popped (``goal_mask`` over the ``H * W * B`` states of one gear).
 
-    Returns ``(goal_state, cost, parent, via, expansions)``: ``goal_state = -1`` when no goal
-    is reachable; ``parent[s]`` the state ``s`` was reached from and ``via[s]`` by which
-    primitive.  A state whose cost falls after it was expanded is queued again, so the answer
-    is optimal for any admissible bound (ours are consistent as well; see ``core.vehicle``).
+    Returns ``(goal_state, cost, primitives, expansions)``: ``goal_state = -1`` when no goal
+    is reachable, else the primitives from the start to it.  A state whose cost falls after
+    it was expanded is queued again, so the answer is optimal for any admissible bound (ours
+    are consistent as well; see ``core.vehicle``).
+
+    The work arrays (one entry per state: ``g`` INF, ``key`` inf, ``parent``, ``via`` and
+    ``pos`` -1; ``heap`` and ``touched`` anything) come in clean and go out clean: only the
+    states the search touched are reset, so a query costs what it explores, not the size of
+    the lattice.
     """
     layer = h * w * bins
-    n = gears * layer
     bin_width = 2.0 * math.pi / bins
-    g = np.full(n, INF, dtype=np.int64)
-    key = np.full(n, np.inf)
-    parent = np.full(n, -1, dtype=np.int64)
-    via = np.full(n, -1, dtype=np.int32)
-    heap = np.empty(n, dtype=np.int64)
-    pos = np.full(n, -1, dtype=np.int64)
     size = 0
+    nt = 0
     for s in starts:
+        if g[s] == INF:
+            touched[nt] = s
+            nt += 1
         g[s] = 0
         key[s] = _heuristic(mode, s, h, w, bins, h2d, kappa_q, goal, radius, q, bin_width)
         size = _heap_push(heap, pos, key, size, s)
     expansions = 0
+    found = -1
     while size > 0:
         s, size = _heap_pop(heap, pos, key, size, -2)
         if goal_mask[s % layer]:
-            return s, g[s], parent, via, expansions
+            found = s
+            break
         expansions += 1
         gear = s // layer
         cell = (s - gear * layer) // bins
@@ -145,21 +160,48 @@ def best_first(
         row = cell // w
         col = cell - row * w
         for p in range(by_start[b], by_start[b + 1]):
-            if not _clear(prefix, pad, ptr, runs, p, row, col):
-                continue
+            nr, nc = row + drow[p], col + dcol[p]
+            if nr < 0 or nr >= h or nc < 0 or nc >= w or not free[nr, nc, end[p]]:
+                continue  # the end state is blocked: no need to sweep
             ng = rev[p] if gears == 2 else 0
             cost = g[s] + delay[p] + (change if ng != gear else 0)
-            t = ((ng * h + row + drow[p]) * w + col + dcol[p]) * bins + end[p]
-            if cost < g[t]:
+            t = ((ng * h + nr) * w + nc) * bins + end[p]
+            if cost < g[t] and _clear(prefix, pad, ptr, runs, p, row, col):
                 hv = _heuristic(mode, t, h, w, bins, h2d, kappa_q, goal, radius, q, bin_width)
                 if not math.isfinite(hv):
                     continue  # the 2-D bound says no goal is reachable from there
+                if g[t] == INF:
+                    touched[nt] = t
+                    nt += 1
                 g[t] = cost
                 parent[t] = s
                 via[t] = p
                 key[t] = cost + hv
                 size = _heap_push(heap, pos, key, size, t)
-    return -1, INF, parent, via, expansions
+    total = INF
+    steps = 0
+    if found >= 0:
+        total = g[found]
+        s = found
+        while parent[s] >= 0:
+            steps += 1
+            s = parent[s]
+    prims = np.empty(steps, dtype=np.int64)
+    if found >= 0:
+        s = found
+        k = steps
+        while parent[s] >= 0:
+            k -= 1
+            prims[k] = via[s]
+            s = parent[s]
+    for i in range(nt):
+        s = touched[i]
+        g[s] = INF
+        key[s] = np.inf
+        parent[s] = -1
+        via[s] = -1
+        pos[s] = -1
+    return found, total, prims, expansions
 
 
 @numba.njit(cache=True, nogil=True)
@@ -193,6 +235,7 @@ def field_wave(
     gears,
     prefix,
     pad,
+    free,
     start,
     by_end,
     by_end_ids,
@@ -264,7 +307,7 @@ def field_wave(
                     continue  # m was reached in the other gear
                 kr = row - drow[p]
                 kc = col - dcol[p]
-                if kr < 0 or kr >= h or kc < 0 or kc >= w:
+                if kr < 0 or kr >= h or kc < 0 or kc >= w or not free[kr, kc, start[p]]:
                     continue
                 if not _clear(prefix, pad, ptr, runs, p, kr, kc):
                     continue

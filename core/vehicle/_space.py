@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import math
 import numbers
+import threading
 
 import numpy as np
 
@@ -124,6 +125,8 @@ class CarSpace:
         # the 2-D bound's scale: no primitive is shorter than this per cell step it takes
         self.kappa = min(1.0, min(p.length / p.hops for p in prims))
         self._flat_cache: dict[tuple, np.ndarray] = {}
+        self._work = None  # the searches' per-state arrays, kept clean between queries
+        self._lock = threading.Lock()  # one search at a time uses them
 
     # ------------------------------------------------------------------ frames
     @property
@@ -256,6 +259,7 @@ class CarSpace:
             self.gears,
             self._prefix,
             self._pad,
+            self.free,
             self._start,
             self._by_end,
             self._by_end_ids,
@@ -361,36 +365,48 @@ class CarSpace:
                 mode = 0
             gx = float(g_state[1])
             gy = float(-g_state[0])
-            found, total, parent, via, expansions = best_first(
-                *common,
-                self._by_start,
-                self._drow,
-                self._dcol,
-                self._end,
-                self._delay,
-                self._rev,
-                self._ptr,
-                self._runs,
-                self._change,
-                starts,
-                mask,
-                mode,
-                flat,
-                self.kappa * self.ticks_per_cell,
-                np.array([gx, gy, g_state[2] * self.bin_width]),
-                self.vehicle.turning_radius / self.resolution,
-                float(self.ticks_per_cell),
-            )
+            with self._lock:
+                found, total, via, expansions = self._search(
+                    *common,
+                    self.free,
+                    self._by_start,
+                    self._drow,
+                    self._dcol,
+                    self._end,
+                    self._delay,
+                    self._rev,
+                    self._ptr,
+                    self._runs,
+                    self._change,
+                    starts,
+                    mask,
+                    mode,
+                    flat,
+                    self.kappa * self.ticks_per_cell,
+                    np.array([gx, gy, g_state[2] * self.bin_width]),
+                    self.vehicle.turning_radius / self.resolution,
+                    float(self.ticks_per_cell),
+                )
             if found < 0:
                 return self._unreached(engine, expansions, ticks, start, goal, s_state, g_state)
-            prim_ids = []
-            s = found
-            while parent[s] >= 0:
-                prim_ids.append(int(via[s]))
-                s = parent[s]
-            prim_ids.reverse()
+            prim_ids = [int(p) for p in via]
             total = int(total)
         return self._build(prim_ids, total, engine, int(expansions), ticks, start, goal, s_state)
+
+    def _search(self, *args):
+        """:func:`best_first` on this space's work arrays (made on first use)."""
+        if self._work is None:
+            n = self.gears * self.free.size
+            self._work = (
+                np.full(n, INF, dtype=np.int64),
+                np.full(n, np.inf),
+                np.full(n, -1, dtype=np.int64),
+                np.full(n, -1, dtype=np.int32),
+                np.empty(n, dtype=np.int64),
+                np.full(n, -1, dtype=np.int64),
+                np.empty(n, dtype=np.int64),
+            )
+        return best_first(*args, *self._work)
 
     def _unreached(self, engine, expansions, ticks, start, goal, s_state, g_state) -> CarPath:
         return CarPath(
