@@ -21,10 +21,9 @@ cells (separating axes, the same test as ours without our sampling margin) and m
 checked every half cell.  Printed: ours (A*: cold = lattice built + plan; warm = the plan
 alone on a built lattice; the field's time too), and per planner and budget the solve rate,
 the mean length over solved runs, its ratio to ours and the best run's (> 1: OMPL's path
-is longer), and whether any run came within 5 % of ours.  OMPL 2.0.1's AORRTC solves
-nothing here: with Dubins it finds no neighbours (it assumes a symmetric distance), with
-Reeds-Shepp it finds a path and then reports "zero-length path found" after its own
-simplification; it stays in the table as measured.
+is longer), and whether any run came within 5 % of ours.  OMPL 2.0.1's AORRTC often finds
+a path and then reports "zero-length path found" after its own
+simplification (it counts as unsolved then).
 
 Where the models differ: our poses lie on the lattice (start and goal snapped to a cell
 centre and a 5-degree bin; OMPL plans between the exact poses), our footprint is grown by
@@ -196,7 +195,7 @@ def problems(quick):
         goal = ((s.goal[1] + 0.5) * res, (h - s.goal[0] - 0.5) * res, ths[1] + math.pi)
         if not probe.free[probe.snap(goal)]:
             goal = (goal[0], goal[1], ths[1])
-        out.append((f"Berlin/{s.bucket}", free, res, (4.5, 1.8, 5.0), start, goal))
+        out.append((f"Berlin/{s.bucket}.{picked}", free, res, (4.5, 1.8, 5.0), start, goal))
         picked += 1
         if picked >= (1 if quick else 3):
             break
@@ -225,15 +224,16 @@ def main(argv=None) -> None:
         for model in ("dubins", "reeds-shepp"):
             car = Vehicle(length, width, radius, reverse=model != "dubins", headings=72)
             _, r, cold, warm, field = ours(car, free, res, start, goal)
+            ref = r.length if r.reached else math.nan
             if not r.reached:
-                print(f"{name:<12} {model:<7} {'ours: no lattice path':<22}")
-                continue
-            ref = r.length
-            print(
-                f"{name:<12} {model[:7]:<7} {'ours astar cold/warm':<22} {'1/1':>7} {ref:>9.2f} "
-                f"{1.0:>6.2f} {'':>6} {'':>5} {cold:>8.3f} / {warm:.3f} (field {field:.3f}; "
-                f"{r.expansions} expanded, snap {r.start['offset']:.2f} m)"
-            )
+                print(f"{name:<12} {model[:7]:<7} {'ours: no lattice path':<22}")
+            else:
+                print(
+                    f"{name:<12} {model[:7]:<7} {'ours astar cold/warm':<22} {'1/1':>7} "
+                    f"{ref:>9.2f} {1.0:>6.2f} {'':>6} {'':>5} {cold:>8.3f} / {warm:.3f} "
+                    f"(field {field:.3f}; {r.expansions} expanded, snap "
+                    f"{r.start['offset']:.2f} m)"
+                )
             for planner in PLANNERS:
                 for budget in args.budgets:
                     got = [
