@@ -1,6 +1,6 @@
 """The thin layer between car requests and ``core.vehicle``: the map, the lattice, JSON.
 
-Lattices are cached (a few, least recently used first out) by map content, frame and
+Lattices are cached (two, least recently used first out) by map content, frame and
 vehicle, so repeated plans on one map skip the configuration space and reuse the A*
 heuristic's 2-D distance fields, which ``CarSpace`` caches per goal.  Errors are
 ``ValueError("<field>: <problem>")`` (422) or ``TooLarge`` (413), named as on the wire.
@@ -20,7 +20,9 @@ from neurofield.server.errors import NotFound, TooLarge
 #: The most lattice states (cells x headings) one request may ask for: a 384 x 384 map at 72
 #: headings is 10.6 million.
 MAX_STATES = 12_000_000
-CACHE_SIZE = 4
+#: Lattices kept: each holds its searches' work arrays, ~52 bytes a state (250 MB at 4.7
+#: million states), so only a couple.
+CACHE_SIZE = 2
 
 _cache: OrderedDict[tuple, CarSpace] = OrderedDict()
 _lock = threading.Lock()
