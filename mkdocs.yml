@@ -70,6 +70,7 @@ nav:
       - 3-D worlds and tori: nd.md
       - Costmaps, goals, many robots: costmaps.md
       - "Fleets (MAPF)": mapf.md
+      - Car-like robots: car.md
       - Living maps: living.md
       - A planar arm: arm.md
       - Maps and the command line: maps.md
@@ -88,5 +89,6 @@ nav:
       - neurofield.core: reference/core.md
       - neurofield.core.cspace: reference/cspace.md
       - neurofield.core.mapf: reference/mapf.md
+      - neurofield.core.vehicle: reference/vehicle.md
       - neurofield.core.maps: reference/maps.md
       - neurofield.server: reference/server.md

@@ -131,7 +131,7 @@ class Move(BaseModel):
 
 
 class CarPlanResponse(BaseModel):
-    """A plan on the heading lattice (DESIGN §11): ``poses`` densely sampled from the
+    """A plan on the heading lattice (docs/design.md §11.3): ``poses`` densely sampled from the
     start's lattice state to the goal's, ``reverse`` per pose."""
 
     reached: bool

@@ -19,7 +19,7 @@ SMALL = dict(length=0.1, width=0.06, turning_radius=0.15)
 
 
 def check_path(space, r, start_state, goal_states):
-    """Every contract property of a reached path (DESIGN.md §11), independently."""
+    """Every contract property of a reached path (docs/design.md §11.3), independently."""
     v = space.vehicle
     res = space.resolution
     poses = r.poses

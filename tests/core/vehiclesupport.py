@@ -1,4 +1,4 @@
-"""Independent references for the car tests, written from DESIGN.md §11 and the
+"""Independent references for the car tests, written from docs/design.md §11.3 and the
 ``core.vehicle`` docstring, not from its code: polygons and cell squares by the separating
 axis theorem, Dubins segments integrated from their definition, and Dijkstra over an edge
 list with heapq."""
