@@ -39,6 +39,7 @@ _EXPORTS = {
     "OptionError": "_errors",
     "PathFinder": "_pathfinder",
     "plan": "_plan",
+    "plan_on_field": "_field_plan",
     "plan_many": "_many",
     "relaxation_fixpoint": "_relax",
     "count_spurious_maxima": "_spurious",
@@ -79,6 +80,7 @@ __all__ = [
     "period_two_holds",
     "plan",
     "plan_many",
+    "plan_on_field",
     "random_building",
     "random_map",
     "reference_step",
@@ -114,6 +116,7 @@ if TYPE_CHECKING:  # pragma: no cover - for type checkers and IDEs only
     from ._errors import OptionError
     from ._exact import exact_distance
     from ._field import NeuralField, period_two_holds, reference_step
+    from ._field_plan import plan_on_field
     from ._lattice import check_periodic, moves
     from ._many import plan_many
     from ._maps_gen import far_apart_pair, paper_setup, random_building, random_map

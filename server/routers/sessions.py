@@ -336,10 +336,15 @@ async def lta(
 def path(
     session_id: str, sessions: SessionsDep, body: Annotated[PathRequest | None, Body()] = None
 ) -> dict:
-    """Plan on the session's grid/start/goal/params (like ``/api/plan``); viewers get a
-    ``path`` event with the same body."""
-    include_lta = False if body is None else body.include_lta
-    return sessions.get(session_id).plan_json(include_lta=include_lta)
+    """Plan on the session: with engine auto or field (and the chebyshev metric its wave
+    runs) by climbing the session's own field at the tick it has reached, running it on
+    until the start fires (``"engine": "field"``); else like ``/api/plan`` on the session's
+    grid/start/goal/params.  ``check`` compares the cost with the exact distance.  Viewers
+    get a ``path`` event with the same body."""
+    session = sessions.get(session_id)
+    if body is None:
+        return session.plan_json()
+    return session.plan_json(include_lta=body.include_lta, check=body.check)
 
 
 @router.post(

@@ -39,4 +39,6 @@ def engine_line(event: dict) -> str:
     engine, reason = event.get("engine"), event.get("engine_reason")
     if not engine:
         return ""
+    if reason and reason.startswith(f"{engine}, "):  # "field, tick 82: ..." names it itself
+        return f"engine {reason}"
     return f"engine {engine}" + (f": {reason}" if reason else "")

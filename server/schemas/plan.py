@@ -81,6 +81,9 @@ class PlanResponse(BaseModel):
     )
     lta_encoding: Literal["base64"] | None = Field(None, description="with lta_encoding=base64")
     lta_dtype: Literal["<f4"] | None = Field(None, description="with lta_encoding=base64")
+    exact_cost: float | None = Field(
+        None, description="a session's path with check: the exact distance from the start"
+    )
     model_config = ConfigDict(extra="allow")
 
 

@@ -215,6 +215,11 @@ class RunRequest(_Body):
 
 class PathRequest(_Body):
     include_lta: bool = False
+    check: bool = Field(
+        False,
+        description="add exact_cost (the exact distance from the start) and say in "
+        "engine_reason whether the path's cost equals it",
+    )
     model_config = ConfigDict(
         extra="forbid", json_schema_extra={"examples": [{"include_lta": False}]}
     )

@@ -176,9 +176,11 @@ class ArmSession(Session):
     def _plan(self):
         return self._arm_plan()[0].result
 
-    def plan_json(self, *, include_lta: bool = False) -> dict:
+    def plan_json(self, *, include_lta: bool = False, check: bool = False) -> dict:
         """As ``POST /api/sessions/{id}/path`` answers: cells as ``path``, plus ``angles``
         and ``tip``."""
+        if check:
+            raise ValueError("check: an arm session plans in joint space; check is for grids")
         path, body, _ = self._arm_plan()
         if include_lta:
             lta = planning.result_json(path.result, include_lta=True)["lta"]

@@ -1,23 +1,32 @@
-"""Planning on a session: ``core.plan`` on its world, and the last plan its viewers saw.
+"""Planning on a session: the session's own field climbed, and the last plan its viewers saw.
 
-The world is an immutable value, so the plan runs without the session's lock; the session
-keeps the result (and broadcasts a ``path`` event) only while the world is the one planned
-in, and an edit forgets it (:meth:`Planner.on_edit`).
+With ``params.engine`` ``auto`` or ``field`` and the metric the session's field runs
+(chebyshev: the wave the viewers watch), a plan climbs that field's LTA at the tick it has
+reached (``core.plan_on_field``), the field running on until the start fires if it has not;
+the answer says ``"engine": "field"``. Any other engine or metric plans with ``core.plan``
+on the session's world (an immutable value: no lock held), and ``engine_reason`` says why
+it is not the session's field. The session keeps the result (and broadcasts a ``path``
+event) only while the world is the one planned in, and an edit forgets it
+(:meth:`Planner.on_edit`).
 """
 
 from __future__ import annotations
 
+import numpy as np
 from neurofield.server import planning, wire
+from neurofield.server.errors import Interrupted
 
 from neurofield import core
+
+RUN_TRIES = 3  # times the field is run on before the plan reads it (edits may interleave)
 
 
 class Planner:
     """The session's planner: ``last`` is the plan of the current world (None: none yet).
 
     It keeps no reference to its session: :meth:`plan_on` and :meth:`keep` get it as
-    ``host`` (its ``lock``, ``world``, ``closed``, ``check_open()``, ``emit()``,
-    ``touch()``) for the call."""
+    ``host`` (its ``lock``, ``world``, ``field``, ``closed``, ``check_open()``, ``emit()``,
+    ``touch()``, ``run()``, ``field_advanced()``) for the call."""
 
     def __init__(self) -> None:
         self.last = None
@@ -26,12 +35,57 @@ class Planner:
         self.last = None
 
     def plan_on(self, host):
-        """:meth:`plan` on ``host``'s world, kept (:meth:`keep`)."""
+        """``(result, engine_reason)`` of a plan on ``host``'s world, kept (:meth:`keep`):
+        the host's own field climbed when it is the plan's field, else :meth:`plan`."""
         host.check_open()
         world = host.world  # an immutable value: plan without holding the lock
+        if world.start is not None and world.goal is not None and field_plans(world, host.field):
+            return self._plan_on_field(host)
         result = self.plan(world)
-        self.keep(host, world, result, planning.result_json(result))
-        return result
+        reason = result.engine_reason
+        if world.params["engine"] == "auto" and host.field is not None:
+            metric = world.params["metric"]
+            name = metric if isinstance(metric, str) else "custom"
+            reason = (
+                f"the session's field runs the chebyshev metric, not {name!r}, so its LTA "
+                f"is not this metric's; {reason}"
+            )
+        self._keep_why(host, world, result, reason)
+        return result, reason
+
+    def _plan_on_field(self, host):
+        """Run the host's field on until the start fires, then climb it (the run hands the
+        lock over between chunks like ``run``; the climb holds it)."""
+        for _ in range(RUN_TRIES):
+            try:
+                host.run()
+            except Interrupted:  # an edit meanwhile: run on in the new world
+                continue
+            with host.lock:
+                field, start = host.field, host.world.start
+                if field is not None and field.settled and field.has_fired(start):
+                    break
+        with host.lock:
+            host.check_open()
+            world, field = host.world, host.field
+            if field is None or not field_plans(world, field):
+                changed = True  # the world changed meanwhile: plan on the new one
+            else:
+                changed = False
+                tick = field.tick
+                options = planning.plan_options(world.params, periodic=world.periodic)
+                with planning.wire_errors():
+                    result = core.plan_on_field(field, world.start, options)
+                if field.tick != tick:  # it ran on under the lock (edits kept interrupting)
+                    host.field_advanced()
+                reason = field_reason(result, world.params)
+                self._keep_why(host, world, result, reason)
+        return self.plan_on(host) if changed else (result, reason)
+
+    def _keep_why(self, host, world, result, reason: str) -> None:
+        body = planning.result_json(result)
+        body["engine_reason"] = reason
+        self.keep(host, world, result, body)
 
     def keep(self, host, world, result, body: dict, kept=None) -> None:
         """Keep ``result`` as ``last`` and send the ``path`` event ``body`` when ``world``
@@ -55,3 +109,50 @@ class Planner:
         options = planning.plan_options(world.params, periodic=world.periodic)
         with planning.wire_errors():
             return core.plan(world.free, world.start, world.core_goal(), options, cost=world.cost)
+
+
+def field_plans(world, field) -> bool:
+    """Whether a plan on ``world`` climbs the session's ``field`` (engine auto or field,
+    and the metric the field runs)."""
+    params = world.params
+    if params["engine"] not in ("auto", "field") or field is None:
+        return False
+    kernel = core.metric_kernel(planning.core_metric(params["metric"]), world.free.ndim)
+    return np.array_equal(kernel, field.kernel, equal_nan=True)
+
+
+def field_reason(result, params: dict) -> str:
+    """``engine_reason`` of a plan that climbed the session's own field."""
+    asked = "engine 'field' was asked for" if params["engine"] == "field" else "auto"
+    return (
+        f"field, tick {result.ticks}: the session's own wave, its LTA climbed at the tick "
+        f"it has reached ({asked}; POST /api/plan answers the same map with the fastest "
+        "exact engine)"
+    )
+
+
+def exact_cost(world, free) -> float | None:
+    """The exact distance from ``world``'s start on ``free`` (the session's grid less its
+    movers) under its metric and cost layer (None: unreachable)."""
+    params = world.params
+    dist = core.exact_distance(
+        free,
+        world.core_goal(),
+        metric=planning.core_metric(params["metric"]),
+        corner_cutting=bool(params["corner_cutting"]),
+        periodic=world.periodic,
+        cost=world.cost,
+    )
+    value = float(dist[world.start])
+    return value if np.isfinite(value) else None
+
+
+def compared(cost, exact) -> str:
+    """What the exact-distance check found."""
+    if exact is None:
+        return "the exact distance: the goal is not reachable"
+    if cost is None or not np.isfinite(cost):
+        return f"the exact distance is {exact:g}; this plan did not reach the goal"
+    if abs(cost - exact) <= 1e-9 * max(1.0, abs(exact)):
+        return "equal to the exact distance"
+    return f"{cost - exact:g} above the exact distance {exact:g}"

@@ -30,7 +30,7 @@ from neurofield.server import planning, wire
 from neurofield.server.errors import NotFound
 from neurofield.server.sessions._events import Edited, Hub, Listener, Listeners, TurnLock
 from neurofield.server.sessions._movers import Movers
-from neurofield.server.sessions._planning import Planner
+from neurofield.server.sessions._planning import Planner, compared, exact_cost
 from neurofield.server.sessions._robot import Robot
 from neurofield.server.sessions._running import RunningField
 from neurofield.server.sessions._summary import summary_json
@@ -326,16 +326,32 @@ class Session:
 
     # -- planning --------------------------------------------------------------------
     def plan(self):
-        """``core.plan`` on the session's grid, start, goal and params; broadcasts a
-        ``path`` event and keeps the result in ``last_plan``."""
+        """A plan on the session (``_planning``: its own field climbed when it is the
+        plan's); broadcasts a ``path`` event and keeps the result in ``last_plan``."""
         return self._plan()
 
-    def plan_json(self, *, include_lta: bool = False) -> dict:
-        """:meth:`plan`, answered as ``POST /api/plan`` answers (with ``engine_reason``)."""
-        return planning.result_json(self._plan(), include_lta=include_lta)
+    def plan_json(self, *, include_lta: bool = False, check: bool = False) -> dict:
+        """:meth:`plan`, answered as ``POST /api/plan`` answers (with ``engine_reason``);
+        ``check`` adds ``exact_cost`` (the exact distance from the start) and says in
+        ``engine_reason`` whether the path's cost equals it."""
+        result, reason = self._planner.plan_on(self)
+        body = planning.result_json(result, include_lta=include_lta)
+        body["engine_reason"] = reason
+        if check:
+            world = self._world
+            exact = exact_cost(world, self.movers.field_free(world))
+            body["exact_cost"] = exact
+            body["engine_reason"] = f"{reason}; {compared(result.cost, exact)}"
+        return body
 
     def _plan(self):
-        return self._planner.plan_on(self)
+        return self._planner.plan_on(self)[0]
+
+    def field_advanced(self) -> None:
+        """The field ticked outside a step or run (a plan ran it on, lock held): the
+        reached tick and the frame for the listeners."""
+        self._running.note_reached(self._world.start, self.emit)
+        self._running.publish(self._world, frame=True)
 
     # -- lifetime --------------------------------------------------------------------
     def close(self, reason: str = "deleted") -> None:

@@ -194,9 +194,11 @@ def test_a_session_keeps_a_cost_layer(live_server):
         status, out = http("POST", f"{url}/path", {})
         assert status == 200 and out["cost"] == pytest.approx(D1[start])
         assert path_cost(out["path"], painted, "chebyshev") == pytest.approx(D1[start])
-        # the field runs on the layer too: the start fires at 1 + D
-        status, ran = http("POST", f"{url}/run", {})
-        assert status == 200 and ran["reached_tick"] == D1[start] + 1
+        # the path climbed the session's field, which follows the layer: lta = n - D
+        assert out["engine"] == "field"
+        status, lta = http("GET", f"{url}/lta")
+        assert status == 200 and lta["tick"] == out["ticks"]
+        assert np.array(lta["lta"])[start] == out["ticks"] - D1[start]
 
         # several goals and the settings; null clears the layer
         status, out = http(

@@ -232,7 +232,8 @@ def test_inhibition_below_the_bound_is_warned_in_session_and_plan_answers(client
     assert client.get("/api/sessions").json()[0]["warnings"] == [warning]
     plan = client.post(f"/api/sessions/{sid}/path").json()
     assert plan["engine"] == "field" and plan["warnings"] == [warning]
-    assert plan["engine_reason"] == "engine 'field' was asked for"
+    assert plan["engine_reason"].startswith("field, tick ")
+    assert "(engine 'field' was asked for;" in plan["engine_reason"]
     r = client.patch(f"/api/sessions/{sid}", json={"params": {"inhibition": 10}})
     assert r.json()["warnings"] == []
 
@@ -461,12 +462,13 @@ def test_patch_changes_goal_and_params_and_rejects_bad_values_atomically(client)
 def test_session_path_matches_the_stateless_plan(client):
     sid = new_session(client)["id"]
     a = client.post(f"/api/sessions/{sid}/path").json()
-    # a session keeps the LTA its views show, so it plans as a stateless plan with the LTA
+    # a session climbs the field its views show: a stateless plan with the field engine
     b = client.post(
         "/api/plan",
-        json={"grid": {"rows": ROWS}, "start": [0, 0], "goal": [3, 3], "include_lta": True},
+        json={"grid": {"rows": ROWS}, "start": [0, 0], "goal": [3, 3], "engine": "field"},
     ).json()
-    assert b.pop("lta") is not None and a == b
+    assert a.pop("engine_reason").startswith(f"field, tick {b['ticks']}: the session's own")
+    assert b.pop("engine_reason") == "engine 'field' was asked for" and a == b
 
 
 def test_random_obstacles_are_seeded_and_keep_start_and_goal_free(client):

@@ -89,9 +89,9 @@ def test_plan_and_walk_says_which_engine_planned_and_why(scene):
     client.click_button("plan & walk")
     result = wait_until(lambda: session.last_plan, what="the plan")
     assert session.reached_tick is not None  # the wave ran first
-    assert result.engine == "exact"
+    assert result.engine == "field" and result.ticks == session.reached_tick == 9
     wait_until(
-        lambda: "engine exact: auto chose exact" in view.controls.info.content,
+        lambda: "engine field, tick 9: the session's own wave" in view.controls.info.content,
         what="the engine and its reason in the panel",
     )
 

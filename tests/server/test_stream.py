@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import json
 import time
 
 import pytest
@@ -101,7 +102,13 @@ def test_path_over_rest_is_broadcast_as_a_path_event(client, sid):
         ws.receive_json()
         ws.receive_bytes()
         body = client.post(f"/api/sessions/{sid}/path").json()
-        assert ws.receive_json() == {"type": "path", **body}
+        events = []  # the plan ran the viewers' field until the start fired, then climbed it
+        while not events or events[-1]["type"] != "path":
+            message = ws.receive()
+            if message.get("text") is not None:
+                events.append(json.loads(message["text"]))
+        assert {"type": "reached", "tick": body["ticks"]} in events
+        assert events[-1] == {"type": "path", **body}
 
 
 def test_unknown_session_gets_an_error_and_close_4404(client):
