@@ -324,19 +324,25 @@ class NeuralField:
             max_ticks = check_int(max_ticks, "max_ticks", minimum=0)
         return self._engine.run_until_active(cell, max_ticks, self._noise)
 
-    def climb(self, cell, *, avoid=None, aside=False):
+    def climb(self, cell, *, avoid=None, aside=False, came_from=None):
         """The controller's step (generalised Eq. 7, ``core._controller``, without selection
         noise): the coupled neighbour ``m`` with the highest ``w_m - c(cell, m)`` (``c`` =
-        the move's cost times ``cost[m]``), if that beats waiting (``w - `` the cheapest
-        move), ties to the first in move order; None when there is none (not reached yet,
-        or a goal).  With unit costs: the neighbour with the highest LTA, if higher than
-        ``cell``'s own.  Each step climbs the LTA strictly, and on a settled field it is a
-        step of a cheapest way (``w_m - c = w`` exactly there).
+        the move's cost times ``cost[m]``), if that is no worse than waiting (``w - `` the
+        cheapest move) and some neighbour's LTA is higher than ``cell``'s; None otherwise
+        (not reached yet, a goal, or waiting wins).  Ties go as the controller's do
+        (``core._controller.break_tie``): to the cell nearest a goal in a straight line,
+        then to the move repeating the last one (from ``came_from``, the cell the walker
+        stood on before ``cell``), then to the first in move order; so a walk of climbs on
+        a settled field is the path ``plan`` climbs on it.  With unit costs: the neighbour
+        with the highest LTA, if higher than ``cell``'s own.  On a settled field each step
+        is a step of a cheapest way (``w_m - c = w`` exactly there).
 
         ``avoid`` (a set of cells, tuples) names cells not to step on (where a moving
         obstacle will be); ``aside=True`` takes the best coupled neighbour not avoided even
         if its LTA is not higher (stepping out of a mover's way)."""
-        return self._map.best_move(cell, self._engine.lta_at, avoid=avoid, aside=aside)
+        return self._map.best_move(
+            cell, self._engine.lta_at, avoid=avoid, aside=aside, came_from=came_from
+        )
 
     # -- a changing map (core._field_living) ------------------------------------------
     @property

@@ -13,6 +13,7 @@ import functools
 
 import numpy as np
 
+from ._controller import break_tie
 from ._coupling import coupling_masks
 from ._delays import delay_arrays, max_delay
 from ._lattice import Lattice, moves
@@ -102,16 +103,17 @@ class FieldMap:
             return np.ones(self.lat.size)
         return self.lat.pad(np.where(self.free, self.cost, 1.0), fill=1.0)
 
-    def best_move(self, cell, lta_at, *, avoid=None, aside=False):
+    def best_move(self, cell, lta_at, *, avoid=None, aside=False, came_from=None):
         """``NeuralField.climb`` on this map, the LTA read by ``lta_at(cell)``."""
         cell = tuple(int(v) for v in cell)
         lat = self.lat
         p = lat.index(cell)
-        best, here = None, lta_at(cell)
+        here = lta_at(cell)
         if here <= 0.0 and not aside:
             return None
         base = move_costs(self.kernel)
-        top = -np.inf if aside else here - float(base[self.allowed].min())
+        wait = -np.inf if aside else here - float(base[self.allowed].min())
+        legal, scores = [], []
         for j, d in enumerate(moves(self.ndim)):
             if not self.allowed[j]:
                 continue
@@ -128,7 +130,23 @@ class FieldMap:
             if avoid is not None and m in avoid:
                 continue
             step = float(base[j]) * (1.0 if self.cost is None else float(self.cost[m]))
-            value = lta_at(m) - step
-            if value > top:
-                best, top = m, value
-        return best
+            legal.append((j, m, step))
+            scores.append(lta_at(m) - step)
+        if not legal or (not aside and all(lta_at(m) <= here for _, m, _ in legal)):
+            return None  # nothing uphill: not reached yet, a goal, or a spurious maximum
+        best = max(max(scores), wait)  # waiting wins when no move ties the best
+        prev = -1 if came_from is None else self._move_index(came_from, cell)
+        choice = break_tie(scores, best, legal, prev, self.goals, self.shape, self.periodic)
+        return None if choice is None else legal[choice][1]
+
+    def _move_index(self, a, b) -> int:
+        """The index in ``moves(ndim)`` of the move from cell ``a`` to its neighbour ``b``
+        (wrapped on periodic axes), -1 when ``b`` is no neighbour of ``a``."""
+        d = []
+        for u, v, n, wrap in zip(a, b, self.shape, self.periodic, strict=True):
+            dv = int(v) - int(u)
+            if wrap and abs(dv) == n - 1:
+                dv = -1 if dv > 0 else 1
+            d.append(dv)
+        hits = np.flatnonzero((np.asarray(moves(self.ndim)) == np.asarray(d)).all(axis=1))
+        return int(hits[0]) if hits.size else -1

@@ -50,6 +50,7 @@ class RobotState:
     waited: int = 0  # ticks it has waited for the field to settle
     dodges: int = 0  # steps taken aside, out of a mover's way
     collisions: int = 0  # movers' moves it could not get out of the way of
+    came_from: tuple | None = None  # the cell before ``cell`` (its last move wins a tie)
 
     def json(self) -> dict:
         return {
@@ -168,8 +169,9 @@ class Robot:
         if unsafe and robot.cell in unsafe:
             # a mover comes at it: step aside (uphill if it can) to a cell from which it can
             # keep out of every mover's way; a step ahead of its speed if need be (one of debt)
-            aside = field.climb(robot.cell, avoid=unsafe) or field.climb(
-                robot.cell, avoid=unsafe, aside=True
+            before = robot.came_from
+            aside = field.climb(robot.cell, avoid=unsafe, came_from=before) or field.climb(
+                robot.cell, avoid=unsafe, aside=True, came_from=before
             )
             if aside is not None and robot.budget >= 0.0:
                 robot.dodges += 1
@@ -186,7 +188,7 @@ class Robot:
                     return
             else:
                 robot.waited = 0
-            nxt = field.climb(robot.cell, avoid=unsafe)
+            nxt = field.climb(robot.cell, avoid=unsafe, came_from=robot.came_from)
             if nxt is None and unsafe and field.climb(robot.cell) is not None:
                 return  # its way goes where a mover is about to be: wait for it to pass
             if nxt is None:
@@ -238,7 +240,7 @@ class Robot:
     def _step(self, world, cell) -> None:
         """Move the robot one cell and tell the viewers."""
         robot = self.state
-        robot.cell = cell
+        robot.came_from, robot.cell = robot.cell, cell
         robot.steps += 1
         robot.cost += 1.0 if world.cost is None else float(world.cost[cell])
         if cell in world.goals:

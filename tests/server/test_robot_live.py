@@ -227,3 +227,22 @@ def test_walls_and_costs_painted_mid_wave_in_an_octile_session_with_a_cost_layer
     fresh.run(lta["tick"])
     np.testing.assert_array_equal(np.array(lta["lta"]), fresh.lta)
     http("DELETE", base)
+
+
+def test_the_robot_walks_the_path_the_session_plans(live_server):
+    """Issue 24 defect 1: with a wall across the paper demo the robot took other tied ways
+    than `/path` (up to the top edge); both follow the controller's tie rule."""
+    status, s = http("POST", f"{live_server.url}/api/sessions", {"map": "paper-demo"})
+    assert status == 201, s
+    sid = s["id"]
+    paint(live_server, sid, [[25, c] for c in range(40, 100)])
+    status, _ = http("POST", f"{live_server.url}/api/sessions/{sid}/run", {})
+    assert status == 200
+    status, plan = http("POST", f"{live_server.url}/api/sessions/{sid}/path", {})
+    assert status == 200 and plan["reached"], plan
+    http("POST", f"{live_server.url}/api/sessions/{sid}/play", {"fps": 120})
+    with connect(f"{live_server.ws_url}/api/sessions/{sid}/stream") as ws:
+        robot(live_server, sid, action="walk", speed=120)
+        events = robot_events(ws, lambda e: e["state"] == "reached", timeout=60)
+    walked = [s["start"]] + [e["cell"] for e in events if e["step"] > 0]
+    assert walked == plan["path"]
