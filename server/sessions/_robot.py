@@ -51,6 +51,7 @@ class RobotState:
     dodges: int = 0  # steps taken aside, out of a mover's way
     collisions: int = 0  # movers' moves it could not get out of the way of
     came_from: tuple | None = None  # the cell before ``cell`` (its last move wins a tie)
+    origin: tuple | None = None  # where it was placed (None: the session's start)
 
     def json(self) -> dict:
         return {
@@ -89,7 +90,9 @@ class Robot:
     def act(self, action: str, *, world, cell, speed, field) -> bool:
         """``place`` the robot on ``cell`` (a free cell of the grid less the movers),
         ``walk`` it at ``speed`` cells a second (from ``world``'s start if it was never
-        placed; ``field``, the running field, must have a field to climb) or ``stop`` it;
+        placed; a robot that has reached the goal walks again from where it was placed,
+        else from the start; ``field``, the running field, must have a field to climb) or
+        ``stop`` it;
         True when it walks (the session's ticker must drive it: :meth:`tick`)."""
         if world.free.ndim != 2:
             raise ValueError("robot: a robot walks 2-D sessions only")
@@ -97,10 +100,13 @@ class Robot:
             if cell is None:
                 raise ValueError("cell: place needs a cell")
             free = self._movers.field_free(world)
-            self.state = RobotState(grids.check_cell("cell", cell, free))
+            placed = grids.check_cell("cell", cell, free)
+            self.state = RobotState(placed, origin=placed)
             self._event()
         elif action == "walk":
-            self.walk(start=world.start, speed=speed, require_field=field.require)
+            self.walk(
+                start=world.start, speed=speed, require_field=field.require, goals=world.goals
+            )
             return True
         elif action == "stop":
             if self.state is not None and self.state.state != "stopped":
@@ -110,13 +116,20 @@ class Robot:
             raise ValueError(f"action: must be place, walk or stop, got {action!r}")
         return False
 
-    def walk(self, *, start, speed: float | None = None, require_field=None) -> None:
-        """Walk at ``speed`` cells a second (from ``start`` if it was never placed);
+    def walk(self, *, start, speed: float | None = None, require_field=None, goals=()) -> None:
+        """Walk at ``speed`` cells a second (from ``start`` if it was never placed; after
+        it reached one of ``goals``, again from where it was placed, else from ``start``);
         ``require_field()`` raises when there is no field to climb."""
         if speed is not None:
             speed = float(speed)
             if not (0 < speed <= MAX_SPEED) or not np.isfinite(speed):
                 raise ValueError(f"speed: must be above 0 and at most {MAX_SPEED:g}")
+        robot = self.state
+        if robot is not None and robot.state == "reached":
+            # a walk after the goal is a new walk, not a walk of no steps on the goal
+            origin = robot.origin if robot.origin is not None else start
+            if origin is not None and tuple(origin) not in goals:
+                self.state = RobotState(tuple(origin), speed=robot.speed, origin=robot.origin)
         if self.state is None:
             if start is None:
                 raise ValueError("cell: the session has no start; place the robot first")

@@ -246,3 +246,25 @@ def test_the_robot_walks_the_path_the_session_plans(live_server):
         events = robot_events(ws, lambda e: e["state"] == "reached", timeout=60)
     walked = [s["start"]] + [e["cell"] for e in events if e["step"] > 0]
     assert walked == plan["path"]
+
+
+def test_a_walk_after_reaching_the_goal_walks_again_from_the_start(live_server):
+    """Issue 24 defect 2: the second walk went walking -> reached at once, no step taken."""
+    free = np.ones((6, 12), dtype=bool)
+    start, goal = (3, 1), (3, 10)
+    sid = create_session(live_server, free, start, goal)
+    with connect(f"{live_server.ws_url}/api/sessions/{sid}/stream") as ws:
+        robot(live_server, sid, action="walk", speed=60)
+        robot_events(ws, lambda e: e["state"] == "reached")
+        again = robot(live_server, sid, action="walk")["robot"]
+        assert again["cell"] == list(start) and again["state"] == "walking"
+        assert again["steps"] == 0 and again["speed"] == 60
+        events = robot_events(ws, lambda e: e["state"] == "reached")
+    assert events[-1]["cell"] == list(goal) and events[-1]["step"] == 9
+    placed = robot(live_server, sid, action="place", cell=[0, 5])["robot"]
+    assert placed["cell"] == [0, 5] and placed["state"] == "idle"
+    with connect(f"{live_server.ws_url}/api/sessions/{sid}/stream") as ws:
+        robot(live_server, sid, action="walk")
+        robot_events(ws, lambda e: e["state"] == "reached")
+        again = robot(live_server, sid, action="walk")["robot"]
+        assert again["cell"] == [0, 5] and again["steps"] == 0  # from where it was placed
