@@ -13,6 +13,7 @@ import math
 from neurofield.server import __version__, wire
 from neurofield.server.constants import DEFAULT_PARAMS, NAME_PATTERN
 from neurofield.server.library import BUILTIN_MAPS
+from neurofield.server.planning import inhibition_bound_json, inhibition_range
 from neurofield.server.sessions import ARM_LINKS as ARM_SESSION_LINKS
 from neurofield.server.settings import Settings
 
@@ -28,8 +29,7 @@ RANGES: dict[str, dict[str, float]] = {
     "disturbance": {"min": 0.05, "max": 1, "step": 0.05},
     "fps": {"min": wire.MIN_FPS, "max": wire.MAX_FPS},
 }
-INHIBITION_FORMULA = "A >= 3^N - 1 + 2y"
-SESSION_NDIM = 2  # sessions are 2-D sheets (the page paints them)
+SESSION_NDIM = 2  # the page paints 2-D sheets; 3-D sessions: ``inhibition_by_ndim``
 
 
 def preset_kernels() -> dict[str, list[list[float | None]]]:
@@ -74,10 +74,15 @@ def public_config(settings: Settings, *, viser_port: int | None) -> dict:
         "lta_noise_models": list(core.LTA_NOISE_MODELS),
         "defaults": copy.deepcopy(DEFAULT_PARAMS),
         "ranges": copy.deepcopy(RANGES),
-        "inhibition_bound": {
-            "formula": INHIBITION_FORMULA,
-            "ndim": SESSION_NDIM,
-            "value": float(core.inhibition_bound(SESSION_NDIM, disturbance)),
+        "inhibition_bound": inhibition_bound_json(SESSION_NDIM, disturbance),
+        # per grid dimension (sessions: wire.FRAME_NDIMS): the bound, default and slider
+        "inhibition_by_ndim": {
+            str(n): {
+                "bound": inhibition_bound_json(n, disturbance)["value"],
+                "default": float(core.default_inhibition(n)),
+                "range": inhibition_range(n),
+            }
+            for n in wire.FRAME_NDIMS
         },
         "map_name_pattern": NAME_PATTERN,
         "builtin_maps": sorted(BUILTIN_MAPS),

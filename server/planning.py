@@ -25,6 +25,27 @@ from neurofield.server.errors import on_wire
 
 from neurofield import core
 
+INHIBITION_FORMULA = "A >= 3^N - 1 + 2y"
+INHIBITION_STEP = 0.5
+INHIBITION_MAX_2D = 40.0  # the page's and the scene's slider top in 2-D
+
+
+def inhibition_range(ndim: int) -> dict:
+    """The inhibition slider of an ``ndim`` grid: from 1 up to the 2-D top scaled as the
+    default (``core.default_inhibition``: 18 in 2-D, 54 in 3-D), so the default and the
+    period-2 bound (10, 28) sit inside it (40 in 2-D, 120 in 3-D)."""
+    scale = core.default_inhibition(ndim) / core.default_inhibition(2)
+    return {"min": 1.0, "max": INHIBITION_MAX_2D * max(1.0, scale), "step": INHIBITION_STEP}
+
+
+def inhibition_bound_json(ndim: int, disturbance: float) -> dict:
+    """The period-2 bound on A of an ``ndim`` grid for ``disturbance`` (JSON)."""
+    return {
+        "formula": INHIBITION_FORMULA,
+        "ndim": int(ndim),
+        "value": float(core.inhibition_bound(ndim, disturbance)),
+    }
+
 
 def merge_params(base: dict | None, patch: dict | None) -> dict:
     """``base`` (defaults when None) with the keys of ``patch`` replaced (noise merged)."""

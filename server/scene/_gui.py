@@ -10,6 +10,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import viser
+from neurofield.server.planning import inhibition_range
 
 from neurofield import core
 
@@ -69,12 +70,12 @@ def _slider(gui: viser.GuiApi, label: str, rng: dict, initial: float, **kwargs):
     return gui.add_slider(label, rng["min"], rng["max"], rng.get("step", 1), initial, **kwargs)
 
 
-def bound_text(config: dict, inhibition: float, disturbance: float) -> str:
-    """The period-2 bound on A for ``disturbance``, and a warning when ``inhibition`` is
-    below it (markdown)."""
+def bound_text(config: dict, inhibition: float, disturbance: float, ndim: int = 2) -> str:
+    """The period-2 bound on A of an ``ndim`` grid for ``disturbance``, and a warning when
+    ``inhibition`` is below it (markdown)."""
     ib = config["inhibition_bound"]
-    bound = float(core.inhibition_bound(ib["ndim"], disturbance))
-    text = f"period-2 bound: A ≥ {bound:g} ({ib['formula']}, y = {disturbance:g})"
+    bound = float(core.inhibition_bound(ndim, disturbance))
+    text = f"period-2 bound: A ≥ {bound:g} ({ib['formula']}, N = {ndim}, y = {disturbance:g})"
     if inhibition < bound:
         text += "  \n**A is below it**: the waves break up and the LTA may not hold distances"
     return text
@@ -231,17 +232,20 @@ def show_session_rate(c: Controls, fps: float) -> None:
     c.wave_fps.value = _clamp(fps, c.config["ranges"]["fps"])
 
 
-def show_params(c: Controls, params: dict) -> None:
-    """Set the controls from a session's ``params`` (server-side, no callbacks to sessions)."""
+def show_params(c: Controls, params: dict, ndim: int = 2) -> None:
+    """Set the controls from the ``params`` of a session of ``ndim`` axes (server-side, no
+    callbacks to sessions): the inhibition slider's range and bound follow ``ndim``."""
     ranges = c.config["ranges"]
     metric = params.get("metric")
     if isinstance(metric, str) and metric in c.config["metrics"]:
         c.metric.value = metric
     inhibition = params.get("inhibition")
     if inhibition is not None:
-        c.inhibition.value = _clamp(inhibition, ranges["inhibition"])
+        span = inhibition_range(ndim)
+        c.inhibition.min, c.inhibition.max = span["min"], span["max"]
+        c.inhibition.value = _clamp(inhibition, span)
         disturbance = params.get("disturbance", c.config["defaults"]["disturbance"])
-        c.bound.content = bound_text(c.config, float(inhibition), float(disturbance))
+        c.bound.content = bound_text(c.config, float(inhibition), float(disturbance), ndim)
     c.replan.value = bool(params.get("replan", False))
     noise = params.get("noise") or {}
     _bits(c.selection_bits, c.selection_on, noise.get("selection_bits"), ranges["selection_bits"])

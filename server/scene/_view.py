@@ -197,7 +197,7 @@ class ClientView:
         if todo.params and session is not None and quiet:
             # Not while the user is moving a control: an older reset would move it back.
             todo.params = False
-            _gui.show_params(self.controls, session.params)
+            _gui.show_params(self.controls, session.params, len(session.shape))
         if path_event is not None:
             self._message = self.walker.start(path_event)
             self._engine = engine_line(path_event)
@@ -229,7 +229,7 @@ class ClientView:
         self.actions.we_play = False
         if session is not None:
             self._remove_listener = session.add_listener(self._on_session_event, viewer=True)
-            _gui.show_params(self.controls, session.params)
+            _gui.show_params(self.controls, session.params, len(session.shape))
             _gui.show_session_rate(self.controls, session.fps)
             _viser_private.show_session_in_url(self.client, session.id)
         self._refresh_options()

@@ -45,6 +45,14 @@ class InhibitionBound(BaseModel):
     value: float
 
 
+class InhibitionByNdim(BaseModel):
+    """The inhibition of a grid of one dimension: period-2 bound, default, slider range."""
+
+    bound: float = Field(description="the period-2 bound for the default disturbance")
+    default: float = Field(description="the inhibition a new session of this ndim gets")
+    range: dict[str, float] = Field(description="the inhibition slider: min, max, step")
+
+
 class Config(BaseModel):
     """What the page and the 3-D scene read instead of hard-coding it (contract C1)."""
 
@@ -57,6 +65,9 @@ class Config(BaseModel):
     lta_noise_models: list[str]
     defaults: ParamsOut = Field(description="the params a new session gets")
     ranges: dict[str, Range]
-    inhibition_bound: InhibitionBound
+    inhibition_bound: InhibitionBound = Field(description="for 2-D sessions")
+    inhibition_by_ndim: dict[str, InhibitionByNdim] = Field(
+        default_factory=dict, description='per grid ndim ("2", "3"): bound, default, range'
+    )
     map_name_pattern: str
     builtin_maps: list[str] = Field(description="read-only maps every library has")

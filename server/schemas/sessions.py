@@ -20,6 +20,7 @@ from neurofield.server.schemas.common import (
     SessionParams,
     _Body,
 )
+from neurofield.server.schemas.health import InhibitionBound
 from pydantic import BaseModel, ConfigDict, Field, PrivateAttr
 
 
@@ -279,6 +280,12 @@ class SessionSummary(BaseModel):
     )
     robot: RobotOut | None = Field(None, description="the session's robot")
     movers: list[MoverOut] = Field(default_factory=list, description="moving obstacles")
+    inhibition_bound: InhibitionBound | None = Field(
+        None, description="the period-2 bound on A for this session's ndim and disturbance"
+    )
+    inhibition_range: dict[str, float] | None = Field(
+        None, description="the inhibition slider for this session's ndim: min, max, step"
+    )
 
 
 class SessionOut(SessionSummary):

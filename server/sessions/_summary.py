@@ -34,6 +34,10 @@ def summary_json(session, *, rows: bool, grid_form: str | None, later: list | No
         "settled": session.settled,
         "robot": session.robot.json(),
         "movers": session.movers.json(),
+        "inhibition_bound": planning.inhibition_bound_json(
+            len(shape), float(world.params["disturbance"])
+        ),
+        "inhibition_range": planning.inhibition_range(len(shape)),
     }
     if rows:
         out.update(grid_and_cost(world, grid_form, later))

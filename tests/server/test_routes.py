@@ -119,6 +119,10 @@ def test_health_and_config_report_version_and_limits(client, settings):
             "fps": {"min": 1, "max": 120},
         },
         "inhibition_bound": {"formula": "A >= 3^N - 1 + 2y", "ndim": 2, "value": 10.0},
+        "inhibition_by_ndim": {
+            "2": {"bound": 10.0, "default": 18.0, "range": {"min": 1, "max": 40, "step": 0.5}},
+            "3": {"bound": 28.0, "default": 54.0, "range": {"min": 1, "max": 120, "step": 0.5}},
+        },
         "map_name_pattern": "^[A-Za-z0-9][A-Za-z0-9_.-]{0,63}$",
         "builtin_maps": ["building-3d", "paper-demo", "torus-demo"],
     }

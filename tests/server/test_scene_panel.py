@@ -61,7 +61,7 @@ def test_the_inhibition_bound_shows_by_its_slider_and_a_low_a_warns(scene):
     session = manager.create(np.ones((8, 10), dtype=bool), start=(0, 0), goal=(7, 9))
     client, view = connect(session.id)
     bound = core.inhibition_bound(2, 1.0)
-    text = f"period-2 bound: A ≥ {bound:g} (A >= 3^N - 1 + 2y, y = 1)"
+    text = f"period-2 bound: A ≥ {bound:g} (A >= 3^N - 1 + 2y, N = 2, y = 1)"
     client.wait_for(lambda c: text in _markdowns(c), what="the bound by the slider")
     assert not any("below it" in m for m in _markdowns(client))
 
@@ -80,6 +80,31 @@ def test_the_inhibition_bound_shows_by_its_slider_and_a_low_a_warns(scene):
     client.wait_for(
         lambda c: not any("below it" in m for m in _markdowns(c)), what="no bound warning"
     )
+
+
+def test_a_3d_session_shows_its_own_inhibition_bound_and_slider(scene):
+    """Issue 24 defect 3: building-3d has A = 54; the slider sat at its 2-D top 40 and the
+    bound read A >= 10 (the 3-D bound is 28)."""
+    manager, _, connect = scene
+    flat = manager.create(np.ones((8, 10), dtype=bool), start=(0, 0), goal=(7, 9))
+    building = manager.create(
+        core.random_building((6, 12, 14), seed=2), start=(0, 1, 1), goal=(0, 10, 12)
+    )
+    assert building.params["inhibition"] == 54.0
+    client, _ = connect(building.id)
+
+    def slider(c):
+        return c.gui_by_label("inhibition A")["props"]
+
+    text = "period-2 bound: A ≥ 28 (A >= 3^N - 1 + 2y, N = 3, y = 1)"
+    client.wait_for(lambda c: text in _markdowns(c), what="the 3-D bound")
+    client.wait_for(
+        lambda c: (slider(c)["max"], slider(c)["value"]) == (120.0, 54.0), what="3-D slider"
+    )
+    assert not any("below it" in m for m in _markdowns(client))
+    client.set_gui("session", flat.id)
+    client.wait_for(lambda c: (slider(c)["max"], slider(c)["value"]) == (40.0, 18.0), what="2-D")
+    client.wait_for(lambda c: "A ≥ 10 (A >= 3^N - 1 + 2y, N = 2" in "".join(_markdowns(c)))
 
 
 def test_plan_and_walk_says_which_engine_planned_and_why(scene):
