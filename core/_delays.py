@@ -29,10 +29,13 @@ def _whole(values: np.ndarray) -> bool:
     return bool(np.all(values == np.round(values)))
 
 
-def max_delay(kernel: np.ndarray, cost: np.ndarray | None, free: np.ndarray) -> int:
+def max_delay(
+    kernel: np.ndarray, cost: np.ndarray | None, free: np.ndarray, *, field: bool = False
+) -> int:
     """The longest conduction delay (ticks) of a field with this metric and cost, after
     checking that every delay is a whole number of ticks; else ``ValueError`` naming
-    ``cost`` (non-integer costs) or ``metric`` (non-integer move costs).
+    ``cost`` (non-integer costs) or ``metric`` (non-integer move costs), with advice for
+    ``plan`` (another engine) or, ``field=True``, for a ``NeuralField`` (which has none).
 
     >>> from neurofield.core import metric_kernel
     >>> max_delay(metric_kernel("diagonal"), None, np.ones((2, 2), bool))
@@ -47,20 +50,30 @@ def max_delay(kernel: np.ndarray, cost: np.ndarray | None, free: np.ndarray) -> 
         values = np.ones(1)
     if not _whole(values):
         bad = values[values != np.round(values)][0]
+        fix = (
+            "round the costs (a NeuralField has no other engine; plan() with engine='exact' "
+            "or 'relaxation' takes any cost)"
+            if field
+            else "use engine='exact' or 'relaxation', or round the costs"
+        )
         raise OptionError(
             "cost",
             "cost: the field realises costs as conduction delays of whole ticks, so it needs "
-            f"whole-number costs (got {bad:g}); use engine='exact' or 'relaxation', or round "
-            "the costs",
+            f"whole-number costs (got {bad:g}); {fix}",
         )
     products = np.multiply.outer(base, values)
     if not _whole(products):
         bad = base[[not _whole(p) for p in products]][0]
+        fix = (
+            "give the field a whole-number metric (plan() with engine='exact' or "
+            "'relaxation' takes this one)"
+            if field
+            else "use engine='exact' or 'relaxation' for this metric"
+        )
         raise OptionError(
             "metric",
             "metric: the field realises move costs as conduction delays of whole ticks, so "
-            f"every move cost must be a whole number (got {bad:g}); use engine='exact' or "
-            "'relaxation' for this metric",
+            f"every move cost must be a whole number (got {bad:g}); {fix}",
         )
     longest = float(products.max())
     if longest > MAX_DELAY:

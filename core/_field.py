@@ -194,7 +194,7 @@ class NeuralField:
         cells = obstacles if cost is None else obstacles & np.isfinite(cost)
         goals = goals_on_free(check_goals(goal, obstacles), cells)
         kernel = metric_kernel(metric, obstacles.ndim)
-        longest = max_delay(kernel, cost, cells)
+        longest = max_delay(kernel, cost, cells, field=True)
         self.inhibition = check_inhibition(inhibition, obstacles.ndim)
         self.disturbance = check_disturbance(disturbance)
         self.sta_noise_bits = check_bits(sta_noise_bits, "sta_noise_bits")

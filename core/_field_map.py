@@ -62,7 +62,7 @@ class FieldMap:
         new_free = obstacles if cost is None else obstacles & np.isfinite(cost)
         goals = self.goals if goal is None else check_goals(goal, obstacles)
         goals_on_free(goals, new_free)
-        longest = max_delay(self.kernel, cost, new_free)  # refuses what it cannot realise
+        longest = max_delay(self.kernel, cost, new_free, field=True)  # refuses what it cannot
         return FieldMap(
             obstacles,
             cost,

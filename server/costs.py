@@ -35,6 +35,32 @@ def _shape_text(shape) -> str:
     return "x".join(str(n) for n in shape)
 
 
+def check_field_costs(layer: np.ndarray | None, *, field: str = "cost") -> np.ndarray | None:
+    """``layer`` when a session's field can run on it (whole-number costs, ``inf`` =
+    blocked), else ``ValueError`` saying what would work: a session's wave is a neural
+    field whatever its ``params.engine``, so another engine is no way out there.
+
+    >>> check_field_costs(np.array([[1.0, 2.5]]))
+    Traceback (most recent call last):
+    ...
+    ValueError: cost: a session's wave is the neural field, ... round them (2 or 3 here), ...
+    """
+    if layer is None:
+        return None
+    finite = layer[np.isfinite(layer)]
+    bad = finite[finite != np.round(finite)]
+    if bad.size:
+        v = float(bad[0])
+        raise ValueError(
+            f"{field}: a session's wave is the neural field, which realises costs as "
+            "conduction delays of whole ticks, whatever params.engine says, so its cost "
+            f"layer needs whole numbers (got {v:g}): round them ({math.floor(v):g} or "
+            f"{math.ceil(v):g} here), or plan with these costs statelessly (POST /api/plan "
+            "with engine 'exact' or 'relaxation')"
+        )
+    return layer
+
+
 def cost_from_json(value, shape: Sequence[int], *, field: str = "cost") -> np.ndarray | None:
     """The float64 cost layer of a request's ``cost`` for a grid of ``shape`` (None stays
     None); ``ValueError`` naming ``field`` when it is not one.

@@ -105,7 +105,7 @@ def changed(
         same = old.cost is not None and old.cost.shape == new_free.shape
         new_cost = old.cost if same else None
     else:
-        new_cost = costs.cost_from_json(cost, new_free.shape)
+        new_cost = costs.check_field_costs(costs.cost_from_json(cost, new_free.shape))
     if new_free.ndim != old.free.ndim:
         params = planning.ndim_defaults(params, new_free.ndim, old=old.params)
     new_params = planning.merge_params(old.params, params)
@@ -141,7 +141,7 @@ def painted(world: World, cells, *, obstacle: bool, cost: float | None, robot) -
     if cost is not None:
         layer = np.ones(world.free.shape) if world.cost is None else world.cost.copy()
         layer[tuple(arr.T)] = float(cost)
-        layer = costs.cost_from_json(layer, world.free.shape)
+        layer = costs.check_field_costs(costs.cost_from_json(layer, world.free.shape))
         return dataclasses.replace(world, cost=layer), arr
     if obstacle:
         keep = [("start", world.start), *(("goal", g) for g in world.goals), ("robot", robot)]
@@ -198,7 +198,7 @@ def new_world(free, start, goal, params, *, periodic, cost, max_cells: int) -> W
     periodic = grids.check_periodic(periodic, free.shape)
     start = grids.check_cell("start", start, free)
     goals = () if goal is None else costs.check_goals(goal, free)
-    cost = costs.cost_from_json(cost, free.shape)
+    cost = costs.check_field_costs(costs.cost_from_json(cost, free.shape))
     params = planning.merge_params(None, planning.ndim_defaults(params, free.ndim))
     planning.check_params(params, ndim=free.ndim)
     return World(

@@ -234,7 +234,10 @@ def test_the_field_refuses_what_it_cannot_realise_naming_the_argument():
     free = np.ones((3, 3), dtype=bool)
     with pytest.raises(ValueError, match=r"^cost: the field realises costs as conduction delays"):
         NeuralField(free, (0, 0), cost=np.full((3, 3), 1.5))
-    with pytest.raises(ValueError, match=r"^cost: the field realises costs"):
+    # the advice is what would work: a NeuralField has no other engine, plan() has
+    with pytest.raises(ValueError, match=r"1\.5\); round the costs \(a NeuralField has no"):
+        NeuralField(free, (0, 0), cost=np.full((3, 3), 1.5))
+    with pytest.raises(ValueError, match=r"1\.5\); use engine='exact' or 'relaxation', or"):
         plan(free, (0, 0), (2, 2), cost=np.full((3, 3), 1.5), engine="field")
     with pytest.raises(ValueError, match=r"^metric: the field realises move costs"):
         NeuralField(free, (0, 0), metric="octile")

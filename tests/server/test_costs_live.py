@@ -253,3 +253,34 @@ def test_a_session_refuses_bad_costs_naming_the_field(live_server):
         assert got["has_cost"] is False and got["tick"] == 0  # nothing changed
     finally:
         http("DELETE", url)
+
+
+def test_a_fractional_cost_on_a_session_says_what_would_work(live_server):
+    """Issue 24 defect 4: under params.engine "exact" the 422 advised "use engine='exact' or
+    'relaxation'", already followed; the session's wave needs whole numbers whatever the
+    engine, so the advice is to round, or to plan statelessly, and both work."""
+    rows = format_rows(np.ones((4, 6), dtype=bool))
+    body = {"grid": {"rows": rows}, "start": [0, 0], "goal": [3, 5], "params": {"engine": "exact"}}
+    status, made = http("POST", f"{live_server.url}/api/sessions", body)
+    assert status == 201, made
+    url = f"{live_server.url}/api/sessions/{made['id']}"
+    detail = (
+        "cost: a session's wave is the neural field, which realises costs as conduction "
+        "delays of whole ticks, whatever params.engine says, so its cost layer needs whole "
+        "numbers (got 2.5): round them (2 or 3 here), or plan with these costs statelessly "
+        "(POST /api/plan with engine 'exact' or 'relaxation')"
+    )
+    status, out = http("POST", f"{url}/paint", {"cells": [[1, 1]], "cost": 2.5})
+    assert (status, out) == (422, {"detail": detail})
+    status, out = http("PATCH", url, {"cost": [[2.5] * 6] * 4})
+    assert (status, out) == (422, {"detail": detail})
+    status, out = http("POST", f"{live_server.url}/api/sessions", {**body, "cost": [[2.5] * 6] * 4})
+    assert (status, out) == (422, {"detail": detail})
+    status, out = http("POST", f"{url}/paint", {"cells": [[1, 1]], "cost": 3})  # rounded
+    assert status == 200 and out["has_cost"]
+    cost = [[1.0] * 6 for _ in range(4)]
+    cost[1][1] = 2.5
+    plan = {"grid": {"rows": rows}, "start": [0, 0], "goal": [3, 5], "cost": cost}
+    for engine in ("exact", "relaxation"):  # the stateless way
+        status, out = http("POST", f"{live_server.url}/api/plan", {**plan, "engine": engine})
+        assert status == 200 and out["reached"] and out["cost"] == 5.0, out
