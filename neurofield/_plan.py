@@ -217,6 +217,9 @@ def run(args: argparse.Namespace) -> int:
         "goal": list(goal),
         **result.to_dict(),
         "steps": max(len(result.path) - 1, 0),
+        "length_cells": path_length(result.path.reshape(-1, ndim), data.free.shape, wraps),
+        "metric": args.metric,
+        "has_cost": cost is not None,
     }
     if data.has_world:
         out["resolution"] = data.resolution
@@ -224,7 +227,8 @@ def run(args: argparse.Namespace) -> int:
         out["start_xy"] = data.cell_to_world(start).tolist()
         out["goal_xy"] = data.cell_to_world(goal).tolist()
         out["path_xy"] = data.cell_to_world(result.path.reshape(-1, ndim)).tolist()
-        out["cost_m"] = result.cost * data.resolution
+        out["cost_m"] = result.cost * data.resolution  # the metric cost [m] (kept as it was)
+        out["length_m"] = out["length_cells"] * data.resolution
     if args.png:
         draw_png(args.png, data, result.path, start, goal)
         out["png"] = args.png
@@ -273,17 +277,37 @@ def read_cost(path: str, shape: tuple[int, ...]):
     return cost.astype(np.float64)
 
 
+def path_length(cells, shape, periodic) -> float:
+    """The Euclidean length [cells] of a path of neighbouring cells: sqrt(axes changed) a
+    move (wrapped moves count as one cell on their axis)."""
+    import numpy as np
+
+    cells = np.asarray(cells, dtype=np.int64)
+    if len(cells) < 2:
+        return 0.0
+    d = np.abs(np.diff(cells, axis=0))
+    for axis, wrap in enumerate(periodic):
+        if wrap:
+            d[:, axis] = np.minimum(d[:, axis], shape[axis] - d[:, axis])
+    return float(np.sqrt((d * d).sum(axis=1)).sum())
+
+
 def _print_text(out: dict, stream) -> None:
+    cost = f"cost: {out['cost']:.6g}"
+    if out.get("has_cost"):
+        cost += f" (weighted: {out['metric']} move costs x cell costs)"
     lines = [
         f"map: {out['map']} ({out['format']}, {' x '.join(map(str, out['shape']))})",
         f"start: {tuple(out['start'])}  goal: {tuple(out['goal'])}",
         f"reached: {'yes' if out['reached'] else 'no'}"
         + ("" if out["reached"] else f" ({out['reason']}; stopped at {tuple(out['stop'])})"),
-        f"cost: {out['cost']:.6g}",
+        cost,
         f"steps: {out['steps']}",
         f"engine: {out['engine']}",
         "path: " + " ".join(",".join(map(str, cell)) for cell in out["path"]),
     ]
+    if "length_m" not in out:
+        lines.insert(5, f"length [cells]: {out['length_cells']:.6g}")
     if any(out["periodic"]):
         axes = [str(i) for i, w in enumerate(out["periodic"]) if w]
         lines.insert(2, f"periodic axes: {' '.join(axes)}")
@@ -294,7 +318,10 @@ def _print_text(out: dict, stream) -> None:
                 *out["start_xy"], *out["goal_xy"]
             ),
         )
-        lines.append(f"cost [m]: {out['cost_m']:.6g}")
+        lines.append(
+            f"length [m]: {out['length_m']:.6g} ({out['length_cells']:.6g} cells of "
+            f"{out['resolution']:g} m)"
+        )
         lines.append("path [m]: " + " ".join(f"{x:.3f},{y:.3f}" for x, y in out["path_xy"]))
     if "png" in out:
         lines.append(f"png: {out['png']}")

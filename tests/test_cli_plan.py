@@ -41,6 +41,7 @@ def test_plan_prints_reached_cost_steps_and_path(tmp_path, capsys):
     # chebyshev: out of the pocket downwards, round the wall's foot and up the left column:
     # (2,2) (3,2) (4,1) (3,0) (2,0) (1,0) (0,0), 6 moves.
     assert "cost: 6" in lines and "steps: 6" in lines
+    assert f"length [cells]: {4 + 2 * math.sqrt(2):.6g}" in lines  # 4 straight, 2 diagonal
     path = next(line for line in lines if line.startswith("path: "))
     cells = [tuple(map(int, p.split(","))) for p in path.removeprefix("path: ").split()]
     assert cells[0] == (2, 2) and cells[-1] == (0, 0) and len(cells) == 7
@@ -109,6 +110,27 @@ def test_ros_map_start_and_goal_in_metres_and_path_reported_in_metres(tmp_path, 
     assert result["cost_m"] == result["cost"] * 0.5
     code, out, _ = _run(capsys, tmp_path / "m.yaml", "--start-xy", "11.2,-1.8", "--goal", "4,5")
     assert code == 0 and "path [m]: 11.250,-1.750 " in out
+
+
+def test_a_ros_map_with_a_cost_layer_prints_length_in_metres_and_weighted_cost(tmp_path, capsys):
+    """Issue 24 defect 5: `cost [m]` printed the weighted cost times the resolution (23.67
+    for a 4.62 m path); the length in metres and the weighted cost, each labelled."""
+    free = np.ones((3, 6), dtype=bool)
+    write_ros_map(tmp_path / "m.yaml", free, resolution=0.5, origin=(0.0, 0.0, 0.0))
+    (tmp_path / "c.txt").write_text("1 1 1 1 1 1\n1 9 9 9 9 1\n1 1 1 1 1 1\n")
+    args = (tmp_path / "m.yaml", "--start", "1,0", "--goal", "1,5", "--cost", tmp_path / "c.txt")
+    code, out, err = _run(capsys, *args)
+    assert code == 0, err
+    lines = out.splitlines()
+    # (1,0) (2,1) (2,2) (2,3) (2,4) (1,5): two diagonals and three straight moves
+    length = 2 * math.sqrt(2) + 3
+    assert f"length [m]: {length * 0.5:.6g} ({length:.6g} cells of 0.5 m)" in lines
+    assert "cost: 5 (weighted: chebyshev move costs x cell costs)" in lines
+    assert not any(line.startswith("cost [m]") for line in lines)
+    code, out, err = _run(capsys, *args, "--json")
+    result = json.loads(out)
+    assert result["length_m"] == pytest.approx(length * 0.5)
+    assert result["length_cells"] == pytest.approx(length) and result["cost"] == 5.0
 
 
 def test_png_shows_map_path_start_and_goal(tmp_path, capsys):
@@ -253,7 +275,7 @@ def test_plan_with_a_cost_layer_from_text_or_npy(tmp_path, capsys):
         capsys, tmp_path / "m.txt", "--start", "1,0", "--goal", "1,5", "--cost", tmp_path / "c.txt"
     )
     assert code == 0, err
-    assert "cost: 5" in out.splitlines()
+    assert "cost: 5 (weighted: chebyshev move costs x cell costs)" in out.splitlines()
     path = next(line for line in out.splitlines() if line.startswith("path: "))
     cells = [tuple(map(int, p.split(","))) for p in path.removeprefix("path: ").split()]
     assert all(r != 1 for r, _ in cells[1:-1])
