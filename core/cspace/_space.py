@@ -181,10 +181,20 @@ class CSpace:
         Steps across the seam are unwrapped (no jump of ~2*pi). With ``start`` the path is
         shifted by whole turns to begin at it and ``start`` itself comes first; with
         ``goal`` (when the last cell holds it) the goal, shifted by whole turns to follow
-        the path, comes last. Moving linearly between consecutive entries never collides.
+        the path, comes last; a path of one cell is just ``start`` (and ``goal`` unless it
+        is ``start``). Moving linearly between consecutive entries never collides.
         """
         centres = self.angles(np.asarray(cells, dtype=np.int64).reshape(-1, self.arm.links))
         path = np.unwrap(centres, axis=0)
+        if len(path) == 1 and start is not None:
+            # start and end in one cell: no pose of a free cell collides and the cell is a
+            # box, so the straight move start -> goal is safe; no detour through its centre
+            s = np.asarray(start, dtype=np.float64)
+            if goal is None:
+                return s[None]
+            g = np.asarray(goal, dtype=np.float64)
+            g = g + TWO_PI * np.round((s - g) / TWO_PI)
+            return s[None] if np.max(np.abs(g - s)) <= 1e-12 else np.stack([s, g])
         parts = []
         if start is not None:
             s = np.asarray(start, dtype=np.float64)

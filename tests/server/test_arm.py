@@ -66,6 +66,22 @@ def test_plan_goes_the_short_way_through_the_seam(client):
     assert out["periodic"] == [True, True] and out["resolution"] == 60
 
 
+def test_a_plan_with_start_equal_to_goal_is_just_the_start(client):
+    """Issue 24 defect 7: it went out to the cell's centre and back,
+    [[0, 0], [0.035, 0.035], [0, 0]]; within one cell it is the straight move."""
+    for start, goal, path in (
+        ([0.0, 0.0], [0.0, 0.0], [[0.0, 0.0]]),
+        ([0.0, 0.0], [TWO_PI, 0.0], [[0.0, 0.0]]),  # the same pose, a turn apart
+        ([0.01, 0.0], [0.02, 0.05], [[0.01, 0.0], [0.02, 0.05]]),  # one cell, two poses
+    ):
+        r = client.post("/api/arm/plan", json={**ARM, "start": start, "goal": goal})
+        assert r.status_code == 200, r.text
+        out = r.json()
+        assert out["reached"] and out["cost"] == 0.0 and out["cells"] == [[0, 0]]
+        np.testing.assert_allclose(out["path"], path, atol=1e-12)
+        assert len(out["tip"]) == len(path)
+
+
 def test_plan_of_three_links_with_polygons_and_limits(client):
     body = {
         "links": [0.6, 0.5, 0.4],
