@@ -4,7 +4,8 @@
   BMP image, a MovingAI ``.map`` or 3-D ``.3dmap``, a numpy ``.npy`` (any ndim), a ``.txt``
   of rows (3-D: slices with a blank line between), or a ROS map_server ``.yaml`` together
   with the image it names; optional form fields ``format``, ``threshold``, ``negate``,
-  ``unknown_free``. Saves the grid (and the file's metadata) under ``name``.
+  ``unknown_free``. Saves the grid (and the file's metadata) under ``name``, with a start
+  and a goal on free cells far apart (``core.far_apart_pair``).
 - ``GET /api/maps/{name}/export?format=png|pgm|bmp|ros|movingai|txt|npy|3dmap``: the stored
   map as a file (``ros``: a zip of ``<name>.yaml`` + ``<name>.pgm``). A format that cannot
   hold the map's ndim is a 422 naming ``format`` (``npy`` holds any; ``3dmap`` 3-D; ``txt``
@@ -28,6 +29,8 @@ from neurofield.server.errors import NotFound, TooLarge, error_responses
 from neurofield.server.offload import heavy
 from neurofield.server.routers.maps import Name
 from neurofield.server.schemas import ImportedMap
+
+from neurofield import core
 
 router = APIRouter(prefix="/api/maps", tags=["maps"])
 
@@ -162,7 +165,10 @@ def _store(library, name, paths, directory, settings, options, overwrite) -> dic
     )
     meta = data.to_meta()
     meta["source"] = [p.name for p in paths]
-    info = library.save(name, data.free, meta=meta, overwrite=overwrite)
+    # a map opens ready to plan: start and goal on free cells, far apart in its largest
+    # connected part (a file has neither)
+    start, goal = core.far_apart_pair(data.free) if data.free.any() else (None, None)
+    info = library.save(name, data.free, start, goal, meta=meta, overwrite=overwrite)
     return {**info, "meta": meta}
 
 

@@ -3,10 +3,10 @@
 from __future__ import annotations
 
 from fastapi import APIRouter, Request, Response
-from neurofield.server import costs, grids, planning
+from neurofield.server import costs, grids, planning, world
 from neurofield.server.bodies import openapi_body, parse, read_raw
 from neurofield.server.deps import grid_to_free
-from neurofield.server.errors import error_responses
+from neurofield.server.errors import NotFound, error_responses
 from neurofield.server.offload import json_bytes, json_response, planned
 from neurofield.server.schemas import PlanManyRequest, PlanManyResponse, PlanRequest, PlanResponse
 
@@ -16,13 +16,18 @@ router = APIRouter(prefix="/api", tags=["plan"])
 _PARAM_KEYS = frozenset(planning.DEFAULT_PARAMS) & frozenset(PlanRequest.model_fields)
 
 
-def _problem(body, settings, starts: list) -> tuple:
+def _problem(body, settings, starts: list, world_in=None) -> tuple:
     """What a plan request's body asks, checked: ``(free, starts, goal, core.PlanOptions,
-    cost)``; ``starts``: ``(field name, cell)`` pairs."""
-    free = grid_to_free(body.grid, settings)
+    cost)``; ``starts``: ``(field name, cell)`` pairs.  ``world_in``: the ``(free, goal,
+    cost)`` already resolved (a stored map, metres), else the body's."""
+    if world_in is None:
+        free = grid_to_free(body.grid, settings)
+        goal_in, cost_in = body.goal, body.cost
+    else:
+        free, goal_in, cost_in = world_in
     cells = [grids.check_cell(name, cell, free) for name, cell in starts]
-    goals = costs.check_goals(body.goal, free)
-    cost = costs.cost_from_json(body.cost, free.shape)
+    goals = costs.check_goals(goal_in, free)
+    cost = costs.cost_from_json(cost_in, free.shape)
     periodic = grids.check_periodic(body.periodic, free.shape)
     # the dump has every key the request has, defaults filled in (noise whole): a shallow
     # merge over the defaults is merge_params without its deep copies
@@ -36,36 +41,112 @@ def _problem(body, settings, starts: list) -> tuple:
     return free, cells, goal, options, cost
 
 
-def _plan_json(raw: bytes, settings) -> bytes:
+class NeedsLibrary(LookupError):
+    """A request naming a stored map, planned where no library is at hand (the fast
+    path hands it to the route)."""
+
+
+def _pick(name: str, cell, xy, stored, frame):
+    """A request's ``name`` (cells) or ``name_xy`` (metres), else the stored map's."""
+    if cell is not None and xy is not None:
+        raise ValueError(f"{name}: give {name} (cells) or {name}_xy (metres), not both")
+    if xy is not None:
+        if frame is None:
+            raise ValueError(
+                f"{name}_xy: metres need the map's world frame: give resolution (and origin) "
+                "with the grid, or a stored map imported from ROS (map)"
+            )
+        return list(frame.to_cell(f"{name}_xy", xy))
+    if cell is None and stored is None:
+        raise ValueError(f"{name}: required: a cell (one index per axis), or {name}_xy in metres")
+    return cell if cell is not None else stored
+
+
+def _plan_world(body, settings, library):
+    """``(free, start, goal, cost, frame)`` of a plan request: its grid or the stored map
+    ``map``, cells or metres (``server.world``)."""
+    if (body.grid is None) == (body.map is None):
+        raise ValueError("grid: give exactly one of `grid` and `map`")
+    stored = {}
+    if body.grid is not None:
+        free = grid_to_free(body.grid, settings)
+    else:
+        if library is None:
+            raise NeedsLibrary(body.map)
+        try:
+            got = library.get(body.map)
+        except KeyError:
+            raise NotFound(f"map: no map named {body.map!r}") from None
+        free = got["free"]
+        goals = [list(g) for g in got["goals"]]
+        stored = {
+            "start": got["start"],
+            "goal": goals if len(goals) > 1 else got["goal"],
+            "cost": got["cost"],
+            "frame": world.frame_of_meta(got["meta"] or {}, free.shape),
+        }
+    if body.resolution is not None or body.origin is not None:
+        frame = world.frame_of(body.resolution, body.origin, free.shape)
+    else:
+        frame = stored.get("frame")
+    start = _pick("start", body.start, body.start_xy, stored.get("start"), frame)
+    goal = _pick("goal", body.goal, body.goal_xy, stored.get("goal"), frame)
+    cost = body.cost if "cost" in body.model_fields_set else stored.get("cost")
+    return free, start, goal, cost, frame
+
+
+def _plan_json(raw: bytes, settings, library=None) -> bytes:
     body = parse(PlanRequest, raw)  # here, in the plan's worker: one thread hop per plan
-    free, (start,), goal, options, cost = _problem(body, settings, [("start", body.start)])
+    if body.map is None:  # the stored map brings its own start and goal
+        if body.start is None and body.start_xy is None:
+            raise ValueError("start: required: a cell (one index per axis), or start_xy in metres")
+        if body.goal is None and body.goal_xy is None:
+            raise ValueError("goal: required: a cell or a list of cells, or goal_xy in metres")
+    if body.grid is not None and body.map is None and body.start_xy is body.goal_xy is None:
+        free, (start,), goal, options, cost = _problem(body, settings, [("start", body.start)])
+        frame = (
+            None
+            if body.resolution is None and body.origin is None
+            else world.frame_of(body.resolution, body.origin, free.shape)
+        )
+    else:
+        free, start_in, goal_in, cost_in, frame = _plan_world(body, settings, library)
+        free, (start,), goal, options, cost = _problem(
+            body, settings, [("start", start_in)], (free, goal_in, cost_in)
+        )
     with planning.wire_errors():
         result = core.plan(free, start, goal, options, cost=cost)
     # Already plain JSON types (result_json): encode once here instead of FastAPI's generic
     # encoder, which costs more than the plan on big paths. The schema is still PlanResponse
     # (schemathesis checks the answers against it).
-    return json_bytes(
-        planning.result_json(result, include_lta=body.include_lta, lta_encoding=body.lta_encoding)
+    data = planning.result_json(
+        result, include_lta=body.include_lta, lta_encoding=body.lta_encoding
     )
+    if frame is not None:
+        data["path_xy"] = frame.to_xy(data["path"])
+    return json_bytes(data)
 
 
 @router.post(
     "/plan",
     response_model=PlanResponse,
     response_model_exclude_unset=True,
-    responses=error_responses(413, 422),
+    responses=error_responses(404, 413, 422),
     openapi_extra=openapi_body(PlanRequest),
 )
 async def plan(request: Request) -> Response:
-    """Plan a path on ``grid`` from ``start`` to ``goal`` (a cell, or a list of cells: the
-    cheapest) with the oscillatory field, on per-cell ``cost`` when given.
+    """Plan a path on ``grid`` (or the stored map ``map``) from ``start`` to ``goal`` (a
+    cell, or a list of cells: the cheapest; or ``start_xy`` / ``goal_xy`` in metres, with
+    the map's world frame) with the oscillatory field, on per-cell ``cost`` when given;
+    with a frame the answer adds ``path_xy``.
 
     An unreachable goal is not an error: ``reached`` is false and ``reason`` says why.
     """
     # the settings straight from the app's state: a dependency costs FastAPI a second
     # round of dependency solving on the loop, per request
     raw = await read_raw(request)
-    data = await planned(request, _plan_json, raw, request.app.state.settings)
+    state = request.app.state
+    data = await planned(request, _plan_json, raw, state.settings, state.library)
     return json_response(data)
 
 

@@ -60,6 +60,11 @@ Engine = Literal[ENGINES]
 Selection = Literal[SELECTIONS]
 LtaNoiseModel = Literal[LTA_NOISE_MODELS]
 MapName = Annotated[str, Field(pattern=NAME_PATTERN, examples=["warehouse-1"])]
+Metres = Annotated[float, Field(allow_inf_nan=False, ge=-1e9, le=1e9)]
+WorldPoint = Annotated[
+    list[Metres],
+    Field(min_length=2, max_length=2, description="[x, y] in metres", examples=[[1.5, 2.25]]),
+]
 
 EXAMPLE_ROWS = ["....", ".##.", "....", "...."]
 ROW_PATTERN = "^[.#@]+$"  # documented here, enforced by server.grids (with a better message)

@@ -10,8 +10,11 @@ from neurofield.server.schemas.common import (
     CostLayer,
     Goal,
     Grid,
+    MapName,
+    Metres,
     Periodic,
     PlanOptions,
+    WorldPoint,
 )
 from pydantic import BaseModel, ConfigDict, Field
 
@@ -20,9 +23,31 @@ class PlanRequest(PlanOptions):
     """A stateless planning request on a grid of any ndim (``start``/``goal``: one index
     per axis)."""
 
-    grid: Grid
-    start: Cell
-    goal: Goal
+    grid: Grid | None = Field(None, description="the map (or give a stored map's name as map)")
+    map: MapName | None = Field(
+        None,
+        description="a stored map in place of grid: its grid, start, goal, cost layer and "
+        "world frame (resolution and origin) unless the request gives them",
+    )
+    start: Cell | None = Field(None, description="one index per axis (or start_xy)")
+    goal: Goal | None = Field(None, description="a cell or a list of cells (or goal_xy)")
+    start_xy: WorldPoint | None = Field(None, description="the start in metres (needs a frame)")
+    goal_xy: WorldPoint | None = Field(None, description="the goal in metres (needs a frame)")
+    resolution: float | None = Field(
+        None,
+        gt=0,
+        le=1e6,
+        allow_inf_nan=False,
+        description="[m/cell] a 2-D grid's world frame (ROS map_server convention: cell (row, "
+        "col) centre at x = ox + (col + 0.5) * res, y = oy + (H - row - 0.5) * res); then "
+        "the answer has path_xy",
+    )
+    origin: list[Metres] | None = Field(
+        None,
+        min_length=2,
+        max_length=3,
+        description="[m] (ox, oy[, yaw]) the lower-left corner of the grid (default 0, 0)",
+    )
     cost: CostLayer | None = None
     periodic: Periodic = False
     include_lta: bool = Field(
@@ -81,6 +106,9 @@ class PlanResponse(BaseModel):
     )
     lta_encoding: Literal["base64"] | None = Field(None, description="with lta_encoding=base64")
     lta_dtype: Literal["<f4"] | None = Field(None, description="with lta_encoding=base64")
+    path_xy: list[list[float]] | None = Field(
+        None, description="with a world frame: the path's cell centres [x, y] in metres"
+    )
     exact_cost: float | None = Field(
         None, description="a session's path with check: the exact distance from the start"
     )

@@ -309,7 +309,9 @@ def test_plan_rejects_malformed_json_and_missing_fields(client):
     assert r.json()["detail"].startswith("body: malformed JSON")
     r = client.post("/api/plan", json={"grid": {"rows": ROWS}})
     assert r.status_code == 422
-    assert r.json()["detail"] == "start: Field required; goal: Field required"
+    assert r.json()["detail"] == (
+        "start: required: a cell (one index per axis), or start_xy in metres"
+    )
 
 
 def test_oversize_body_is_refused_with_413_before_parsing(client):

@@ -1,0 +1,106 @@
+"""Metres where the map has them, on a real `neurofield serve` (issue 24): `/api/plan` takes
+`start_xy`/`goal_xy` with a grid's world frame (ROS map_server convention) and answers
+`path_xy`; it plans on a stored map by name, with the map's frame; an imported map opens
+with a start and a goal on free cells."""
+
+from __future__ import annotations
+
+import httpx
+import numpy as np
+import pytest
+from neurofield.core.maps import format_rows, write_ros_map
+
+from neurofield import core
+
+pytestmark = pytest.mark.slow
+
+RES, OX, OY = 0.5, 10.0, -3.0
+
+
+def centre(cell, height):
+    """DESIGN §11: x = ox + (col + 0.5) * res, y = oy + (H - row - 0.5) * res."""
+    row, col = cell
+    return [OX + (col + 0.5) * RES, OY + (height - row - 0.5) * RES]
+
+
+@pytest.fixture
+def http(live_server):
+    with httpx.Client(base_url=live_server.url, timeout=30) as client:
+        yield client
+
+
+def test_a_plan_in_metres_answers_cells_and_metres(http):
+    free = np.ones((5, 6), dtype=bool)
+    free[1:4, 3] = False
+    rows = format_rows(free)
+    frame = {"resolution": RES, "origin": [OX, OY, 0.0]}
+    body = {"grid": {"rows": rows}, **frame, "start_xy": [11.2, -1.8], "goal_xy": [12.9, -2.9]}
+    r = http.post("/api/plan", json=body)
+    assert r.status_code == 200, r.text
+    out = r.json()
+    assert out["path"][0] == [2, 2] and out["path"][-1] == [4, 5] and out["reached"]
+    assert out["path_xy"] == [centre(c, 5) for c in out["path"]]
+    assert out["path"] == core.plan(free, (2, 2), (4, 5)).path.tolist()
+    cells = {"grid": {"rows": rows}, "start": [2, 2], "goal": [4, 5]}
+    assert http.post("/api/plan", json={**cells, **frame}).json()["path_xy"] == out["path_xy"]
+    assert "path_xy" not in http.post("/api/plan", json=cells).json()  # no frame, no metres
+
+
+@pytest.mark.parametrize(
+    ("change", "detail"),
+    [
+        (
+            {"resolution": None, "origin": None},
+            "start_xy: metres need the map's world frame: give resolution (and origin) with "
+            "the grid, or a stored map imported from ROS (map)",
+        ),
+        (
+            {"start_xy": [9.0, 0.0]},
+            "start_xy: (9, 0) m is outside the map (x from 10 to 13, y from -3 to -0.5)",
+        ),
+        ({"start": [2, 2]}, "start: give start (cells) or start_xy (metres), not both"),
+        ({"map": "paper-demo"}, "grid: give exactly one of `grid` and `map`"),
+        ({"resolution": None}, "origin: give the resolution [m/cell] with it"),
+        (
+            {"grid": {"shape": [2, 2, 2], "packed": "/w=="}},
+            "resolution: metres are for 2-D maps; this one has 3 axes",
+        ),
+    ],
+)
+def test_bad_metres_are_a_422_naming_the_field(http, change, detail):
+    body = {
+        "grid": {"rows": ["......"] * 5},
+        "resolution": RES,
+        "origin": [OX, OY],
+        "start_xy": [11.2, -1.8],
+        "goal_xy": [12.9, -2.9],
+    }
+    body.update(change)
+    r = http.post("/api/plan", json={k: v for k, v in body.items() if v is not None})
+    assert (r.status_code, r.json()) == (422, {"detail": detail})
+
+
+def test_an_imported_ros_map_plans_by_name_in_metres_from_its_own_start(http, tmp_path):
+    free = np.ones((6, 9), dtype=bool)
+    free[0:4, 4] = False
+    write_ros_map(tmp_path / "lab.yaml", free, resolution=RES, origin=(OX, OY, 0.0))
+    files = [
+        ("files", ("lab.yaml", (tmp_path / "lab.yaml").read_bytes(), "text/yaml")),
+        ("files", ("lab.pgm", (tmp_path / "lab.pgm").read_bytes(), "image/x-portable-graymap")),
+    ]
+    r = http.post("/api/maps/metres-lab/import", files=files)
+    assert r.status_code == 201, r.text
+    stored = http.get("/api/maps/metres-lab").json()
+    start, goal = core.far_apart_pair(free)
+    assert stored["start"] == list(start) and stored["goal"] == list(goal)  # on free cells
+    r = http.post("/api/plan", json={"map": "metres-lab"})  # its own start and goal
+    assert r.status_code == 200, r.text
+    out = r.json()
+    assert out["reached"] and out["path"][0] == list(start) and out["path"][-1] == list(goal)
+    assert out["path_xy"] == [centre(c, 6) for c in out["path"]]
+    r = http.post("/api/plan", json={"map": "metres-lab", "start_xy": [10.3, -0.2], "goal": [0, 8]})
+    out = r.json()
+    assert r.status_code == 200 and out["path"][0] == [0, 0] and out["path"][-1] == [0, 8]
+    assert [4, 4] in out["path"]  # round the wall's foot
+    r = http.post("/api/plan", json={"map": "no-such-map"})
+    assert (r.status_code, r.json()) == (404, {"detail": "map: no map named 'no-such-map'"})
