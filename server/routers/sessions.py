@@ -11,7 +11,7 @@ from typing import Annotated, Literal
 import anyio
 from fastapi import APIRouter, Body, Query, Request, Response, WebSocket
 from fastapi.responses import StreamingResponse
-from neurofield.server import pieces, wire
+from neurofield.server import pieces, wire, world
 from neurofield.server.bodies import openapi_body, read_body
 from neurofield.server.deps import LibraryDep, SessionsDep, SettingsDep, grid_to_free
 from neurofield.server.errors import Conflict, NotFound, error_responses
@@ -86,11 +86,33 @@ def _create_session(body: SessionCreate, sessions, library, settings) -> Respons
             cost = stored["cost"]
         if body.periodic is None:  # a map may say how it wraps (the torus demo does)
             periodic = stored["meta"].get("periodic", False)
+    if body.resolution is not None or body.origin is not None:
+        frame = world.frame_of(body.resolution, body.origin, free.shape)
+    elif body.map is not None:
+        frame = world.frame_of_meta(stored.get("meta") or {}, free.shape)
+    else:
+        frame = None
+    start = _in_metres("start", start, body.start_xy, frame, given=body.start is not None)
+    goal = _in_metres("goal", goal, body.goal_xy, frame, given=body.goal is not None)
     params = None if body.params is None else body.params.model_dump(exclude_unset=True)
     session = sessions.create(
-        free, start=start, goal=goal, params=params, periodic=periodic, cost=cost
+        free, start=start, goal=goal, params=params, periodic=periodic, cost=cost, frame=frame
     )
     return session_answer(session, status=201)
+
+
+def _in_metres(name: str, cell, xy, frame, *, given: bool):
+    """``cell``, or the cell of ``xy`` [m] in ``frame`` when given (not both)."""
+    if xy is None:
+        return cell
+    if given:
+        raise ValueError(f"{name}: give {name} (cells) or {name}_xy (metres), not both")
+    if frame is None:
+        raise ValueError(
+            f"{name}_xy: metres need the map's world frame: give resolution (and origin), "
+            "or open a stored map imported from ROS (map)"
+        )
+    return list(frame.to_cell(f"{name}_xy", xy))
 
 
 @router.get("", response_model=list[SessionSummary])
@@ -157,10 +179,11 @@ def _patch(session: Session, body: SessionPatch, settings) -> Response:
         if body.grid is None:
             raise ValueError("grid: must be a grid, not null")
         kwargs["free"] = grid_to_free(body.grid, settings)
-    if "start" in given:
-        kwargs["start"] = body.start
-    if "goal" in given:
-        kwargs["goal"] = body.goal
+    for name, cell, xy in (("start", body.start, body.start_xy), ("goal", body.goal, body.goal_xy)):
+        if xy is not None:
+            kwargs[name] = _in_metres(name, cell, xy, session.world_frame, given=name in given)
+        elif name in given:
+            kwargs[name] = cell
     if "cost" in given:
         kwargs["cost"] = body.cost
     if "periodic" in given:
@@ -202,8 +225,10 @@ async def paint(session_id: str, request: Request, sessions: SessionsDep) -> dic
 
 @router.post("/{session_id}/inflate", response_model=SessionOut, responses=E404_422)
 def inflate(session_id: str, body: InflateRequest, sessions: SessionsDep) -> Response:
-    """Replace the cost layer with the obstacles' inflation (nav2's inflation layer on
-    1-cell = 1 m, ``core.maps.inflate`` + ``traversal_cost``); the wave restarts."""
+    """Replace the cost layer with the obstacles' inflation (nav2's inflation layer and
+    parameters in metres at the session's resolution, 1 m a cell without one;
+    ``core.maps.inflate`` + ``traversal_cost``); the field follows it.  One that would
+    change no cell is a 422 saying why."""
     session = sessions.get(session_id)
     session.inflate(**body.model_dump())
     return session_answer(session)

@@ -15,9 +15,11 @@ from neurofield.server.schemas.common import (
     Goal,
     Grid,
     MapName,
+    Metres,
     ParamsOut,
     Periodic,
     SessionParams,
+    WorldPoint,
     _Body,
 )
 from neurofield.server.schemas.health import InhibitionBound
@@ -34,6 +36,19 @@ class SessionCreate(_Body):
     map: MapName | None = Field(None, description="name of a library map to copy")
     start: Cell | None = None
     goal: Goal | None = None
+    start_xy: WorldPoint | None = Field(None, description="the start in metres (needs a frame)")
+    goal_xy: WorldPoint | None = Field(None, description="the goal in metres (needs a frame)")
+    resolution: float | None = Field(
+        None,
+        gt=0,
+        le=1e6,
+        allow_inf_nan=False,
+        description="[m/cell] a 2-D grid's world frame (default: a stored ROS map's, else "
+        "none: cells)",
+    )
+    origin: list[Metres] | None = Field(
+        None, min_length=2, max_length=3, description="[m] the grid's lower-left corner"
+    )
     cost: CostLayer | None = Field(None, description="per-cell costs (default: none, all 1)")
     periodic: Periodic | None = Field(
         None,
@@ -65,6 +80,8 @@ class SessionPatch(_Body):
     grid: Grid | None = None
     start: Cell | None = None
     goal: Goal | None = None
+    start_xy: WorldPoint | None = Field(None, description="the start in metres (its frame)")
+    goal_xy: WorldPoint | None = Field(None, description="the goal in metres (its frame)")
     cost: CostLayer | None = Field(
         None,
         description="per-cell costs; null clears them (a new grid of another shape "
@@ -110,18 +127,22 @@ class PaintRequest(_Body):
 
 
 class InflateRequest(_Body):
-    """Turn the session's obstacles into its cost layer with nav2's inflation layer
-    (``core.maps.inflate`` on a grid of 1 m cells, then ``core.maps.traversal_cost``): a
-    cell d cells from the nearest obstacle costs ``round(1 + factor * 252 *
-    exp(-cost_scaling_factor * (d - inscribed_radius)))`` up to ``inflation_radius``; cells
-    inside the inscribed radius are blocked (except the start's shortest ways out)."""
+    """Turn the session's obstacles into its cost layer with nav2's inflation layer and
+    its parameters (``core.maps.inflate`` at the session's resolution, 1 m a cell when it
+    has no world frame, then ``core.maps.traversal_cost``): a cell d metres from the
+    nearest obstacle costs ``round(1 + factor * 252 * exp(-cost_scaling_factor * (d -
+    inscribed_radius)))`` up to ``inflation_radius``; cells inside the inscribed radius
+    are blocked (except the start's shortest ways out).  An inflation that would change
+    no cell is a 422 saying why."""
 
-    inflation_radius: float = Field(ge=0, le=4096, allow_inf_nan=False, description="[cells]")
+    inflation_radius: float = Field(
+        ge=0, le=1e6, allow_inf_nan=False, description="[m] how far the cost spreads"
+    )
     inscribed_radius: float = Field(
-        0.0, ge=0, le=4096, allow_inf_nan=False, description="the robot's radius [cells]"
+        0.0, ge=0, le=1e6, allow_inf_nan=False, description="[m] the robot's inscribed radius"
     )
     cost_scaling_factor: float = Field(
-        1.0, ge=0, le=1e3, allow_inf_nan=False, description="decay rate [1/cell]"
+        1.0, ge=0, le=1e3, allow_inf_nan=False, description="[1/m] decay rate"
     )
     factor: float = Field(
         0.05, ge=0, le=10, allow_inf_nan=False, description="traversal cost per costmap unit"
@@ -286,6 +307,10 @@ class SessionSummary(BaseModel):
     inhibition_range: dict[str, float] | None = Field(
         None, description="the inhibition slider for this session's ndim: min, max, step"
     )
+    resolution: float | None = Field(
+        None, description="[m/cell] the world frame of a 2-D session (null: cells only)"
+    )
+    origin: list[float] | None = Field(None, description="[m] the grid's lower-left corner")
 
 
 class SessionOut(SessionSummary):

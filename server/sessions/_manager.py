@@ -50,12 +50,21 @@ class SessionManager:
         *,
         periodic=False,
         cost=None,
+        frame=None,
     ) -> Session:
         """A new session on a 2-D or 3-D grid, ``periodic`` wrapping all axes (True) or
         those flagged, ``goal`` one cell or a list of cells, ``cost`` a cost layer
-        (``server.costs``) or None (ValueError naming the field, TooLarge, LimitReached)."""
+        (``server.costs``) or None, ``frame`` its world frame (``server.world.Frame``, 2-D)
+        or None (ValueError naming the field, TooLarge, LimitReached)."""
         world = new_world(
-            free, start, goal, params, periodic=periodic, cost=cost, max_cells=self.max_cells
+            free,
+            start,
+            goal,
+            params,
+            periodic=periodic,
+            cost=cost,
+            max_cells=self.max_cells,
+            frame=frame,
         )
         return self._add(Session, world)
 

@@ -79,6 +79,9 @@ class Session:
 
     # -- read-only views (no lock: immutable values) -----------------------------------
     world = property(lambda self: self._world, doc="The world as it is now (a value).")
+    world_frame = property(
+        lambda self: self._world.frame, doc="A 2-D session's world frame (metres), or None."
+    )
     free = property(lambda self: self._world.free.copy(), doc="The grid (a copy).")
     shape = property(lambda self: self._world.free.shape)
     start = property(lambda self: self._world.start)
@@ -337,6 +340,9 @@ class Session:
         result, reason = self._planner.plan_on(self)
         body = planning.result_json(result, include_lta=include_lta)
         body["engine_reason"] = reason
+        frame = self._world.frame
+        if frame is not None:
+            body["path_xy"] = frame.to_xy(body["path"])
         if check:
             world = self._world
             exact = exact_cost(world, self.movers.field_free(world))

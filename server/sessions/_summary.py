@@ -38,6 +38,8 @@ def summary_json(session, *, rows: bool, grid_form: str | None, later: list | No
             len(shape), float(world.params["disturbance"])
         ),
         "inhibition_range": planning.inhibition_range(len(shape)),
+        "resolution": None if world.frame is None else world.frame.resolution,
+        "origin": None if world.frame is None else list(world.frame.origin),
     }
     if rows:
         out.update(grid_and_cost(world, grid_form, later))

@@ -34,6 +34,7 @@ class World:
     arm: Any = None  # an arm session's arm (server.sessions._arm.ArmState): free is its C-space
     extra_goals: tuple = ()  # goals after ``goal`` (docs/design.md §10.4; the cheapest wins)
     cost: np.ndarray | None = None  # per-cell costs (read-only); None: every cost is 1
+    frame: Any = None  # a 2-D grid's world frame (server.world.Frame): metres; None: cells
 
     @property
     def goals(self) -> tuple:
@@ -112,6 +113,7 @@ def changed(
     planning.check_params(new_params, ndim=new_free.ndim)
     world = dataclasses.replace(
         old,
+        frame=old.frame if new_free.shape == old.free.shape else None,
         free=new_free,
         start=new_start,
         goal=new_goals[0] if new_goals else None,
@@ -183,15 +185,39 @@ def inflated(
     cost_scaling_factor: float = 1.0,
     factor: float = 0.05,
 ) -> np.ndarray:
-    """The cost layer of the obstacles' inflation (``core.maps.inflate`` with 1 m cells,
-    then ``core.maps.traversal_cost`` with the start's ways out of the inscribed zone)."""
-    costmap = inflate(world.free, 1.0, inscribed_radius, inflation_radius, cost_scaling_factor)
+    """The cost layer of the obstacles' inflation with nav2's parameters in metres
+    (``core.maps.inflate`` at the world's resolution, 1 m a cell without a frame; then
+    ``core.maps.traversal_cost`` with the start's ways out of the inscribed zone); an
+    inflation that would change no cell is a ValueError saying why."""
+    res = 1.0 if world.frame is None else world.frame.resolution
+    costmap = inflate(world.free, res, inscribed_radius, inflation_radius, cost_scaling_factor)
     layer = traversal_cost(costmap, factor=factor, start=world.start)
     layer[~world.free] = 1.0  # walls stay walls; the layer holds the ground's costs
+    before = np.ones(world.free.shape) if world.cost is None else world.cost
+    if np.array_equal(layer[world.free], before[world.free]):
+        raise ValueError(_inflation_unchanged(world, res, inflation_radius, factor))
     return layer
 
 
-def new_world(free, start, goal, params, *, periodic, cost, max_cells: int) -> World:
+def _inflation_unchanged(world: World, res: float, inflation_radius: float, factor) -> str:
+    """Why an inflation changes no cell of ``world`` (cells ``res`` metres wide)."""
+    if world.free.all():
+        return "inflation_radius: the map has no obstacles to inflate; paint some first"
+    if inflation_radius == 0:
+        return (
+            f"inflation_radius: 0 m inflates no cell; give how far the cost spreads, at "
+            f"least one cell ({res:g} m)"
+        )
+    if factor == 0:
+        return "factor: 0 makes every inflated cell cost 1, as it is; give a factor above 0"
+    return (
+        "inflation_radius: the inflation gives every cell the cost it has already "
+        f"(inflation_radius {inflation_radius:g} m, factor {factor:g}); raise the radius, the "
+        "factor or lower cost_scaling_factor"
+    )
+
+
+def new_world(free, start, goal, params, *, periodic, cost, max_cells: int, frame=None) -> World:
     """A checked first world on a 2-D or 3-D grid (ValueError naming the field, TooLarge)."""
     free = grids.check_grid(free, max_cells=max_cells, ndim=SESSION_NDIMS)
     free.flags.writeable = False
@@ -209,4 +235,5 @@ def new_world(free, start, goal, params, *, periodic, cost, max_cells: int) -> W
         periodic=periodic,
         extra_goals=goals[1:],
         cost=cost,
+        frame=frame,
     )

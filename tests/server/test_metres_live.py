@@ -5,6 +5,8 @@ with a start and a goal on free cells."""
 
 from __future__ import annotations
 
+import base64
+
 import httpx
 import numpy as np
 import pytest
@@ -104,3 +106,66 @@ def test_an_imported_ros_map_plans_by_name_in_metres_from_its_own_start(http, tm
     assert [4, 4] in out["path"]  # round the wall's foot
     r = http.post("/api/plan", json={"map": "no-such-map"})
     assert (r.status_code, r.json()) == (404, {"detail": "map: no map named 'no-such-map'"})
+
+
+def test_a_session_on_a_ros_map_speaks_metres_and_inflates_with_nav2_parameters(http, tmp_path):
+    free = np.ones((12, 16), dtype=bool)
+    free[:, 8] = False
+    free[5:7, 8] = True  # a door
+    write_ros_map(tmp_path / "door.yaml", free, resolution=0.05, origin=(1.0, 2.0, 0.0))
+    files = [
+        ("files", ("door.yaml", (tmp_path / "door.yaml").read_bytes(), "text/yaml")),
+        ("files", ("door.pgm", (tmp_path / "door.pgm").read_bytes(), "image/x-portable-graymap")),
+    ]
+    assert http.post("/api/maps/door/import", files=files).status_code == 201
+    # cell (6, 1) has its centre at x = 1 + 1.5 * 0.05, y = 2 + (12 - 6 - 0.5) * 0.05
+    body = {"map": "door", "start_xy": [1.075, 2.275], "goal_xy": [1.725, 2.275]}
+    r = http.post("/api/sessions", json=body)
+    assert r.status_code == 201, r.text
+    s = r.json()
+    assert (s["resolution"], s["origin"]) == (0.05, [1.0, 2.0])
+    assert s["start"] == [6, 1] and s["goal"] == [6, 14]
+    url = f"/api/sessions/{s['id']}"
+    out = http.post(f"{url}/path", json={}).json()
+    assert out["engine"] == "field" and out["reached"]
+    xy = [[1.0 + (c + 0.5) * 0.05, 2.0 + (12 - r - 0.5) * 0.05] for r, c in out["path"]]
+    np.testing.assert_allclose(out["path_xy"], xy, rtol=0, atol=1e-12)
+    r = http.patch(url, json={"goal_xy": [1.725, 2.525]})
+    assert r.status_code == 200 and r.json()["goal"] == [1, 14]
+    # nav2's parameters in metres: 0.2 m is 4 cells of 0.05 m
+    r = http.post(f"{url}/inflate", json={"inflation_radius": 0.2, "cost_scaling_factor": 10})
+    assert r.status_code == 200, r.text
+    cost = np.frombuffer(base64.b64decode(r.json()["cost"]["data"]), "<f4")
+    cost = cost.reshape(free.shape)
+    assert cost[0, 7] > 1 and cost[0, 4] > 1 and cost[0, 3] == 1  # 4 cells out, not 5
+    for change, detail in (
+        (
+            {"inflation_radius": 0},
+            "inflation_radius: 0 m inflates no cell; give how far the cost spreads, at least "
+            "one cell (0.05 m)",
+        ),
+        (
+            {"inflation_radius": 0.2, "factor": 0},
+            "factor: 0 makes every inflated cell cost 1, as it is; give a factor above 0",
+        ),
+    ):
+        http.patch(url, json={"cost": None})
+        r = http.post(f"{url}/inflate", json=change)
+        assert (r.status_code, r.json()) == (422, {"detail": detail})
+    r = http.post(
+        "/api/sessions", json={"grid": {"rows": ["...."]}, "start_xy": [0, 0], "goal": [0, 3]}
+    )
+    assert (r.status_code, r.json()["detail"]) == (
+        422,
+        "start_xy: metres need the map's world frame: give resolution (and origin), or open "
+        "a stored map imported from ROS (map)",
+    )
+    r = http.post(
+        "/api/sessions", json={"grid": {"rows": ["...."]}, "start": [0, 0], "goal": [0, 3]}
+    )
+    sid = r.json()["id"]
+    r = http.post(f"/api/sessions/{sid}/inflate", json={"inflation_radius": 3})
+    assert (r.status_code, r.json()["detail"]) == (
+        422,
+        "inflation_radius: the map has no obstacles to inflate; paint some first",
+    )
