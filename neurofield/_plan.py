@@ -96,7 +96,17 @@ def configure(parser: argparse.ArgumentParser) -> None:
         "inf / x / # = blocked); every value >= 1",
     )
     parser.add_argument("--seed", type=int, default=None, help="seed for noisy engines")
-    parser.add_argument("--png", metavar="OUT.png", help="also draw the map and the path")
+    parser.add_argument(
+        "--png",
+        metavar="OUT.png",
+        help="also draw the map, the path and the start and goal, scaled to about 1024 px",
+    )
+    parser.add_argument(
+        "--lta",
+        action="store_true",
+        help="with --png: colour the free cells by the field's LTA (dark far, bright near "
+        "the goal)",
+    )
     parser.add_argument("--json", action="store_true", help="print one JSON object")
 
 
@@ -204,7 +214,7 @@ def run(args: argparse.Namespace) -> int:
         engine=args.engine,
         corner_cutting=args.corner_cutting,
         seed=args.seed,
-        need_lta=False,  # only the path is printed or drawn
+        need_lta=bool(args.png and args.lta),  # else only the path is printed or drawn
     )
     wraps = (bool(periodic),) * ndim if isinstance(periodic, bool) else periodic
     out = {
@@ -229,8 +239,10 @@ def run(args: argparse.Namespace) -> int:
         out["path_xy"] = data.cell_to_world(result.path.reshape(-1, ndim)).tolist()
         out["cost_m"] = result.cost * data.resolution  # the metric cost [m] (kept as it was)
         out["length_m"] = out["length_cells"] * data.resolution
+    if args.lta and not args.png:
+        raise ValueError("--lta draws the LTA into the --png picture; give --png OUT.png")
     if args.png:
-        draw_png(args.png, data, result.path, start, goal)
+        draw_png(args.png, data, result.path, start, goal, lta=result.lta if args.lta else None)
         out["png"] = args.png
     if args.json:
         print(json.dumps(out))
@@ -328,23 +340,79 @@ def _print_text(out: dict, stream) -> None:
     stream.write("\n".join(lines) + "\n")
 
 
-def draw_png(path: str, data, cells, start, goal) -> None:
-    """Map (white free, black blocked, grey unknown) with the path in red, start/goal marked."""
+#: The LTA colour ramp (far from the goal -> at the goal), interpolated linearly.
+LTA_RAMP = ((40, 20, 90), (40, 90, 160), (40, 160, 130), (150, 200, 60), (250, 230, 40))
+PNG_SIDE = 1024  # [px] about the long side of a --png picture (1 to 16 px a cell)
+START_RGB, GOAL_RGB, PATH_RGB = (30, 160, 30), (30, 60, 220), (220, 30, 30)
+
+
+def png_scale(shape) -> int:
+    """Pixels per cell of a --png picture: about ``PNG_SIDE`` px on the long side."""
+    return max(1, min(16, -(-PNG_SIDE // max(shape))))
+
+
+def lta_colours(lta, free):
+    """uint8 (H, W, 3): ``LTA_RAMP`` over the reached free cells' LTA (its lowest to its
+    highest), light grey where the wave has not been: the field's LTA counts toggles (0
+    unreached), other metrics' is ``-cost`` (``-inf`` unreached)."""
     import numpy as np
-    from PIL import Image
+
+    lta = np.asarray(lta, dtype=np.float64)
+    reached = free & np.isfinite(lta)
+    if (lta[reached] > 0).any():  # toggles: 0 is a neuron that never fired
+        reached &= lta > 0
+    rgb = np.full((*free.shape, 3), 235, dtype=np.uint8)
+    if not reached.any():
+        return rgb
+    lo, hi = float(lta[reached].min()), float(lta[reached].max())
+    t = np.zeros(free.shape) if hi == lo else (lta - lo) / (hi - lo)
+    ramp = np.asarray(LTA_RAMP, dtype=np.float64)
+    x = np.clip(t, 0.0, 1.0) * (len(ramp) - 1)
+    k = np.minimum(x.astype(int), len(ramp) - 2)
+    f = (x - k)[..., None]
+    colours = ramp[k] * (1 - f) + ramp[k + 1] * f
+    rgb[reached] = np.round(colours[reached]).astype(np.uint8)
+    return rgb
+
+
+def draw_png(path: str, data, cells, start, goal, *, lta=None) -> None:
+    """The map (white free, black blocked, grey unknown; with ``lta`` the free cells
+    coloured by it, ``LTA_RAMP``) at ``png_scale`` px a cell, the path as a red line
+    through the cells' centres, start (green) and goal (blue) filled and, on small cells,
+    ringed so they show on big maps."""
+    import numpy as np
+    from PIL import Image, ImageDraw
 
     free = data.free
     rgb = np.where(free[..., None], 255, 0).astype(np.uint8).repeat(3, axis=2)
+    if lta is not None:
+        rgb = np.where(free[..., None], lta_colours(lta, free), rgb)
     if data.unknown is not None:
         rgb[data.unknown & ~free] = (160, 160, 160)
-    for r, c in np.asarray(cells).reshape(-1, 2):
-        rgb[r, c] = (220, 30, 30)
-    rgb[start] = (30, 160, 30)
-    rgb[goal] = (30, 60, 220)
-    scale = max(1, min(16, 512 // max(free.shape)))
+    scale = png_scale(free.shape)
     img = Image.fromarray(rgb, mode="RGB")
     if scale > 1:
         img = img.resize((free.shape[1] * scale, free.shape[0] * scale), Image.NEAREST)
+    draw = ImageDraw.Draw(img)
+
+    def centre(cell):
+        return ((cell[1] + 0.5) * scale - 0.5, (cell[0] + 0.5) * scale - 0.5)
+
+    points = [centre(c) for c in np.asarray(cells).reshape(-1, 2)]
+    width = max(1, scale // 3)
+    if len(points) > 1:
+        draw.line(points, fill=PATH_RGB, width=width, joint="curve")
+    elif points:
+        draw.point(points, fill=PATH_RGB)
+    ring = max(6, scale)  # [px] a marker as large as a finger's target on big maps
+    for cell, colour in ((start, START_RGB), (goal, GOAL_RGB)):
+        r, c = cell
+        draw.rectangle(
+            (c * scale, r * scale, (c + 1) * scale - 1, (r + 1) * scale - 1), fill=colour
+        )
+        if scale < 8:
+            x, y = centre(cell)
+            draw.ellipse((x - ring, y - ring, x + ring, y + ring), fill=colour, outline=(0, 0, 0))
     try:
         img.save(path, format="PNG")
     except OSError as exc:

@@ -149,6 +149,73 @@ def test_png_shows_map_path_start_and_goal(tmp_path, capsys):
     assert tuple(cell[0, 0]) == (255, 255, 255)  # free, off the path
 
 
+def test_png_of_a_big_map_is_scaled_with_markers_larger_than_a_cell(tmp_path, capsys):
+    """Issue 24: a 384 x 384 map came out 1 px a cell, start and goal a pixel each."""
+    free = np.ones((300, 340), dtype=bool)
+    free[100:200, 170] = False
+    np.save(tmp_path / "big.npy", free)
+    out = tmp_path / "big.png"
+    code, text, err = _run(
+        capsys, tmp_path / "big.npy", "--start", "150,20", "--goal", "150,320", "--png", out
+    )
+    assert code == 0, err
+    img = np.asarray(Image.open(out).convert("RGB"))
+    scale = 4  # ceil(1024 / 340) px a cell
+    assert img.shape == (300 * scale, 340 * scale, 3)
+    y, x = 150 * scale + 1, 20 * scale + 1  # the start cell's centre pixel
+    assert tuple(img[y, x]) == (30, 160, 30)
+    assert tuple(img[y, x + 5]) == (30, 160, 30)  # the marker reaches past the 4 px cell
+    y, x = 150 * scale + 1, 320 * scale + 1
+    assert tuple(img[y, x - 5]) == (30, 60, 220)
+    path = next(line for line in text.splitlines() if line.startswith("path: "))
+    cells = [tuple(map(int, p.split(","))) for p in path.removeprefix("path: ").split()]
+    mid = cells[len(cells) // 2]
+    assert tuple(img[mid[0] * scale + 1, mid[1] * scale + 1]) == (220, 30, 30)  # the path
+    assert tuple(img[0, 0]) == (255, 255, 255) and tuple(img[120 * scale, 170 * scale]) == (0,) * 3
+
+
+def test_png_with_lta_colours_the_cells_by_the_fields_lta(tmp_path, capsys):
+    from neurofield._plan import LTA_RAMP
+
+    free = np.ones((10, 12), dtype=bool)
+    free[2:8, 6] = False
+    np.save(tmp_path / "m.npy", free)
+    out = tmp_path / "lta.png"
+    args = (tmp_path / "m.npy", "--start", "5,1", "--goal", "5,10", "--png", out, "--lta")
+    code, text, err = _run(capsys, *args)
+    assert code == 0, err
+    img = np.asarray(Image.open(out).convert("RGB"))
+    scale = 16
+    cell = img[::scale, ::scale].astype(int)  # each cell's top-left pixel
+    lta = core_lta(free, (5, 10), (5, 1))
+    path = next(line for line in text.splitlines() if line.startswith("path: "))
+    near = {  # the path's line may cross a neighbouring cell's corner
+        (int(r) + dr, int(c) + dc)
+        for r, c in (p.split(",") for p in path.removeprefix("path: ").split())
+        for dr in (-1, 0, 1)
+        for dc in (-1, 0, 1)
+    }
+    off = [(r, c) for r in range(10) for c in range(12) if free[r, c] and (r, c) not in near]
+    assert len(off) > 40
+    assert [sum(c) for c in LTA_RAMP] == sorted(sum(c) for c in LTA_RAMP)  # dark to bright
+    for a in off:  # equal LTA, equal colour; a higher LTA is a brighter colour
+        for b in off:
+            assert (tuple(cell[a]) == tuple(cell[b])) == (lta[a] == lta[b]), (a, b)
+            if lta[a] > lta[b] > 0:
+                assert cell[a].sum() > cell[b].sum(), (a, b)
+        if lta[a] == 0:  # the wave had not got there when the start fired
+            assert tuple(cell[a]) == (235, 235, 235)
+    assert tuple(cell[2, 6]) == (0, 0, 0)  # walls stay black
+    code, _, err = _run(capsys, tmp_path / "m.npy", "--start", "5,1", "--goal", "5,10", "--lta")
+    assert code == 2 and "--lta draws the LTA into the --png picture" in err
+
+
+def core_lta(free, goal, start):
+    from neurofield.core import plan
+
+    return plan(free, start, goal, need_lta=True).lta
+
+
 def test_unreachable_goal_exits_1(tmp_path, capsys):
     (tmp_path / "m.txt").write_text("..#..\n..#..\n")
     code, out, _ = _run(capsys, tmp_path / "m.txt", "--start", "0,0", "--goal", "1,4")

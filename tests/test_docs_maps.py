@@ -52,7 +52,7 @@ def test_the_page_plan_commands_reach_their_goals_verbatim(tmp_path):
     assert out.returncode == 0, out.stderr
     assert "reached: yes" in out.stdout and "cost: 51.0122" in out.stdout
     with Image.open(tmp_path / "path.png") as png:
-        assert png.size == (490, 490)
+        assert png.size == (784, 784)  # 49 cells at 16 px (--png aims at about 1024 px)
     out = run(maze, tmp_path)
     assert out.returncode == 0, out.stderr
     answer = json.loads(out.stdout)
