@@ -1,7 +1,8 @@
 """Metres on the wire: a 2-D grid's world frame and cells <-> points (x, y) [m].
 
-The ROS map_server convention (DESIGN §11): for a grid of H rows at ``resolution`` metres a
-cell with origin ``(ox, oy)`` (the lower-left corner), cell (row, col) has its centre at
+The ROS map_server convention (docs/design.md §11): for a grid of H rows at ``resolution``
+metres a cell with origin ``(ox, oy)`` (the lower-left corner), cell (row, col) has its
+centre at
 ``x = ox + (col + 0.5) * resolution``, ``y = oy + (H - row - 0.5) * resolution``; the
 formulas are ``core.maps.cell_to_world`` / ``world_to_cell``.
 """

@@ -63,6 +63,10 @@ def test_plan_on_field_reads_the_tick_it_has_reached_and_runs_on_when_it_must():
     field.run(9)
     r = plan_on_field(field, (1, 5))
     assert field.tick == r.ticks == 15 and r.cost == 5.0
-    with pytest.raises(ValueError, match="readout_noise_bits"):
-        noisy = NeuralField(free, (1, 0), lta_noise_bits=4)
-        plan_on_field(noisy, (1, 5), readout_noise_bits=4)
+    noisy = NeuralField(free, (1, 0), lta_noise_bits=4)  # state LTA noise in the field
+    with pytest.raises(ValueError, match=r"^lta_noise_bits: the field carries state LTA noise"):
+        plan_on_field(noisy, (1, 5), lta_noise_bits=4, lta_noise_model="readout")
+    with pytest.raises(ValueError, match=r"^lta_noise_model: state LTA noise lives in the field"):
+        plan_on_field(field, (1, 5), lta_noise_bits=4)  # a clean field has none to climb
+    r = plan_on_field(noisy, (1, 5), seed=1)  # the field's own noise, climbed
+    assert r.engine == "field" and r.reached

@@ -20,7 +20,7 @@ RES, OX, OY = 0.5, 10.0, -3.0
 
 
 def centre(cell, height):
-    """DESIGN §11: x = ox + (col + 0.5) * res, y = oy + (H - row - 0.5) * res."""
+    """docs/design.md §11: x = ox + (col + 0.5) * res, y = oy + (H - row - 0.5) * res."""
     row, col = cell
     return [OX + (col + 0.5) * RES, OY + (height - row - 0.5) * RES]
 

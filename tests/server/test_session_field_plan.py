@@ -29,7 +29,7 @@ def test_a_session_path_climbs_its_own_field_run_until_the_start_fires(live_serv
     out = post(live_server, f"/api/sessions/{sid}/path", {"check": True})
     hops = int(hop_distance(free, GOAL)[START])
     assert out["engine"] == "field" and out["reached"]
-    assert out["ticks"] == hops + 1  # the start fired at tick rho + 1 (DESIGN §1)
+    assert out["ticks"] == hops + 1  # the start fired at tick rho + 1 (docs/design.md §1)
     assert out["engine_reason"].startswith(f"field, tick {hops + 1}: the session's own wave")
     assert out["engine_reason"].endswith("; equal to the exact distance")
     assert out["exact_cost"] == hops == out["cost"]
