@@ -75,7 +75,9 @@ export class CostsCard {
     }
     const radius = Math.max(0, Number($("inflate-radius").value) || 0);
     const inscribed = Math.max(0, Number($("inflate-inscribed").value) || 0);
-    await m.inflate({ inflation_radius: radius, inscribed_radius: inscribed });
+    // The fields say cells; the server takes nav2's metres (1 m a cell without a frame).
+    const metres = m.resolution || 1;
+    await m.inflate({ inflation_radius: radius * metres, inscribed_radius: inscribed * metres });
     if (own) {
       this.notify(`inflated: the cost layer was replaced (its ${cells} with their own costs included)`,
         "info", { timeout: 3000 });

@@ -156,6 +156,8 @@ export class SessionState {
       const { defaults } = config();
       this.params = { ...clone(defaults), ...s.params, noise: { ...defaults.noise, ...s.params.noise } };
     }
+    // metres a cell on a map with a frame (a ROS map), else null (the page speaks cells)
+    if ("resolution" in s) this.resolution = s.resolution ?? null;
     if (typeof s.tick === "number") this.tick = s.tick;
     if (typeof s.active_count === "number") this.activeCount = s.active_count;
     if ("start_active" in s) this.startActive = !!s.start_active;
