@@ -146,9 +146,45 @@ def json_error_reason(cause: BaseException | None) -> str:
     return str(cause) if cause is not None else "not JSON"
 
 
+class InternalErrors:
+    """ASGI middleware: an exception no handler took (a bug) is logged with its traceback
+    and answered ``500 {"detail": "server: an internal error (<type>) ..."}`` on a
+    connection that stays open. Starlette re-raises such an exception after its own plain
+    500, and uvicorn then closes the keep-alive connection, failing the client's next
+    request too. A response already under way is cut as before (it cannot be mended)."""
+
+    def __init__(self, app) -> None:
+        self.app = app
+
+    async def __call__(self, scope, receive, send) -> None:
+        if scope["type"] != "http":
+            await self.app(scope, receive, send)
+            return
+        started = False
+
+        async def sending(message) -> None:
+            nonlocal started
+            if message["type"] == "http.response.start":
+                started = True
+            await send(message)
+
+        try:
+            await self.app(scope, receive, sending)
+        except Exception as exc:
+            if started:
+                raise
+            log.exception("internal error in %s %s", scope.get("method"), scope.get("path"))
+            detail = (
+                f"server: an internal error ({type(exc).__name__}); this is a bug in the "
+                "server, its log has the traceback"
+            )
+            await JSONResponse({"detail": detail}, status_code=500)(scope, receive, send)
+
+
 def install(app: FastAPI) -> None:
     """Register the handlers: validation -> 422, ValueError -> 422, TooLarge -> 413,
-    Conflict -> 409, NotFound -> 404, LimitReached -> 429."""
+    Conflict -> 409, NotFound -> 404, LimitReached -> 429, anything else -> 500 on a
+    connection that stays usable (:class:`InternalErrors`, outermost)."""
 
     @app.exception_handler(RequestValidationError)
     async def _validation(request: Request, exc: RequestValidationError):
@@ -190,3 +226,5 @@ def install(app: FastAPI) -> None:
         # core raises ValueError naming the argument: that is the client's mistake.
         detail = str(on_wire(exc)) if isinstance(exc, OptionError) else str(exc)
         return JSONResponse({"detail": detail}, status_code=422)
+
+    app.add_middleware(InternalErrors)

@@ -68,9 +68,6 @@ def _arm_session(sessions, session_id: str) -> ArmSession:
 def create_session(body: ArmSessionCreate, sessions: SessionsDep, settings: SettingsDep) -> dict:
     """A session on a 2-link arm: its grid is the C-space torus (``resolution`` squared)."""
     given = body.model_dump(include=set(SPEC_FIELDS), exclude_none=True)
-    for name in ("links", "resolution"):
-        if name not in given:
-            raise ValueError(f"{name}: required for a new arm session")
     state = arm_state(arms.ArmSpec.from_body(given), body.start, body.goal, settings)
     params = None if body.params is None else body.params.model_dump(exclude_unset=True)
     return sessions.create_arm(state, params).summary()

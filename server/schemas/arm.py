@@ -106,9 +106,18 @@ class ArmPlanResponse(BaseModel):
     cspace: PackedGrid | None = Field(None, description="only with include_cspace")
 
 
+ArmLinks = Annotated[
+    list[Annotated[float, Field(gt=0, le=1e6, allow_inf_nan=False)]],
+    Field(min_length=1, max_length=16, description="link lengths [m] (> 0), base at (0, 0)"),
+]
+ArmResolution = Annotated[int, Field(ge=1, le=65535, description="C-space cells per joint")]
+
+
 class ArmSessionCreate(ArmFields):
     """A new arm session: 2 links, its field runs on the C-space torus."""
 
+    links: ArmLinks
+    resolution: ArmResolution
     start: list[Finite] | None = Field(None, min_length=2, max_length=2, description="[rad]")
     goal: list[Finite] | None = Field(None, min_length=2, max_length=2, description="[rad]")
     params: SessionParams | None = None
@@ -119,8 +128,11 @@ class ArmSessionCreate(ArmFields):
 
 class ArmSessionPatch(ArmFields):
     """Change an arm session's arm, obstacles, resolution or poses; the C-space is rebuilt
-    and the wave restarts (``reset`` event, reason ``arm``)."""
+    and the wave restarts (``reset`` event, reason ``arm``). ``links`` and ``resolution``
+    may be left out, not null (an arm has both)."""
 
+    links: ArmLinks = None  # not nullable; the default only marks it as optional
+    resolution: ArmResolution = None
     start: list[Finite] | None = Field(None, min_length=2, max_length=2, description="[rad]")
     goal: list[Finite] | None = Field(None, min_length=2, max_length=2, description="[rad]")
     model_config = ConfigDict(

@@ -8,6 +8,12 @@ listeners are the base session's. What differs: the grid is never painted or rep
 (move the obstacles: :meth:`ArmSession.change_arm` rebuilds the C-space and restarts the
 wave), and a plan answers in joint angles and tip points as well as cells.
 
+One rule says what an arm session accepts: its grid, cost layer, start and goal come from
+its arm, so whatever would set them another way (paint, random, demo, a PATCH of ``grid``,
+``start``, ``goal``, ``periodic`` or ``cost``, inflate, movers) is a 422 naming the field;
+everything else (params, step, run, play, reset, path, lta, the robot, the stream, removing
+the movers it cannot have) is the base session's.
+
 A pose whose cell is blocked (an obstacle moved onto the arm) is kept, but has no cell
 (``world.start`` / ``world.goal`` is None) until the obstacles move away again; the
 session JSON says so (``arm.start_free``).
@@ -105,9 +111,13 @@ class ArmSession(Session):
     def randomize(self, density: float, *, seed=None, shape=None) -> None:
         _refuse("density", "randomised")
 
-    def update(self, *, start=UNSET, goal=UNSET, params=None, free=None, periodic=UNSET) -> None:
+    def update(
+        self, *, start=UNSET, goal=UNSET, params=None, free=None, periodic=UNSET, cost=UNSET
+    ) -> None:
         if free is not None:
             _refuse("grid", "replaced")
+        if cost is not UNSET:
+            _refuse("cost", "given a cost layer (every free pose costs the same)")
         if periodic is not UNSET:
             _refuse("periodic", "wrapped another way (its joints wrap as they turn)")
         if start is not UNSET or goal is not UNSET:
@@ -117,6 +127,12 @@ class ArmSession(Session):
                 'PATCH /api/arm/sessions/{id} with {"start": [q0, q1]}'
             )
         super().update(params=params)
+
+    def inflate(self, *, inflation_radius: float, **_) -> None:
+        _refuse("inflation_radius", "given a cost layer (every free pose costs the same)")
+
+    def set_movers(self, movers, *, period: int = 4) -> None:
+        _refuse("movers", "given moving obstacles")
 
     # -- the arm -------------------------------------------------------------------------
     def change_arm(self, settings, *, spec_changes: dict, start=None, goal=None) -> None:

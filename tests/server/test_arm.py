@@ -276,7 +276,7 @@ def test_arm_session_errors(client):
     assert r.status_code == 422
     assert r.json()["detail"].startswith("links: an arm session holds 2 links")
     r = client.post("/api/arm/sessions", json={"links": [1.0, 0.8]})
-    assert r.json()["detail"] == "resolution: required for a new arm session"
+    assert r.json()["detail"] == "resolution: Field required"
     assert client.patch("/api/arm/sessions/nope", json={}).status_code == 404
     grid = client.post("/api/sessions", json={"grid": {"rows": ["..."]}}).json()
     r = client.patch(f"/api/arm/sessions/{grid['id']}", json={"circles": []})
@@ -317,3 +317,43 @@ def test_two_changes_at_once_both_apply(settings, monkeypatch):
     assert session.arm.goal == (3.0, 0.5)
     assert session.arm.spec.circles == ((-1.2, -0.6, 0.3),)
     manager.close()
+
+
+# -- one rule for what an arm session accepts --------------------------------------------------
+# An arm session's grid, cost layer, start and goal come from its arm: whatever would set them
+# another way is a 422 naming the field (never a 500); everything else is the base session's.
+@pytest.mark.parametrize(
+    ("method", "path", "body", "detail"),
+    [
+        ("patch", "/api/arm/sessions/{}", {"resolution": None}, "resolution: Input should be"),
+        ("patch", "/api/arm/sessions/{}", {"links": None}, "links: Input should be"),
+        ("post", "/api/sessions/{}/inflate", {"inflation_radius": 1}, "inflation_radius: an arm"),
+        ("patch", "/api/sessions/{}", {"cost": None}, "cost: an arm session's grid is its C-space"),
+        ("patch", "/api/sessions/{}", {"cost": [[2.0]]}, "cost: an arm session's grid is its"),
+        (
+            "post",
+            "/api/sessions/{}/movers",
+            {"movers": [{"cells": [[1, 1], [2, 2]], "velocity": [1, 0]}]},
+            "movers: an arm session's grid is its C-space",
+        ),
+    ],
+)
+def test_what_would_set_an_arm_sessions_grid_another_way_is_a_422(
+    client, method, path, body, detail
+):
+    sid = new_arm_session(client)["id"]
+    before = client.get(f"/api/sessions/{sid}").json()
+    r = getattr(client, method)(path.format(sid), json=body)
+    assert r.status_code == 422, r.text
+    assert r.json()["detail"].startswith(detail), r.json()["detail"]
+    after = client.get(f"/api/sessions/{sid}").json()
+    assert after == before  # nothing changed
+
+
+def test_an_arm_session_accepts_what_does_not_edit_its_grid(client):
+    sid = new_arm_session(client)["id"]
+    assert client.delete(f"/api/sessions/{sid}/movers").status_code == 200  # none to remove
+    r = client.patch(f"/api/sessions/{sid}", json={"params": {"metric": "octile"}})
+    assert r.status_code == 200 and r.json()["params"]["metric"] == "octile"
+    assert client.post(f"/api/sessions/{sid}/step", json={"ticks": 3}).json()["tick"] == 3
+    assert client.post(f"/api/sessions/{sid}/path").json()["reached"] is True
