@@ -111,10 +111,35 @@ def _openapi_with_raw_bodies(app: FastAPI) -> None:
 
     def openapi() -> dict:
         if app.openapi_schema is None:
-            app.openapi_schema = bodies.add_body_schemas(build())
+            schema = bodies.add_body_schemas(build())
+            app.openapi_schema = settings_limits(schema, app.state.settings)
         return app.openapi_schema
 
     app.openapi = openapi
+
+
+def settings_limits(schema: dict, settings: Settings) -> dict:
+    """The limits the settings put on request fields, as the bounds in ``schema`` (the
+    models carry the largest values any settings allow): the document says what this
+    server accepts."""
+    parts = schema.get("components", {}).get("schemas", {})
+
+    def bound(model: str, field: str, key: str, value: int) -> None:
+        prop = parts.get(model, {}).get("properties", {}).get(field)
+        if prop is None:
+            return
+        for target in [prop, *prop.get("anyOf", [])]:
+            if key in target:
+                target[key] = min(target[key], value)
+
+    for model in ("ArmPlanRequest", "ArmSessionCreate", "ArmSessionPatch"):
+        bound(model, "resolution", "maximum", settings.arm_max_resolution)
+        bound(model, "links", "maxItems", settings.arm_max_links)
+        for field in ("circles", "polygons"):  # their sum is limited too (a 422 past it)
+            bound(model, field, "maxItems", settings.arm_max_obstacles)
+    bound("StepRequest", "ticks", "maximum", settings.max_step_ticks)
+    bound("RunRequest", "max_ticks", "maximum", settings.max_step_ticks)
+    return schema
 
 
 def create_app(

@@ -7,6 +7,7 @@ validation errors, so clients read one shape.
 from __future__ import annotations
 
 import logging
+import re
 
 from fastapi import FastAPI, Request
 from fastapi.exceptions import RequestValidationError
@@ -14,6 +15,7 @@ from fastapi.responses import JSONResponse
 from neurofield.core import OptionError
 from neurofield.server.schemas import ErrorResponse
 from starlette.exceptions import HTTPException as StarletteHTTPException
+from starlette.formparsers import MultiPartException
 
 log = logging.getLogger("neurofield.server")
 
@@ -181,6 +183,23 @@ class InternalErrors:
             await JSONResponse({"detail": detail}, status_code=500)(scope, receive, send)
 
 
+def allowed_methods(request: Request) -> list[str] | None:
+    """The methods the app's OpenAPI document gives the request's path (the ``Allow`` of a
+    405), sorted; None for a path it does not document."""
+    app = request.app
+    templates = getattr(app.state, "path_templates", None)
+    if templates is None:
+        templates = []
+        for path, ops in app.openapi().get("paths", {}).items():
+            pattern = re.compile(re.sub(r"\\\{[^}/]+\\\}", "[^/]+", re.escape(path)))
+            templates.append((pattern, sorted(m.upper() for m in ops if m != "parameters")))
+        app.state.path_templates = templates
+    for pattern, methods in templates:
+        if pattern.fullmatch(request.url.path):
+            return methods
+    return None
+
+
 def install(app: FastAPI) -> None:
     """Register the handlers: validation -> 422, ValueError -> 422, TooLarge -> 413,
     Conflict -> 409, NotFound -> 404, LimitReached -> 429, anything else -> 500 on a
@@ -197,6 +216,20 @@ def install(app: FastAPI) -> None:
             # FastAPI's answer to a body json.loads could not take: still malformed JSON
             reason = json_error_reason(exc.__cause__)
             return JSONResponse({"detail": f"body: malformed JSON ({reason})"}, status_code=422)
+        if exc.status_code == 400 and isinstance(exc.__context__, MultiPartException):
+            # Starlette's answer to a form it could not parse: the body is the problem
+            why = exc.__context__.__cause__ or exc.detail  # the parser's own words, if any
+            detail = f"body: malformed multipart/form-data ({str(why).rstrip('.')[:100]})"
+            return JSONResponse({"detail": detail}, status_code=422)
+        documented = allowed_methods(request) if exc.status_code == 405 else None
+        if documented:
+            # Starlette names the methods of the first route on the path only
+            allow = ", ".join(documented)
+            return JSONResponse(
+                {"detail": f"method: {request.method} is not allowed here (allowed: {allow})"},
+                status_code=405,
+                headers={"Allow": allow},
+            )
         return JSONResponse(
             {"detail": str(exc.detail)}, status_code=exc.status_code, headers=exc.headers
         )

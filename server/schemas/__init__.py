@@ -8,7 +8,8 @@ obstacle, all rows equally long. Cells travel as ``[row, col]`` with (0, 0) top-
 Every error response is ``{"detail": "<field>: <problem>"}``.
 
 Request bodies are strict: a number is a JSON number and a flag a JSON boolean (``true``
-is not 1, ``1`` is not true), as the websocket commands already were.
+is not 1, ``1`` is not true), as the websocket commands already were; an integer is a
+number without a fractional part, written ``3`` or ``3.0`` (as JSON Schema counts it).
 
 A leaf: these modules import pydantic, the standard library and ``server.constants`` only
 (tests/test_architecture.py holds them to it).

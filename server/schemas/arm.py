@@ -5,7 +5,7 @@ from __future__ import annotations
 from typing import Annotated
 
 from neurofield.server.constants import DEFAULT_PARAMS
-from neurofield.server.schemas.common import Engine, MetricPreset, SessionParams, _Body
+from neurofield.server.schemas.common import Engine, MetricPreset, SessionParams, _Body, whole
 from pydantic import BaseModel, ConfigDict, Field
 
 Finite = Annotated[float, Field(allow_inf_nan=False, ge=-1e6, le=1e6)]
@@ -49,8 +49,8 @@ class ArmFields(_Body):
     joint_limits: list[JointLimit] | None = Field(
         None, description="per joint [lo, hi] [rad] or null (turns fully); null: none limited"
     )
-    resolution: int | None = Field(
-        None, ge=1, le=65535, description="C-space cells per joint (limit: settings)"
+    resolution: whole(ge=3, le=65535) | None = Field(
+        None, description="C-space cells per joint (limit: settings)"
     )
 
 
@@ -64,7 +64,7 @@ class ArmPlanRequest(_Body):
     polygons: list[Polygon] = Field(default_factory=list, max_length=100_000)
     thickness: float = Field(0.0, ge=0, le=1e6, allow_inf_nan=False)
     joint_limits: list[JointLimit] | None = None
-    resolution: int = Field(ge=1, le=65535, description="C-space cells per joint")
+    resolution: whole(ge=3, le=65535) = Field(description="C-space cells per joint")
     start: Angles
     goal: Angles
     metric: MetricPreset = DEFAULT_PARAMS["metric"]
@@ -106,17 +106,21 @@ class ArmPlanResponse(BaseModel):
     cspace: PackedGrid | None = Field(None, description="only with include_cspace")
 
 
-ArmLinks = Annotated[
+ArmResolution = Annotated[whole(ge=3, le=65535), Field(description="C-space cells per joint")]
+SessionLinks = Annotated[
     list[Annotated[float, Field(gt=0, le=1e6, allow_inf_nan=False)]],
-    Field(min_length=1, max_length=16, description="link lengths [m] (> 0), base at (0, 0)"),
+    Field(
+        min_length=2,
+        max_length=2,
+        description="2 link lengths [m] (> 0), base at (0, 0): a session's C-space is a sheet",
+    ),
 ]
-ArmResolution = Annotated[int, Field(ge=1, le=65535, description="C-space cells per joint")]
 
 
 class ArmSessionCreate(ArmFields):
     """A new arm session: 2 links, its field runs on the C-space torus."""
 
-    links: ArmLinks
+    links: SessionLinks
     resolution: ArmResolution
     start: list[Finite] | None = Field(None, min_length=2, max_length=2, description="[rad]")
     goal: list[Finite] | None = Field(None, min_length=2, max_length=2, description="[rad]")
@@ -131,7 +135,7 @@ class ArmSessionPatch(ArmFields):
     and the wave restarts (``reset`` event, reason ``arm``). ``links`` and ``resolution``
     may be left out, not null (an arm has both)."""
 
-    links: ArmLinks = None  # not nullable; the default only marks it as optional
+    links: SessionLinks = None  # not nullable; the default only marks it as optional
     resolution: ArmResolution = None
     start: list[Finite] | None = Field(None, min_length=2, max_length=2, description="[rad]")
     goal: list[Finite] | None = Field(None, min_length=2, max_length=2, description="[rad]")

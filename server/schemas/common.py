@@ -17,6 +17,7 @@ from neurofield.server.constants import (
 )
 from pydantic import (
     BaseModel,
+    BeforeValidator,
     ConfigDict,
     Discriminator,
     Field,
@@ -26,8 +27,28 @@ from pydantic import (
     model_validator,
 )
 
+
+def _whole(value: Any) -> Any:
+    """A float with no fractional part (``4255.0``) as the int it is: JSON has one number
+    type and the OpenAPI document's ``integer`` admits it; ``True``, ``"3"`` and ``3.5``
+    stay refused (strict)."""
+    if type(value) is float and value.is_integer():
+        return int(value)
+    return value
+
+
+#: An integer of a request body: a JSON number with no fractional part (``3`` or ``3.0``).
+Int = Annotated[int, BeforeValidator(_whole)]
+
+
+def whole(**bounds) -> Any:
+    """:data:`Int` with ``Field`` bounds (``ge``, ``le``, ...). They must precede the
+    validator, or the document shows them as unknown ``ge`` / ``le`` keys."""
+    return Annotated[int, Field(**bounds), BeforeValidator(_whole)]
+
+
 Cell = Annotated[
-    list[Annotated[int, Field(ge=0, le=65535)]],
+    list[whole(ge=0, le=65535)],
     Field(
         min_length=1,
         max_length=MAX_NDIM,
@@ -106,7 +127,7 @@ class Grid(_Body):
         min_length=1,
         description="one string per grid row, top row first, equally long (2-D grids)",
     )
-    shape: list[int] | None = Field(
+    shape: list[Int] | None = Field(
         None,
         min_length=1,
         description="packed grids: the length of every axis (at most NEUROFIELD_MAX_NDIM)",
@@ -193,7 +214,8 @@ class Noise(_Body):
         description="STA (circuit) noise inside Eq. 4, gated: only on neurons carrying a "
         "current, so from 0 bits up the wave is intact by construction",
     )
-    seed: int | None = Field(None, ge=0, le=2**63 - 1, description="seed of every noise source")
+    # lt 2**63, not le 2**63 - 1: the document's bounds are floats, and 2**63 is one exactly
+    seed: whole(ge=0, lt=2**63) | None = Field(None, description="seed of every noise source")
     model_config = ConfigDict(
         extra="forbid",
         json_schema_extra={"examples": [{"selection_bits": 2, "lta_bits": None, "seed": 7}]},
@@ -204,7 +226,7 @@ class CostPacked(_Body):
     """A cost layer as bytes (docs/design.md §10.2): ``shape`` (the grid's), ``dtype`` and ``data``,
     the base64 of the little-endian values in C order (``inf`` = blocked in float dtypes)."""
 
-    shape: list[int] = Field(min_length=1, description="the grid's shape")
+    shape: list[Int] = Field(min_length=1, description="the grid's shape")
     dtype: Literal["uint8", "uint16", "float32", "float64"]
     data: str = Field(description="base64 of the values, little-endian, C order")
     model_config = ConfigDict(
@@ -243,7 +265,7 @@ class PlanOptions(_Body):
     replan: bool = Field(
         DEFAULT_PARAMS["replan"], description="re-run the field where the robot stopped early"
     )
-    max_replans: int = Field(DEFAULT_PARAMS["max_replans"], ge=0, le=1000)
+    max_replans: whole(ge=0, le=1000) = DEFAULT_PARAMS["max_replans"]
     goal_tolerance: float | None = Field(
         DEFAULT_PARAMS["goal_tolerance"],
         ge=0,

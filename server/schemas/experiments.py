@@ -5,7 +5,7 @@ from __future__ import annotations
 from typing import Literal
 
 from neurofield.server.constants import FIGURES
-from neurofield.server.schemas.common import _Body
+from neurofield.server.schemas.common import _Body, whole
 from pydantic import BaseModel, ConfigDict, Field
 
 FigureName = Literal[FIGURES]
@@ -19,7 +19,7 @@ class ExperimentStart(_Body):
         json_schema_extra={"examples": [{"quick": True, "seed": 0, "figures": ["fig4"]}]},
     )
     quick: bool = Field(True, description="small sweeps (about a minute) instead of the full run")
-    seed: int = Field(0, ge=0, lt=2**32, description="same seed, same numbers as the CLI")
+    seed: whole(ge=0, lt=2**32) = Field(0, description="same seed, same numbers as the CLI")
     figures: list[FigureName] | None = Field(
         None, min_length=1, description="subset of figures (default: all)"
     )

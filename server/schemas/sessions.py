@@ -3,7 +3,7 @@ what they answer."""
 
 from __future__ import annotations
 
-from typing import Annotated, Any, Literal
+from typing import Any, Literal
 
 from neurofield.server.constants import DEFAULT_MAX_STEP_TICKS
 from neurofield.server.schemas.arm import ArmOut
@@ -21,6 +21,7 @@ from neurofield.server.schemas.common import (
     SessionParams,
     WorldPoint,
     _Body,
+    whole,
 )
 from neurofield.server.schemas.health import InhibitionBound
 from pydantic import BaseModel, ConfigDict, Field, PrivateAttr
@@ -153,10 +154,8 @@ class InflateRequest(_Body):
 
 
 class StepRequest(_Body):
-    ticks: int = Field(
+    ticks: whole(ge=1, le=DEFAULT_MAX_STEP_TICKS) = Field(
         1,
-        ge=1,
-        le=DEFAULT_MAX_STEP_TICKS,
         description="ticks to advance (NEUROFIELD_MAX_STEP_TICKS may lower the limit)",
     )
     model_config = ConfigDict(extra="forbid", json_schema_extra={"examples": [{"ticks": 5}]})
@@ -189,7 +188,7 @@ class MoverIn(_Body):
     """A rectangle (two corner cells, inclusive) moving ``velocity`` cells a move."""
 
     cells: list[Cell] = Field(min_length=2, max_length=2)
-    velocity: list[Annotated[int, Field(ge=-100, le=100)]] = Field(
+    velocity: list[whole(ge=-100, le=100)] = Field(
         default_factory=lambda: [0, 0], min_length=2, max_length=2
     )
 
@@ -199,7 +198,7 @@ class MoversRequest(_Body):
     field ticks, bouncing off the grid's edges, the robot and the goals."""
 
     movers: list[MoverIn] = Field(max_length=64)
-    period: int = Field(4, ge=1, le=1000, description="ticks between two moves")
+    period: whole(ge=1, le=1000) = Field(4, description="ticks between two moves")
     model_config = ConfigDict(
         extra="forbid",
         json_schema_extra={
@@ -225,10 +224,8 @@ class RobotOut(BaseModel):
 
 
 class RunRequest(_Body):
-    max_ticks: int | None = Field(
+    max_ticks: whole(ge=1, le=DEFAULT_MAX_STEP_TICKS) | None = Field(
         None,
-        ge=1,
-        le=DEFAULT_MAX_STEP_TICKS,
         description="give up after this many ticks (default: once the start provably cannot "
         "fire); DELETE or reset stop a run",
     )
@@ -255,9 +252,9 @@ class RandomRequest(_Body):
     """
 
     density: float = Field(ge=0, le=0.95, allow_inf_nan=False, description="obstacle fraction")
-    seed: int | None = Field(None, ge=0, le=2**63 - 1)
-    height: int | None = Field(None, ge=1, le=65535)
-    width: int | None = Field(None, ge=1, le=65535)
+    seed: whole(ge=0, lt=2**63) | None = None
+    height: whole(ge=1, le=65535) | None = None
+    width: whole(ge=1, le=65535) | None = None
     model_config = ConfigDict(
         extra="forbid", json_schema_extra={"examples": [{"density": 0.2, "seed": 3}]}
     )
@@ -266,7 +263,7 @@ class RandomRequest(_Body):
 class DemoRequest(_Body):
     """Load the paper's demo setup (``core.paper_setup``): 100x100, goal (70, 10)."""
 
-    seed: int = Field(0, ge=0, le=2**32 - 1)
+    seed: whole(ge=0, le=2**32 - 1) = 0
     model_config = ConfigDict(extra="forbid", json_schema_extra={"examples": [{"seed": 0}]})
 
 

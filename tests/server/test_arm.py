@@ -116,7 +116,7 @@ def test_an_unreachable_goal_is_an_answer_not_an_error(client):
         ({"links": [1.0, -0.8]}, 422, "links[1]: Input should be greater than 0"),
         ({"links": []}, 422, "links: List should have at least 1 item after validation"),
         ({"links": [1, 1, 1, 1], "start": [0, 0, 0, 0]}, 422, "links: at most 3 links, got 4"),
-        ({"resolution": 2}, 422, "resolution: must be from 3 to 200, got 2"),
+        ({"resolution": 2}, 422, "resolution: Input should be greater than or equal to 3"),
         ({"resolution": 201}, 422, "resolution: must be from 3 to 200, got 201"),
         (
             {"links": [1, 1, 0.5], "resolution": 50, "start": [2, 0, 0], "goal": [3, 0, 0]},
@@ -132,7 +132,7 @@ def test_an_unreachable_goal_is_an_answer_not_an_error(client):
         ({"joint_limits": [[1.0, 0.0], None]}, 422, "joint_limits[0]: must be finite with lo < hi"),
         ({"joint_limits": [None]}, 422, "joint_limits: one [lo, hi] or null per link (2), got 1"),
         ({"thickness": -0.1}, 422, "thickness: Input should be greater than or equal to 0"),
-        ({"resolution": 60.0}, 422, "resolution: Input should be a valid integer"),
+        ({"resolution": 60.5}, 422, "resolution: Input should be a valid integer"),
         ({"metric": "taxi"}, 422, "metric: Input should be"),
     ],
 )
@@ -274,13 +274,33 @@ def test_grid_edits_of_an_arm_session_are_refused(client, method, path, body, de
 def test_arm_session_errors(client):
     r = client.post("/api/arm/sessions", json={**ARM, "links": [1.0, 0.5, 0.3]})
     assert r.status_code == 422
-    assert r.json()["detail"].startswith("links: an arm session holds 2 links")
+    assert r.json()["detail"].startswith("links: List should have at most 2 items")
     r = client.post("/api/arm/sessions", json={"links": [1.0, 0.8]})
     assert r.json()["detail"] == "resolution: Field required"
     assert client.patch("/api/arm/sessions/nope", json={}).status_code == 404
     grid = client.post("/api/sessions", json={"grid": {"rows": ["..."]}}).json()
     r = client.patch(f"/api/arm/sessions/{grid['id']}", json={"circles": []})
     assert r.status_code == 422 and r.json()["detail"].endswith("holds a grid, not an arm")
+
+
+def test_the_document_states_the_settings_limits_and_the_routes_keep_them(client):
+    """The schema's bounds are this server's (settings: 200 cells a joint, 3 links), and a
+    session arm has exactly 2 links: valid by the document is accepted, past it refused."""
+    parts = client.get("/openapi.json").json()["components"]["schemas"]
+    for model in ("ArmPlanRequest", "ArmSessionCreate", "ArmSessionPatch"):
+        res = parts[model]["properties"]["resolution"]
+        res = next(x for x in res.get("anyOf", [res]) if x.get("type") == "integer")
+        assert (res["minimum"], res["maximum"]) == (3, 200), model
+    assert parts["ArmPlanRequest"]["properties"]["links"]["maxItems"] == 3
+    links = parts["ArmSessionCreate"]["properties"]["links"]
+    assert (links["minItems"], links["maxItems"]) == (2, 2)
+    body = {"links": [1.0, 0.8], "start": [2.0, 0.5], "goal": [3.0, -0.5]}
+    for resolution, status in ((3, 200), (200, 200), (200.0, 200), (201, 422)):
+        r = client.post("/api/arm/plan", json={**body, "resolution": resolution})
+        assert r.status_code == status, (resolution, r.text)
+    sid = new_arm_session(client)["id"]
+    r = client.patch(f"/api/arm/sessions/{sid}", json={"resolution": 72.0})
+    assert r.status_code == 200 and r.json()["arm"]["resolution"] == 72
 
 
 def test_two_changes_at_once_both_apply(settings, monkeypatch):

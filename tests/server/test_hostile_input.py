@@ -95,13 +95,25 @@ def test_meta_that_get_could_never_return_is_refused_at_write_time(client):
     [
         ("play", {"fps": True}, "fps: Input should be a valid number"),
         ("step", {"ticks": True}, "ticks: Input should be a valid integer"),
-        ("step", {"ticks": 2.0}, "ticks: Input should be a valid integer"),
+        ("step", {"ticks": 2.5}, "ticks: Input should be a valid integer"),
+        ("step", {"ticks": "2"}, "ticks: Input should be a valid integer"),
         ("random", {"density": False}, "density: Input should be a valid number"),
     ],
 )
 def test_booleans_are_not_numbers_over_rest_either(client, sid, path, body, detail):
     r = client.post(f"/api/sessions/{sid}/{path}", json=body)
     assert (r.status_code, r.json()) == (422, {"detail": detail})
+
+
+def test_a_whole_number_written_as_a_float_is_an_integer(client, sid):
+    """JSON has one number type and the document's ``integer`` admits 2.0 (JSON Schema):
+    so does every integer field of a request body."""
+    r = client.post(f"/api/sessions/{sid}/step", json={"ticks": 2.0})
+    assert r.status_code == 200 and r.json()["tick"] == 2
+    body = {"grid": {"rows": ROWS}, "start": [0.0, 0], "goal": [3, 3.0], "max_replans": 4.0}
+    r = client.post("/api/plan", json=body)
+    assert r.status_code == 200, r.text
+    assert r.json()["path"][0] == [0, 0] and r.json()["path"][-1] == [3, 3]
 
 
 def test_booleans_are_not_cells_and_numbers_are_not_flags(client):
@@ -137,9 +149,10 @@ def test_the_openapi_schema_states_the_row_pattern_the_tick_limit_and_grid_or_ma
         ["rows"],
         ["packed", "shape"],
     ]
-    assert schemas["StepRequest"]["properties"]["ticks"]["maximum"] == 100000
+    # this server's limit (max_step_ticks=500), not the largest any settings allow
+    assert schemas["StepRequest"]["properties"]["ticks"]["maximum"] == 500
     max_ticks = schemas["RunRequest"]["properties"]["max_ticks"]["anyOf"][0]
-    assert max_ticks["maximum"] == 100000
+    assert max_ticks["maximum"] == 500
     assert schemas["SessionCreate"]["oneOf"] == [
         {"required": ["grid"], "not": {"required": ["map"]}},
         {"required": ["map"], "not": {"required": ["grid"]}},

@@ -13,9 +13,12 @@ from neurofield.server.app import create_app
 from neurofield.server.settings import Settings
 from schemathesis.checks import not_a_server_error
 from schemathesis.specs.openapi.checks import (
+    allow_header_conformance,
     content_type_conformance,
+    response_headers_conformance,
     response_schema_conformance,
     status_code_conformance,
+    unsupported_method,
 )
 
 pytestmark = pytest.mark.slow
@@ -35,19 +38,58 @@ schema = (
 )
 
 
+# No 5xx; every status, content type, header and body as the document says; a method the
+# path does not take is a 405 whose Allow names exactly the documented ones. (Not
+# "positive data accepted": a cost layer of another shape than the grid, a start outside
+# it, ... are valid by the schema's types and still a 422 naming the field.)
+CHECKS = [
+    not_a_server_error,
+    status_code_conformance,
+    content_type_conformance,
+    response_headers_conformance,
+    response_schema_conformance,
+    unsupported_method,
+    allow_header_conformance,
+]
+# Bounded: the examples, the coverage phase's edge values and 12 generated cases per
+# operation, then 12 stateful scenarios of up to 6 calls (about 2 minutes on 2 cores).
+BOUNDED = settings(
+    max_examples=12,
+    stateful_step_count=6,
+    deadline=None,
+    derandomize=True,
+    suppress_health_check=list(HealthCheck),
+)
+
+
 @schema.parametrize()
-@settings(max_examples=12, deadline=None, derandomize=True, suppress_health_check=list(HealthCheck))
+@BOUNDED
 def test_every_operation_answers_within_its_schema_and_never_5xx(case):
     case.call_and_validate(
         base_url=_server_url(),
         timeout=60,  # a busy CI machine is slow, not broken
-        checks=[
-            not_a_server_error,
-            status_code_conformance,
-            content_type_conformance,
-            response_schema_conformance,
-        ],
+        checks=CHECKS,
     )
+
+
+def test_call_sequences_answer_within_the_schema_and_never_5xx(live_server):
+    """Stateful: schemathesis links the operations (a session's id from POST
+    /api/sessions into its PATCH, paint, step, ...; a map's name from PUT) and walks
+    sequences of them, checking every answer as above."""
+    served = (
+        schemathesis.openapi.from_url(f"{live_server.url}/openapi.json")
+        .include(path_regex=API_PATHS)
+        .exclude(method="POST", path="/api/experiments")
+    )
+
+    class Workflow(served.as_state_machine()):
+        def get_call_kwargs(self, case):
+            return {"timeout": 60}
+
+        def validate_response(self, response, case, additional_checks=None, **kwargs):
+            case.validate_response(response, checks=CHECKS, transport_kwargs=kwargs)
+
+    Workflow.run(settings=BOUNDED)
 
 
 _URL: list[str] = []

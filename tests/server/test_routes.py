@@ -692,3 +692,35 @@ def test_big_sessions_and_maps_are_answered_as_before_in_pieces(tmp_path, monkey
         assert got == MapOut.model_validate(got).model_dump(mode="json")
         monkeypatch.setattr(pieces, "STREAM_CELLS", 1 << 30)
         assert c.get("/api/maps/big").json() == got
+
+
+@pytest.mark.parametrize(
+    ("path", "allowed"),
+    [
+        ("/api/sessions", "GET, POST"),
+        ("/api/sessions/abc", "DELETE, GET, PATCH"),
+        ("/api/sessions/abc/movers", "DELETE, POST"),
+        ("/api/maps/somewhere", "DELETE, GET, PUT"),
+        ("/api/plan", "POST"),
+    ],
+)
+def test_a_405_allows_every_method_the_path_documents(client, path, allowed):
+    r = client.options(path)
+    assert r.status_code == 405
+    assert r.headers["allow"] == allowed
+    assert r.json()["detail"] == f"method: OPTIONS is not allowed here (allowed: {allowed})"
+    documented = client.get("/openapi.json").json()["paths"]
+    template = next(p for p in documented if re.fullmatch(re.sub(r"\{\w+\}", "[^/]+", p), path))
+    assert ", ".join(sorted(m.upper() for m in documented[template])) == allowed
+
+
+def test_a_malformed_multipart_body_is_a_422_naming_the_body(client):
+    r = client.post(
+        "/api/maps/broken/import",
+        content=b"--xyzQ\r\n",  # no CR after the boundary
+        headers={"content-type": "multipart/form-data; boundary=xyz"},
+    )
+    assert r.status_code == 422, r.text
+    assert r.json()["detail"] == (
+        "body: malformed multipart/form-data (Did not find CR at end of boundary (5))"
+    )
