@@ -41,6 +41,8 @@ _EXPORTS = {
     "plan": "_plan",
     "plan_on_field": "_field_plan",
     "plan_many": "_many",
+    "cancel_when": "_cancel",
+    "PlanCancelled": "_cancel",
     "relaxation_fixpoint": "_relax",
     "count_spurious_maxima": "_spurious",
     "maxnet_winner": "_controller",
@@ -61,8 +63,10 @@ __all__ = [
     "NeuralField",
     "OptionError",
     "PathFinder",
+    "PlanCancelled",
     "PlanOptions",
     "PlanResult",
+    "cancel_when",
     "check_cell",
     "check_free",
     "check_goals",
@@ -103,6 +107,7 @@ def __dir__():
 
 
 if TYPE_CHECKING:  # pragma: no cover - for type checkers and IDEs only
+    from ._cancel import PlanCancelled, cancel_when
     from ._constants import (
         ENGINES,
         LTA_NOISE_MODELS,

@@ -22,6 +22,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ._cancel import checkpoint
 from ._constants import SELECTIONS
 from ._lattice import moves
 
@@ -193,6 +194,8 @@ def ascend(
             return Ascent(path, total, "spurious", steps)
         if steps >= max_steps:
             return Ascent(path, total, "steps", steps)
+        if steps & 4095 == 4095:
+            checkpoint(f"after {steps + 1} steps")
         scores = np.array([w[m] - c for _, m, c in legal] + [here - wait_cost])
         if vmax is not None:
             scores = scores + rng.uniform(0.0, vmax, size=scores.size)

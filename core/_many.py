@@ -5,6 +5,7 @@ from __future__ import annotations
 
 from dataclasses import replace
 
+from ._cancel import checkpoint
 from ._engines import ENGINE_TABLE, reachable
 from ._options import PlanOptions, make_options
 from ._plan import choose, plan_problem
@@ -68,4 +69,8 @@ def plan_many(
             first = spec.run_many(problem, reach, memo)
             if first.lta is not None:
                 first.lta.flags.writeable = False
-    return [plan_problem(replace(problem, start=c), choice, memo, first) for c in cells]
+    out = []
+    for i, c in enumerate(cells):
+        checkpoint(f"before starts[{i}]")
+        out.append(plan_problem(replace(problem, start=c), choice, memo, first))
+    return out

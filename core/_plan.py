@@ -12,6 +12,7 @@ from dataclasses import replace
 import numpy as np
 
 from ._ascent_fast import ascend_compiled
+from ._cancel import checkpoint
 from ._constants import ROUTING_ENGINES
 from ._controller import Ascent, ascend
 from ._delays import max_delay
@@ -127,6 +128,7 @@ def walk(problem: Problem, engine: Engine, memo: dict, first=None) -> Walk:
         if first is not None and out.replans == 0:
             reading = first
         else:
+            checkpoint("before running the engine")
             reading = engine.run(problem, cell, memo)
         if reading.ticks is None or out.ticks is None:
             out.ticks = None

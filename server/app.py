@@ -3,7 +3,8 @@
 ``create_app(settings)`` returns a FastAPI app whose lifespan puts on ``app.state``:
 ``settings``, ``db`` (server.db.Database), ``library`` (MapLibrary), ``sessions``
 (SessionManager), ``experiment_runs`` (experiments.ExperimentRuns), ``plan_pool`` (a
-thread per core but one for plans, server.offload.planned), ``heavy_limiter`` (one worker
+thread per core but one for plans, server.offload.planned), ``big_plan_pool`` (one thread
+for plans over ``settings.big_plan_work``), ``heavy_limiter`` (one worker
 per core for heavy decodes/encodes) and ``scene`` (the viser scene's handle; ``scene.port``
 is None when no scene runs). Each is closed after the lifespan's ``yield``.
 """
@@ -181,6 +182,7 @@ def create_app(
         # decodes/encodes one per core: more threads only fight over the GIL and the caches.
         cores = os.cpu_count() or 1
         app.state.plan_pool = offload.plan_pool()
+        app.state.big_plan_pool = offload.plan_pool(1, "big-plan")  # one at a time
         app.state.heavy_limiter = anyio.CapacityLimiter(cores)
         # Long steps and runs wait for their chunks' turn: their own pool, one per session.
         app.state.long_limiter = anyio.CapacityLimiter(settings.max_sessions)
@@ -215,6 +217,7 @@ def create_app(
                 scene.stop()
             finally:
                 app.state.plan_pool.shutdown(wait=False, cancel_futures=True)
+                app.state.big_plan_pool.shutdown(wait=False, cancel_futures=True)
                 app.state.experiment_runs.close()
                 manager.close()
                 db.close()

@@ -16,8 +16,10 @@ is the route's own; the plan's errors are found before anything is planned).
 
 from __future__ import annotations
 
+from neurofield.server.errors import Cancelled
 from neurofield.server.offload import in_plan_pool, json_response
 from neurofield.server.routers.plan import _plan_json  # the route's own work
+from starlette.requests import Request
 
 PATH = "/api/plan"
 
@@ -52,8 +54,11 @@ class PlanShortcut:
                 break
         raw = b"".join(chunks)
         app = scope["app"]
+        gone = Request(scope, receive).is_disconnected  # the body is read: only a disconnect
         try:
-            data = await in_plan_pool(app, _plan_json, raw, app.state.settings)
+            data = await in_plan_pool(app, _plan_json, raw, app.state.settings, gone=gone)
+        except Cancelled:  # the client left a big plan: nobody to answer, nothing to redo
+            return
         except Exception:  # the route answers it (its handlers name the problem)
             await self.app(scope, _replay(messages, receive), send)
             return

@@ -120,6 +120,19 @@ class Settings(BaseSettings):
     mapf_max_seconds: float = Field(
         10.0, gt=0, description="the longest time_limit of one POST /api/mapf [s] (its default)"
     )
+    max_plan_work: int = Field(
+        2**30,
+        ge=1,
+        description="largest cells x starts x engine runs (1 + max_replans when replanning) "
+        "of one POST /api/plan or /api/plan/many; more is a 413 (a replan of a 256 x 256 "
+        "field with strong noise takes ~0.2 s: 2**30 is minutes of one core at worst)",
+    )
+    big_plan_work: int = Field(
+        2**22,
+        ge=1,
+        description="plans of more work (as max_plan_work counts it) run in their own lane, "
+        "one at a time, so small plans never wait behind them",
+    )
     demo: bool = Field(True, description="open a session on the paper's demo map at start")
     scene: bool = Field(True, description="start the 3-D viser scene")
     warm_up: bool = Field(

@@ -18,12 +18,16 @@ async def health(request: Request) -> JSONResponse:
     worker thread needed).  While they still compile at start-up (``warm_up``) the answer
     is 503 with ``status: "warming"`` and ``Retry-After``; the page and the rest of the API
     already answer then."""
-    warm = getattr(request.app.state, "warm_up", None)
+    state = request.app.state
+    warm = getattr(state, "warm_up", None)
     seconds = {} if warm is None else dict(warm.seconds)
+    lanes = (("small", "plan_pool"), ("big", "big_plan_pool"))
+    plans = {name: getattr(state, key).counts() for name, key in lanes if hasattr(state, key)}
     if warm is not None and not warm.ready("plan"):
-        body = Health(status="warming", version=__version__, warm_up=seconds)
+        body = Health(status="warming", version=__version__, warm_up=seconds, plans=plans)
         return JSONResponse(body.model_dump(), status_code=503, headers={"retry-after": "1"})
-    return JSONResponse(Health(status="ok", version=__version__, warm_up=seconds).model_dump())
+    body = Health(status="ok", version=__version__, warm_up=seconds, plans=plans)
+    return JSONResponse(body.model_dump())
 
 
 @router.get("/config", response_model=Config)

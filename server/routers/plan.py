@@ -6,8 +6,8 @@ from fastapi import APIRouter, Request, Response
 from neurofield.server import costs, grids, planning, world
 from neurofield.server.bodies import openapi_body, parse, read_raw
 from neurofield.server.deps import grid_to_free
-from neurofield.server.errors import NotFound, error_responses
-from neurofield.server.offload import json_bytes, json_response, planned
+from neurofield.server.errors import NotFound, TooLarge, error_responses
+from neurofield.server.offload import BigWork, json_bytes, json_response, planned
 from neurofield.server.schemas import PlanManyRequest, PlanManyResponse, PlanRequest, PlanResponse
 
 from neurofield import core
@@ -18,8 +18,9 @@ _PARAM_KEYS = frozenset(planning.DEFAULT_PARAMS) & frozenset(PlanRequest.model_f
 
 def _problem(body, settings, starts: list, world_in=None) -> tuple:
     """What a plan request's body asks, checked: ``(free, starts, goal, core.PlanOptions,
-    cost)``; ``starts``: ``(field name, cell)`` pairs.  ``world_in``: the ``(free, goal,
-    cost)`` already resolved (a stored map, metres), else the body's."""
+    cost, work)``; ``starts``: ``(field name, cell)`` pairs; ``work``: :func:`_check_work`.
+    ``world_in``: the ``(free, goal, cost)`` already resolved (a stored map, metres), else
+    the body's."""
     if world_in is None:
         free = grid_to_free(body.grid, settings)
         goal_in, cost_in = body.goal, body.cost
@@ -37,8 +38,29 @@ def _problem(body, settings, starts: list, world_in=None) -> tuple:
         **body.model_dump(include=_PARAM_KEYS),
     }
     options = planning.plan_options(params, periodic=periodic, need_lta=body.include_lta)
+    work = _check_work(free.size, len(cells), params, settings)
     goal = goals[0] if len(goals) == 1 else list(goals)
-    return free, cells, goal, options, cost
+    return free, cells, goal, options, cost, work
+
+
+def _check_work(cells: int, starts: int, params: dict, settings) -> int:
+    """The plan's work, cells x starts x engine runs (1 + max_replans when replanning),
+    within ``settings.max_plan_work`` (``TooLarge`` naming the biggest factor)."""
+    runs = 1 + params["max_replans"] if params["replan"] else 1
+    work = cells * starts * runs
+    if work > settings.max_plan_work:
+        field = "starts" if starts > 1 else "max_replans" if runs > 1 else "grid"
+        raise TooLarge(
+            f"{field}: {cells} cells x {starts} starts x {runs} engine runs (1 + max_replans) "
+            f"= {work} is over the plan work limit of {settings.max_plan_work} "
+            "(NEUROFIELD_MAX_PLAN_WORK): fewer starts, fewer max_replans or a smaller grid"
+        )
+    return work
+
+
+def _in_its_lane(work: int, settings, run):
+    """``run()`` here (the small lane), or handed to the big lane past big_plan_work."""
+    return BigWork(run) if work > settings.big_plan_work else run()
 
 
 class NeedsLibrary(LookupError):
@@ -103,7 +125,8 @@ def _plan_json(raw: bytes, settings, library=None) -> bytes:
         if body.goal is None and body.goal_xy is None:
             raise ValueError("goal: required: a cell or a list of cells, or goal_xy in metres")
     if body.grid is not None and body.map is None and body.start_xy is body.goal_xy is None:
-        free, (start,), goal, options, cost = _problem(body, settings, [("start", body.start)])
+        problem = _problem(body, settings, [("start", body.start)])
+        free, (start,), goal, options, cost, work = problem
         frame = (
             None
             if body.resolution is None and body.origin is None
@@ -111,20 +134,24 @@ def _plan_json(raw: bytes, settings, library=None) -> bytes:
         )
     else:
         free, start_in, goal_in, cost_in, frame = _plan_world(body, settings, library)
-        free, (start,), goal, options, cost = _problem(
+        free, (start,), goal, options, cost, work = _problem(
             body, settings, [("start", start_in)], (free, goal_in, cost_in)
         )
-    with planning.wire_errors():
-        result = core.plan(free, start, goal, options, cost=cost)
-    # Already plain JSON types (result_json): encode once here instead of FastAPI's generic
-    # encoder, which costs more than the plan on big paths. The schema is still PlanResponse
-    # (schemathesis checks the answers against it).
-    data = planning.result_json(
-        result, include_lta=body.include_lta, lta_encoding=body.lta_encoding
-    )
-    if frame is not None:
-        data["path_xy"] = frame.to_xy(data["path"])
-    return json_bytes(data)
+
+    def run() -> bytes:
+        with planning.wire_errors():
+            result = core.plan(free, start, goal, options, cost=cost)
+        # Already plain JSON types (result_json): encode once here instead of FastAPI's
+        # generic encoder, which costs more than the plan on big paths. The schema is still
+        # PlanResponse (schemathesis checks the answers against it).
+        data = planning.result_json(
+            result, include_lta=body.include_lta, lta_encoding=body.lta_encoding
+        )
+        if frame is not None:
+            data["path_xy"] = frame.to_xy(data["path"])
+        return json_bytes(data)
+
+    return _in_its_lane(work, settings, run)
 
 
 @router.post(
@@ -141,6 +168,9 @@ async def plan(request: Request) -> Response:
     with a frame the answer adds ``path_xy``.
 
     An unreachable goal is not an error: ``reached`` is false and ``reason`` says why.
+    A plan of more work than NEUROFIELD_MAX_PLAN_WORK (cells x 1 + max_replans) is a 413;
+    one over NEUROFIELD_BIG_PLAN_WORK waits for its turn in the big plans' lane (small
+    plans go on meanwhile) and stops once its client goes.
     """
     # the settings straight from the app's state: a dependency costs FastAPI a second
     # round of dependency solving on the loop, per request
@@ -153,7 +183,13 @@ async def plan(request: Request) -> Response:
 def _plan_many_json(raw: bytes, settings) -> bytes:
     body = parse(PlanManyRequest, raw)
     named = [(f"starts[{i}]", cell) for i, cell in enumerate(body.starts)]
-    free, starts, goal, options, cost = _problem(body, settings, named)
+    free, starts, goal, options, cost, work = _problem(body, settings, named)
+    return _in_its_lane(
+        work, settings, lambda: _plan_many_run(body, free, starts, goal, options, cost)
+    )
+
+
+def _plan_many_run(body, free, starts, goal, options, cost) -> bytes:
     with planning.wire_errors():
         results = core.plan_many(free, starts, goal, options, cost=cost)
     each = [planning.result_json(r) for r in results]
@@ -180,7 +216,8 @@ def _plan_many_json(raw: bytes, settings) -> bytes:
 )
 async def plan_many(request: Request) -> Response:
     """Plan from each of ``starts`` to ``goal`` on one grid with one wave (many robots, one
-    goal): the paths and costs of separate ``/api/plan`` calls, the engine run once."""
+    goal): the paths and costs of separate ``/api/plan`` calls, the engine run once.
+    Its work is cells x starts x (1 + max_replans) engine runs (limits as ``/api/plan``)."""
     raw = await read_raw(request)
     data = await planned(request, _plan_many_json, raw, request.app.state.settings)
     return json_response(data)

@@ -17,6 +17,11 @@ class Health(BaseModel):
         default_factory=dict,
         description="seconds each warm-up group took (plan, more, field); null while it runs",
     )
+    plans: dict[str, dict[str, int]] = Field(
+        default_factory=dict,
+        description="plans running and queued in each lane: small, and big (over "
+        "NEUROFIELD_BIG_PLAN_WORK, one at a time)",
+    )
 
 
 class Limits(BaseModel):

@@ -17,6 +17,7 @@ MODULES = [  # the modules whose docstrings hold examples (private ones too)
     "neurofield.core._relax",
     "neurofield.core._controller",
     "neurofield.core._plan",
+    "neurofield.core._cancel",
     "neurofield.core._astar",
     "neurofield.core._pathfinder",
     "neurofield.core._maps_gen",

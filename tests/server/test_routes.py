@@ -63,7 +63,13 @@ SQRT2 = 2**0.5
 def test_health_and_config_report_version_and_limits(client, settings):
     version = importlib.metadata.version("neurofield")
     health = client.get("/api/health").json()
-    assert health == {"status": "ok", "version": version, "warm_up": {}}  # warm-up off
+    idle = {"running": 0, "queued": 0}
+    assert health == {  # warm-up off, no plan in either lane
+        "status": "ok",
+        "version": version,
+        "warm_up": {},
+        "plans": {"small": idle, "big": idle},
+    }
     config = client.get("/api/config").json()
     assert config == {  # contract C1, literally
         "version": version,

@@ -1,0 +1,114 @@
+"""Big plans cannot lock up small ones (issue 25): over real HTTP, plans over the big-plan
+work run in their own lane, one at a time, and stop when their client goes; past the work
+limit a plan is a 413. Every wait is for a state the server reports (``/api/health``'s
+``plans``), with generous timeouts, never for a time."""
+
+from __future__ import annotations
+
+import http.client
+import json
+import time
+import urllib.request
+
+import pytest
+from fastapi.testclient import TestClient
+from neurofield.server.app import create_app
+from serversupport import app_settings
+
+pytestmark = pytest.mark.slow
+
+SIDE = 256
+ROWS = ["." * SIDE] * SIDE
+# A noise this strong stops the robot early on every run: every replan happens.
+NOISE = {"selection_bits": -3, "lta_bits": 0, "seed": 1}
+# 256 x 256 cells x 128 starts x 51 runs: within the default work limit (2**30), far over
+# the big-plan work (2**22), and minutes of a core (a run of 256 x 256 with this noise
+# takes ~0.2 s).
+HUGE = {
+    "grid": {"rows": ROWS},
+    "starts": [[r, c] for r in range(0, SIDE, 32) for c in range(0, SIDE, 16)],
+    "goal": [SIDE - 1, SIDE - 1],
+    "noise": NOISE,
+    "replan": True,
+    "max_replans": 50,
+}
+SMALL = {"grid": {"rows": ["....", ".##.", "....", "...."]}, "start": [0, 0], "goal": [3, 3]}
+
+
+def health(server) -> dict:
+    with urllib.request.urlopen(f"{server.url}/api/health", timeout=60) as r:
+        return json.load(r)
+
+
+def wait_for(server, wanted, what: str, timeout: float = 300.0) -> dict:
+    deadline = time.monotonic() + timeout
+    while time.monotonic() < deadline:
+        plans = health(server)["plans"]
+        if wanted(plans):
+            return plans
+        time.sleep(0.1)
+    raise AssertionError(f"never saw {what}: {plans}")
+
+
+def send_and_leave_open(server, path: str, body: dict) -> http.client.HTTPConnection:
+    conn = http.client.HTTPConnection("127.0.0.1", server.port, timeout=600)
+    conn.request("POST", path, body=json.dumps(body), headers={"content-type": "application/json"})
+    return conn  # the answer is never read: close() abandons the request
+
+
+def post(server, path: str, body: dict) -> dict:
+    req = urllib.request.Request(
+        f"{server.url}{path}",
+        data=json.dumps(body).encode(),
+        headers={"content-type": "application/json"},
+    )
+    with urllib.request.urlopen(req, timeout=300) as r:
+        return json.load(r)
+
+
+def test_small_plans_go_on_while_a_big_one_runs_and_abandoned_big_plans_stop(server_factory):
+    server = server_factory()
+    first = send_and_leave_open(server, "/api/plan/many", HUGE)
+    wait_for(server, lambda p: p["big"]["running"] == 1, "the first big plan running")
+    # one start, 101 runs: over the big-plan work too (6.6 M), through /api/plan's shortcut
+    second = send_and_leave_open(server, "/api/plan", {**_one_start(HUGE), "max_replans": 100})
+    wait_for(server, lambda p: p["big"]["queued"] == 1, "the second big plan queued")
+
+    second.close()  # abandoned while it waits: it never starts
+    wait_for(server, lambda p: p["big"]["queued"] == 0, "the abandoned queued plan dropped")
+
+    # small plans (and a small plan/many) answer while the first big plan still runs
+    for _ in range(3):
+        out = post(server, "/api/plan", SMALL)
+        assert out["reached"] is True and out["path"][-1] == [3, 3]
+    small_many = {k: v for k, v in SMALL.items() if k != "start"} | {"starts": [[0, 0], [3, 0]]}
+    many = post(server, "/api/plan/many", small_many)
+    assert [r["reached"] for r in many["results"]] == [True, True]
+    assert health(server)["plans"]["big"]["running"] == 1  # ... it was running all along
+
+    first.close()  # abandoned while it runs: it stops at its next check
+    wait_for(server, lambda p: p["big"] == {"running": 0, "queued": 0}, "the big lane empty")
+    assert post(server, "/api/plan", SMALL)["reached"] is True
+    assert "Traceback" not in server.log()
+
+
+def _one_start(body: dict) -> dict:
+    """``body`` as a single plan: the grid, goal and noise of ``HUGE``, its first start."""
+    return {k: v for k, v in body.items() if k != "starts"} | {"start": body["starts"][1]}
+
+
+def test_a_plan_over_the_work_limit_is_a_413_naming_what_to_cut(tmp_path):
+    settings = app_settings(data_dir=tmp_path / "data", scene=False, demo=False)
+    with TestClient(create_app(settings)) as client:
+        body = {**HUGE, "starts": [[0, c] for c in range(SIDE)] * 16, "max_replans": 1000}
+        r = client.post("/api/plan/many", json=body)
+        assert r.status_code == 413
+        assert r.json()["detail"] == (
+            "starts: 65536 cells x 4096 starts x 1001 engine runs (1 + max_replans) = "
+            "268703891456 is over the plan work limit of 1073741824 (NEUROFIELD_MAX_PLAN_WORK): "
+            "fewer starts, fewer max_replans or a smaller grid"
+        )
+        r = client.post(
+            "/api/plan", json={**_one_start(body), "grid": {"rows": ["." * 4096] * 4096}}
+        )
+        assert r.status_code == 413 and r.json()["detail"].startswith("max_replans: 16777216")
