@@ -28,7 +28,7 @@ from neurofield.server import __version__, bodies, errors, memory, offload
 from neurofield.server.db import Database
 from neurofield.server.fastplan import PlanShortcut
 from neurofield.server.library import PAPER_DEMO, MapLibrary
-from neurofield.server.limits import BodyLimit
+from neurofield.server.limits import BodyLimit, SendTimeout
 from neurofield.server.routers import (
     arm,
     car,
@@ -268,5 +268,6 @@ def create_app(
         idle_seconds=settings.body_idle_seconds,
         total_seconds=settings.body_timeout_seconds,
     )
+    app.add_middleware(SendTimeout, seconds=settings.send_timeout_seconds)
     app.add_middleware(OriginGuard, settings=settings)  # outermost: refuse before reading
     return app

@@ -3,6 +3,7 @@
 - :class:`BodyLimit` (ASGI middleware) refuses bodies over ``max_bytes`` with a 413 and
   bodies that stall (no bytes for ``idle_seconds``) or drag on (longer than
   ``total_seconds``) with a 408, and tells the app the client left;
+- :class:`SendTimeout` (ASGI middleware) abandons an answer the client stops reading;
 - :func:`guarded_http_protocol` is uvicorn's httptools protocol with a deadline on each
   request's headers (a connection that sends nothing, or half a header, is closed), which
   uvicorn itself does not have.
@@ -12,7 +13,10 @@ from __future__ import annotations
 
 import asyncio
 import json
+import logging
 import time
+
+log = logging.getLogger("neurofield.server")
 
 
 class BodyLimit:
@@ -156,3 +160,40 @@ def guarded_http_protocol(header_seconds: float) -> type:
             super().connection_lost(exc)
 
     return GuardedHttpToolsProtocol
+
+
+class SendTimeout:
+    """ASGI middleware: a response whose next piece the client does not take within
+    ``seconds`` (uvicorn's ``send`` waits while the socket's buffer is full) is abandoned,
+    and uvicorn closes the connection; what the response held (a big LTA's snapshot, a
+    grid's rows) is freed with it instead of waiting for a reader that never reads."""
+
+    def __init__(self, app, *, seconds: float) -> None:
+        self.app = app
+        self.seconds = seconds
+
+    async def __call__(self, scope, receive, send) -> None:
+        if scope["type"] != "http":
+            await self.app(scope, receive, send)
+            return
+        timed_out = False
+
+        async def timed_send(message) -> None:
+            nonlocal timed_out
+            try:
+                await asyncio.wait_for(send(message), self.seconds)
+            except TimeoutError:
+                timed_out = True
+                raise
+
+        try:
+            await self.app(scope, receive, timed_send)
+        except BaseException:
+            if not timed_out:
+                raise
+            log.warning(
+                "%s %s: the client took nothing for %.0f s, answer abandoned",
+                scope.get("method"),
+                scope.get("path"),
+                self.seconds,
+            )

@@ -85,6 +85,12 @@ class Settings(BaseSettings):
     body_idle_seconds: float = Field(
         10.0, gt=0, description="a request body that sends nothing for this long gets a 408"
     )
+    send_timeout_seconds: float = Field(
+        30.0,
+        gt=0,
+        description="a client that takes none of an answer's next piece for this long is "
+        "cut off (a reader that never reads holds what its answer holds until then)",
+    )
     body_timeout_seconds: float = Field(
         120.0, gt=0, description="a request body still not complete after this long gets a 408"
     )

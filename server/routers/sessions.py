@@ -11,7 +11,7 @@ from typing import Annotated, Literal
 import anyio
 from fastapi import APIRouter, Body, Query, Request, Response, WebSocket
 from fastapi.responses import StreamingResponse
-from neurofield.server import pieces, wire, world
+from neurofield.server import memory, pieces, wire, world
 from neurofield.server.bodies import openapi_body, read_body
 from neurofield.server.deps import LibraryDep, SessionsDep, SettingsDep, grid_to_free
 from neurofield.server.errors import Conflict, NotFound, error_responses
@@ -349,7 +349,34 @@ async def lta(
     session = sessions.get(session_id)
     tick, values = await heavy(request, session.lta_at)
     chunks = lta_base64_chunks if encoding == "base64" else lta_json_chunks
-    return StreamingResponse(chunks(tick, values), media_type="application/json")
+    return ClosingStream(chunks(tick, values), media_type="application/json")
+
+
+class ClosingStream(StreamingResponse):
+    """A streamed answer whose generator is closed as soon as the answer ends, finished or
+    not: a client that left (or was cut off by the send timeout) frees what the generator
+    held (a whole LTA) at once, not at the next garbage collection, which a cancelled
+    send's traceback (a reference cycle) otherwise waits for."""
+
+    def __init__(self, chunks, **kwargs) -> None:
+        self._ended: list = []
+        self._chunks = self._tracked(chunks, self._ended)
+        super().__init__(self._chunks, **kwargs)
+
+    @staticmethod
+    def _tracked(chunks, ended: list):
+        yield from chunks
+        ended.append(True)
+
+    async def __call__(self, scope, receive, send) -> None:
+        try:
+            await super().__call__(scope, receive, send)
+        finally:
+            with contextlib.suppress(ValueError):  # still running in its thread: it ends
+                self._chunks.close()
+            self.body_iterator = self._chunks = None
+            if not self._ended:  # abandoned: give its pieces' heap pages back too
+                memory.release_freed_memory()
 
 
 @router.post(

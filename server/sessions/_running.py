@@ -15,6 +15,7 @@ import dataclasses
 import logging
 import threading
 import time
+import weakref
 from typing import Protocol
 
 import numpy as np
@@ -76,6 +77,8 @@ class RunningField:
         self.max_step_ticks = max_step_ticks
         self.reached_tick: int | None = None
         self.snapshot = NOTHING_FIRED
+        self._edits = 0  # edits the field followed in place (the LTA may change, not the tick)
+        self._lta_shared: tuple | None = None  # ((field, tick, edits), weakref to the LTA)
 
     @staticmethod
     def build(world: World, free: np.ndarray):
@@ -104,6 +107,7 @@ class RunningField:
         cost = world.cost
         if cost is None and field.cost is not None:  # the layer cleared: plain ground
             cost = np.ones(world.free.shape)
+        self._edits += 1
         return bool(field.edit(free=free, goal=world.core_goal(), cost=cost))
 
     def follow_free(self, world: World, free: np.ndarray) -> None:
@@ -111,6 +115,7 @@ class RunningField:
         restarted itself, so the start has not fired in it yet."""
         field = self.field
         moved = field is not None and world.goal is not None
+        self._edits += 1
         if moved and not field.edit(free=free, goal=world.core_goal()):
             self.reached_tick = None
 
@@ -143,12 +148,25 @@ class RunningField:
         with self.lock:
             if self.field is None:
                 return np.zeros(shape, dtype=float)
-            return np.array(self.field.lta, dtype=float)
+            # the field's lta is a fresh float64 array already: no second copy
+            return np.asarray(self.field.lta, dtype=float)
 
     def lta_at(self, shape) -> tuple[int, np.ndarray]:
-        """``(tick, lta)`` read together."""
+        """``(tick, lta)`` read together; the array is read-only and shared by every reader
+        of the same state (one 4096 x 4096 copy, 134 MB, for 20 slow readers, not 20),
+        and freed once the last of them lets go of it."""
         with self.lock:
-            return self.tick, self.lta(shape)
+            field, tick, edits = self.field, self.tick, self._edits
+            if self._lta_shared is not None:
+                (f, t, e), ref = self._lta_shared
+                if f is field and t == tick and e == edits:
+                    lta = ref()
+                    if lta is not None:
+                        return tick, lta
+            lta = self.lta(shape)
+            lta.flags.writeable = False
+            self._lta_shared = ((field, tick, edits), weakref.ref(lta))
+            return tick, lta
 
     def lta_blocks(self, shape, factor: int) -> np.ndarray:
         """The largest LTA of each ``factor`` x ``factor`` block of a 2-D field
