@@ -15,7 +15,11 @@ measured in the same run. Loads (issue 10, item 7):
 - ``session``: 8 clients reading a 4096 x 4096 session (``GET /api/sessions/{id}``, 16.8 MB
   of text rows each) as fast as they can;
 - ``long step``: a 512 x 512 session stepping 100000 ticks on the literal Eq. 4-5 loop
-  while 50 clients read it (``GET /api/sessions/{id}``) as fast as they can.
+  while 50 clients read it (``GET /api/sessions/{id}``) as fast as they can;
+- issue 25's: ``/api/plan`` 4096 x 4096 with ``include_lta`` as JSON, a 4096 x 4096
+  session's ``/path`` with its LTA, ``/api/plan/many`` with MAXNET (1024 starts on
+  256 x 256), ``/api/plan`` with MAXNET on 2048 x 2048, the field engine with
+  ``selection_bits: -64`` and replans (256 x 256).
 
 Target: health p99 < 100 ms during every load.
 """
@@ -252,7 +256,59 @@ def loads(port: int) -> dict:
 
         return work
 
+    def post_again(path: str, body: dict):
+        """``POST path`` with ``body`` again and again (one connection each)."""
+        raw = json.dumps(body).encode()
+
+        def setup():
+            def once():
+                status, out = request(port, "POST", path, raw)
+                assert status == 200, out[:200]
+
+            return lambda stop: repeat(stop, once)
+
+        return setup
+
+    def free_rows(side: int) -> dict:
+        return {"rows": ["." * side] * side}
+
+    def session_path_lta():
+        sid = create_session(port, np.ones((4096, 4096), dtype=bool), (2048, 2048), (0, 0))
+        return post_again(f"/api/sessions/{sid}/path", {"include_lta": True})()
+
+    rng = np.random.default_rng(2)
+    starts_1024 = rng.integers(0, 256, size=(1024, 2)).tolist()
     return {
+        # issue 25's stalls: big JSON encodes and maxnet's Python loop
+        "plan 4096² lta json": post_again(
+            "/api/plan",
+            {"grid": free_rows(4096), "start": [0, 0], "goal": [4095, 4095], "include_lta": True},
+        ),
+        "session /path 4096² lta": session_path_lta,
+        "plan/many maxnet 1024": post_again(
+            "/api/plan/many",
+            {
+                "grid": free_rows(256),
+                "starts": starts_1024,
+                "goal": [128, 128],
+                "selection": "maxnet",
+            },
+        ),
+        "plan maxnet 2048²": post_again(
+            "/api/plan",
+            {"grid": free_rows(2048), "start": [0, 0], "goal": [2047, 2047], "selection": "maxnet"},
+        ),
+        "plan field -64 bits replan": post_again(
+            "/api/plan",
+            {
+                "grid": free_rows(256),
+                "start": [0, 0],
+                "goal": [255, 255],
+                "engine": "field",
+                "noise": {"selection_bits": -64, "seed": 1},
+                "replan": True,
+            },
+        ),
         "import 4096² PNG": import_png,
         "paint 1 M cells (2048²)": paint,
         "GET /lta 4096² json": lta("json"),
@@ -287,7 +343,7 @@ def main(argv: list[str] | None = None) -> int:
     print(f"cpu count {os.cpu_count()}, load average {os.getloadavg()[0]:.1f}")
     print(f"health probes: {PROBES_PER_SECOND}/s on a fixed schedule for {seconds:g} s per load")
     header = (
-        f"{'load':26} {'ops':>5} {'probes':>7} {'p50 [ms]':>9} {'p99 [ms]':>9} "
+        f"{'load':28} {'ops':>5} {'probes':>7} {'p50 [ms]':>9} {'p99 [ms]':>9} "
         f"{'max [ms]':>9} {'p99/idle':>9}  p99 < 100 ms"
     )
     with tempfile.TemporaryDirectory() as data, live_server(data) as (_, port):
@@ -311,7 +367,7 @@ def main(argv: list[str] | None = None) -> int:
             met &= ok
             fails = f" ({prober.failures} failed)" if prober.failures else ""
             print(
-                f"{name:26} {ops:5d} {lat.size:7d} {p50:9.1f} {p99:9.1f} {worst:9.1f} "
+                f"{name:28} {ops:5d} {lat.size:7d} {p50:9.1f} {p99:9.1f} {worst:9.1f} "
                 f"{p99 / idle_p99:9.1f}  {'yes' if ok else 'NO'}{fails}"
             )
     print("target met for every load" if met else "TARGET MISSED")

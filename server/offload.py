@@ -26,6 +26,7 @@ from functools import partial
 import anyio
 import orjson
 from fastapi import Request, Response
+from fastapi.responses import StreamingResponse
 from neurofield.server.errors import Cancelled
 
 from neurofield import core
@@ -180,6 +181,18 @@ def json_bytes(data, model=None) -> bytes:
     return orjson.dumps(data, option=orjson.OPT_SERIALIZE_NUMPY)
 
 
-def json_response(body: bytes, *, status_code: int = 200) -> Response:
-    """A response from :func:`json_bytes` (the route's ``response_model`` documents it)."""
-    return Response(body, status_code=status_code, media_type="application/json")
+JSON = "application/json"
+
+
+def json_response(body: bytes | list[bytes], *, status_code: int = 200) -> Response:
+    """A response from :func:`json_bytes` (the route's ``response_model`` documents it);
+    a list of pieces (``wire.with_lta``) goes out piece by piece, each write small."""
+    if isinstance(body, list):
+        return StreamingResponse(_pieces(body), status_code=status_code, media_type=JSON)
+    return Response(body, status_code=status_code, media_type=JSON)
+
+
+async def _pieces(pieces: list[bytes]):
+    pieces.reverse()
+    while pieces:
+        yield pieces.pop()  # a piece sent is a piece freed

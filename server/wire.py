@@ -352,6 +352,38 @@ def lta_json_chunks(tick: int, lta: np.ndarray) -> Iterator[bytes]:
     yield b"]}"
 
 
+LTA_JSON_PIECE_CELLS = 1 << 16  # values orjson encodes in one call (~1 ms of the GIL)
+
+
+def lta_json_pieces(lta: np.ndarray) -> list[bytes]:
+    """The LTA as nested JSON lists, non-finite values null (as ``PlanResult.to_dict``
+    gives it), in pieces of a block of rows each: one ``orjson.dumps`` over 16.7 M values
+    held the GIL, and so the event loop, for a second; between pieces the loop runs, and
+    sent piece by piece no write of the answer copies all of it at once."""
+    import orjson
+
+    a = np.asarray(lta, dtype=float)
+    if a.ndim <= 1 or a.size <= LTA_JSON_PIECE_CELLS:
+        return [orjson.dumps(np.ascontiguousarray(a), option=orjson.OPT_SERIALIZE_NUMPY)]
+    step = max(1, LTA_JSON_PIECE_CELLS // (a[0].size or 1))
+    pieces = []
+    for i in range(0, a.shape[0], step):
+        rows = np.ascontiguousarray(a[i : i + step])
+        block = orjson.dumps(rows, option=orjson.OPT_SERIALIZE_NUMPY)
+        pieces.append((b"," if i else b"[") + block[1:-1])
+    pieces.append(b"]")
+    return pieces
+
+
+def with_lta(head: bytes, lta: np.ndarray | None) -> list[bytes]:
+    """The JSON object ``head`` with ``"lta"`` (nested lists, or null) added at its end, in
+    pieces (:func:`lta_json_pieces`)."""
+    sep = b',"lta":' if head != b"{}" else b'"lta":'
+    if lta is None:
+        return [head[:-1] + sep + b"null}"]
+    return [head[:-1] + sep, *lta_json_pieces(lta), b"}"]
+
+
 def lta_base64(lta: np.ndarray) -> str:
     """The LTA as one base64 string of little-endian float32, C order (plan answers)."""
     flat = np.asarray(lta).reshape(-1)

@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 from fastapi import APIRouter, Request, Response
-from neurofield.server import costs, grids, planning, world
+from neurofield.server import costs, grids, planning, wire, world
 from neurofield.server.bodies import openapi_body, parse, read_raw
 from neurofield.server.deps import grid_to_free
 from neurofield.server.errors import NotFound, TooLarge, error_responses
@@ -117,7 +117,7 @@ def _plan_world(body, settings, library):
     return free, start, goal, cost, frame
 
 
-def _plan_json(raw: bytes, settings, library=None) -> bytes:
+def _plan_json(raw: bytes, settings, library=None) -> bytes | list[bytes]:
     body = parse(PlanRequest, raw)  # here, in the plan's worker: one thread hop per plan
     if body.map is None:  # the stored map brings its own start and goal
         if body.start is None and body.start_xy is None:
@@ -138,18 +138,20 @@ def _plan_json(raw: bytes, settings, library=None) -> bytes:
             body, settings, [("start", start_in)], (free, goal_in, cost_in)
         )
 
-    def run() -> bytes:
+    def run() -> bytes | list[bytes]:
         with planning.wire_errors():
             result = core.plan(free, start, goal, options, cost=cost)
         # Already plain JSON types (result_json): encode once here instead of FastAPI's
-        # generic encoder, which costs more than the plan on big paths. The schema is still
-        # PlanResponse (schemathesis checks the answers against it).
+        # generic encoder, which costs more than the plan on big paths; a JSON LTA in
+        # pieces (wire.with_lta). The schema is still PlanResponse (schemathesis checks).
+        pieced = body.include_lta and body.lta_encoding == "json" and result.lta is not None
         data = planning.result_json(
-            result, include_lta=body.include_lta, lta_encoding=body.lta_encoding
+            result, include_lta=body.include_lta and not pieced, lta_encoding=body.lta_encoding
         )
         if frame is not None:
             data["path_xy"] = frame.to_xy(data["path"])
-        return json_bytes(data)
+        head = json_bytes(data)
+        return wire.with_lta(head, result.lta) if pieced else head
 
     return _in_its_lane(work, settings, run)
 
@@ -189,7 +191,7 @@ def _plan_many_json(raw: bytes, settings) -> bytes:
     )
 
 
-def _plan_many_run(body, free, starts, goal, options, cost) -> bytes:
+def _plan_many_run(body, free, starts, goal, options, cost) -> bytes | list[bytes]:
     with planning.wire_errors():
         results = core.plan_many(free, starts, goal, options, cost=cost)
     each = [planning.result_json(r) for r in results]
@@ -199,12 +201,13 @@ def _plan_many_run(body, free, starts, goal, options, cost) -> bytes:
         "engine_reason": each[0]["engine_reason"],
         "ticks": each[0]["ticks"],
     }
-    if body.include_lta and results[0].lta is not None:
-        shared = planning.result_json(results[0], include_lta=True, lta_encoding=body.lta_encoding)
-        for key in ("lta", "lta_encoding", "lta_dtype"):
-            if key in shared:
-                out[key] = shared[key]
-    return json_bytes(out)
+    lta = results[0].lta if body.include_lta else None
+    if lta is not None and body.lta_encoding == "base64":
+        out.update(lta=wire.lta_base64(lta), lta_encoding="base64", lta_dtype="<f4")
+    head = json_bytes(out)
+    if lta is None or body.lta_encoding == "base64":
+        return head
+    return wire.with_lta(head, lta)  # in pieces
 
 
 @router.post(

@@ -387,16 +387,19 @@ class ClosingStream(StreamingResponse):
 )
 def path(
     session_id: str, sessions: SessionsDep, body: Annotated[PathRequest | None, Body()] = None
-) -> dict:
+) -> Response:
     """Plan on the session: with engine auto or field (and the chebyshev metric its wave
     runs) by climbing the session's own field at the tick it has reached, running it on
     until the start fires (``"engine": "field"``); else like ``/api/plan`` on the session's
     grid/start/goal/params.  ``check`` compares the cost with the exact distance.  Viewers
     get a ``path`` event with the same body."""
-    session = sessions.get(session_id)
-    if body is None:
-        return session.plan_json()
-    return session.plan_json(include_lta=body.include_lta, check=body.check)
+    include_lta = False if body is None else body.include_lta
+    check = False if body is None else body.check
+    data, lta = sessions.get(session_id).plan_parts(check=check)
+    # encoded here, in a worker thread (a JSON LTA in pieces), not by FastAPI on the
+    # event loop (PlanResponse takes extra keys: an arm session's angles and tip)
+    head = json_bytes(data)
+    return json_response(wire.with_lta(head, lta) if include_lta else head)
 
 
 @router.post(

@@ -203,6 +203,13 @@ class ArmSession(Session):
             body = {**body, "lta": lta}
         return body
 
+    def plan_parts(self, *, check: bool = False) -> tuple[dict, object]:
+        """:meth:`plan_json` without the LTA, and the LTA."""
+        if check:
+            raise ValueError("check: an arm session plans in joint space; check is for grids")
+        path, body, _ = self._arm_plan()
+        return body, path.result.lta
+
     def arm_plan_json(self) -> dict:
         """As ``POST /api/arm/plan`` answers: angles as ``path``, ``tip``, ``cells``."""
         path, _, cs = self._arm_plan()

@@ -337,8 +337,20 @@ class Session:
         """:meth:`plan`, answered as ``POST /api/plan`` answers (with ``engine_reason``);
         ``check`` adds ``exact_cost`` (the exact distance from the start) and says in
         ``engine_reason`` whether the path's cost equals it."""
+        body, result = self._plan_body(check)
+        if include_lta:
+            body["lta"] = planning.result_json(result, include_lta=True)["lta"]
+        return body
+
+    def plan_parts(self, *, check: bool = False) -> tuple[dict, object]:
+        """:meth:`plan_json` without the LTA, and the LTA (None: the engine gives none),
+        for the route to encode in pieces."""
+        body, result = self._plan_body(check)
+        return body, result.lta
+
+    def _plan_body(self, check: bool) -> tuple[dict, object]:
         result, reason = self._planner.plan_on(self)
-        body = planning.result_json(result, include_lta=include_lta)
+        body = planning.result_json(result)
         body["engine_reason"] = reason
         frame = self._world.frame
         if frame is not None:
@@ -348,7 +360,7 @@ class Session:
             exact = exact_cost(world, self.movers.field_free(world))
             body["exact_cost"] = exact
             body["engine_reason"] = f"{reason}; {compared(result.cost, exact)}"
-        return body
+        return body, result
 
     def _plan(self):
         return self._planner.plan_on(self)[0]

@@ -730,3 +730,36 @@ def test_a_malformed_multipart_body_is_a_422_naming_the_body(client):
     assert r.json()["detail"] == (
         "body: malformed multipart/form-data (Did not find CR at end of boundary (5))"
     )
+
+
+def test_a_big_json_lta_goes_out_in_pieces_and_reads_as_core_gives_it(tmp_path):
+    """Over 65536 cells the JSON LTA is encoded and sent in pieces (plans, plan/many and a
+    session's path); the answer is still core's LTA, unreachable cells null."""
+    free = np.ones((300, 300), dtype=bool)
+    free[100, :290] = False
+    free[200:, 150] = False
+    free[250:260, 140:150] = False
+    free[255, 145] = True
+    free[250:260, 140] = free[250:260, 149] = free[250, 140:150] = free[259, 140:150] = False
+    # octile: the exact engine's LTA is -cost, -inf (null) where unreachable
+    ref = core.plan(free, (0, 0), (299, 299), metric="octile").to_dict(include_lta=True)["lta"]
+    assert ref[255][145] is None  # a walled-in cell: unreachable
+    rows = format_rows(free)
+    settings = app_settings(data_dir=tmp_path / "d", scene=False, demo=False, max_cells=10**6)
+    with TestClient(create_app(settings)) as c:
+        body = {"grid": {"rows": rows}, "start": [0, 0], "goal": [299, 299], "include_lta": True}
+        body["metric"] = "octile"
+        r = c.post("/api/plan", json=body)
+        assert r.status_code == 200 and r.json()["lta"] == ref and r.json()["reached"]
+        many = {k: v for k, v in body.items() if k != "start"} | {"starts": [[0, 0], [299, 0]]}
+        r = c.post("/api/plan/many", json=many)
+        assert r.status_code == 200 and r.json()["lta"] == ref
+        sid = c.post(
+            "/api/sessions",
+            json={"grid": {"rows": rows}, "start": [0, 0], "goal": [299, 299]}
+            | {"params": {"metric": "octile"}},
+        )
+        r = c.post(f"/api/sessions/{sid.json()['id']}/path", json={"include_lta": True})
+        assert r.status_code == 200 and r.json()["lta"] == ref
+        r = c.post(f"/api/sessions/{sid.json()['id']}/path")
+        assert r.status_code == 200 and "lta" not in r.json() and r.json()["reached"]

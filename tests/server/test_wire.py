@@ -169,3 +169,26 @@ def test_deep_and_huge_commands_are_named_as_over_rest(text, detail):
     with pytest.raises(ValueError) as info:
         wire.parse_command(text)
     assert str(info.value) == detail
+
+
+@pytest.mark.parametrize("shape", [(7,), (300, 300), (3, 200, 150), (1, 70000)])
+def test_a_json_lta_in_pieces_is_the_nested_lists_with_null_for_non_finite(shape):
+    import orjson
+
+    rng = np.random.default_rng(5)
+    lta = rng.normal(size=shape) * 1e3
+    lta.flat[rng.integers(0, lta.size, size=50)] = -np.inf
+    lta.flat[0] = np.nan
+    pieces = wire.lta_json_pieces(lta)
+    if lta.ndim > 1 and lta[0].size < wire.LTA_JSON_PIECE_CELLS < lta.size:
+        assert len(pieces) >= 3  # blocks of rows (a row longer than a piece is one piece)
+    assert max(map(len, pieces)) < 40 * wire.LTA_JSON_PIECE_CELLS  # no piece is the whole
+    reference = lta.astype(object)
+    reference[~np.isfinite(lta)] = None  # as PlanResult.to_dict gives it
+    assert b"".join(pieces) == orjson.dumps(reference.tolist())
+    head = orjson.dumps({"reached": True})
+    assert orjson.loads(b"".join(wire.with_lta(head, lta))) == {
+        "reached": True,
+        "lta": orjson.loads(orjson.dumps(reference.tolist())),
+    }
+    assert b"".join(wire.with_lta(head, None)) == b'{"reached":true,"lta":null}'
