@@ -30,6 +30,7 @@ import io
 import os
 import re
 from pathlib import Path
+from tokenize import TokenError
 
 import numpy as np
 
@@ -37,6 +38,7 @@ from .._validate import check_free
 from ._common import (
     DEFAULT_MAX_CELLS,
     DEFAULT_MAX_TEXT_BYTES,
+    SHOWN_CHARS,
     check_shape_cells,
     decode_text,
     read_bytes,
@@ -52,6 +54,15 @@ _VOXEL_BODY = re.compile(r"(?:[ \t]*(?:\d+[ \t]+\d+[ \t]+\d+)?[ \t]*\r?(?:\n|\Z)
 # --- .npy -----------------------------------------------------------------------------
 
 
+def _invalid(name: str, exc: BaseException) -> ValueError:
+    """``"<name>: not a valid .npy file (<why>)"``, the why cut to about 100 characters
+    (numpy quotes the whole header, which the upload may make any length)."""
+    why = str(exc).replace("\n", " ")
+    if len(why) > SHOWN_CHARS:
+        why = why[: SHOWN_CHARS - 3] + "..."
+    return ValueError(f"{name}: not a valid .npy file ({why})")
+
+
 def _npy_header(fh, name: str) -> tuple[tuple[int, ...], bool, np.dtype]:
     try:
         version = np.lib.format.read_magic(fh)
@@ -59,8 +70,9 @@ def _npy_header(fh, name: str) -> tuple[tuple[int, ...], bool, np.dtype]:
             return np.lib.format.read_array_header_1_0(fh)
         if version == (2, 0):
             return np.lib.format.read_array_header_2_0(fh)
-    except ValueError as exc:
-        raise ValueError(f"{name}: not a valid .npy file ({exc})") from None
+    except (ValueError, SyntaxError, TokenError, RecursionError, MemoryError) as exc:
+        # numpy parses the header as a Python literal: any of these may come out of it
+        raise _invalid(name, exc) from None
     raise ValueError(f"{name}: .npy format version {version[0]}.{version[1]} is not supported")
 
 
@@ -89,7 +101,7 @@ def decode_npy_map(
     try:
         arr = np.load(fh, allow_pickle=False)
     except ValueError as exc:  # truncated data
-        raise ValueError(f"{name}: not a valid .npy file ({exc})") from None
+        raise _invalid(name, exc) from None
     if arr.dtype.kind != "b":
         bad = (arr != 0) & (arr != 1)
         if bad.any():

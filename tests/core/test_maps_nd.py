@@ -241,3 +241,23 @@ def test_every_format_writes_the_ndim_it_holds_and_refuses_the_others_by_name():
         encode_map(cube[0], "3dmap")
     with pytest.raises(ValueError, match=r"format: txt holds 2-D or 3-D maps, this one is 4-D"):
         encode_map(cube[None], "txt")
+
+
+@pytest.mark.parametrize(
+    "header",
+    [
+        "{'descr': '|b1', 'fortran_order': False, 'shape': (" + "9" * 9000 + ",), }",
+        "{'descr': '|b1', 'fortran_order': False, 'shape': (3,), 'x': '" + "y" * 9000 + "'}",
+        "{'descr': '|b1', 'fortran_order': False, 'shape': (3,), " + "(" * 9000 + "}",
+    ],
+)
+def test_a_malformed_npy_header_is_named_in_about_100_characters_not_quoted_whole(header):
+    import struct
+
+    raw = header.encode()
+    data = b"\x93NUMPY\x01\x00" + struct.pack("<H", len(raw) + 1) + raw + b"\n"
+    with pytest.raises(ValueError) as info:
+        decode_npy_map(data, name="m.npy")
+    message = str(info.value)
+    assert message.startswith("m.npy: not a valid .npy file ("), message[:200]
+    assert len(message) <= 140, len(message)
