@@ -55,6 +55,11 @@ def run(args: argparse.Namespace) -> int:
         if v is not None
     }
     settings = Settings(**overrides)
+    # A plan thread in pure Python (MAXNET's controller, the field's noisy replans) holds
+    # the GIL for whole switch intervals; every step of a request on the event loop waits
+    # one out. 0.5 ms instead of 5 ms: health p99 during /api/plan/many MAXNET 1024 starts
+    # 159 -> 38 ms, the field with -64 bit noise 112 -> 37 ms (benchmarks/bench_health.py)
+    sys.setswitchinterval(settings.gil_switch_interval_seconds)
 
     def announce(app) -> None:
         print("neurofield is running (Ctrl-C stops it):", *_urls(app), sep="\n", flush=True)

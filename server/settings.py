@@ -139,6 +139,14 @@ class Settings(BaseSettings):
         description="plans of more work (as max_plan_work counts it) run in their own lane, "
         "one at a time, so small plans never wait behind them",
     )
+    gil_switch_interval_seconds: float = Field(
+        0.0005,
+        gt=0,
+        le=0.1,
+        description="how long a thread may hold the GIL while another waits "
+        "(sys.setswitchinterval; Python's default 0.005): short, so a plan in pure Python "
+        "(MAXNET, noisy replans) cannot hold the event loop up",
+    )
     demo: bool = Field(True, description="open a session on the paper's demo map at start")
     scene: bool = Field(True, description="start the 3-D viser scene")
     warm_up: bool = Field(
