@@ -52,11 +52,13 @@ def _check_bmp_header(data: bytes, *, name: str) -> None:
 
 
 def _check_png_complete(data: bytes, *, name: str) -> None:
-    """Refuse a PNG whose image data ends before its last row (Pillow fills the rest)."""
+    """Refuse a PNG whose image data ends before its last row (Pillow fills the rest), or
+    that ends before its IEND chunk (cut short: even with every row there, refused)."""
     if not data.startswith(b"\x89PNG\r\n\x1a\n"):
         return
     pos, header, stream = 8, None, zlib.decompressobj()
     inflated = 0
+    ended = False
     while pos + 8 <= len(data):
         length = int.from_bytes(data[pos : pos + 4], "big")
         kind = data[pos + 4 : pos + 8]
@@ -72,6 +74,7 @@ def _check_png_complete(data: bytes, *, name: str) -> None:
             except zlib.error:
                 raise ValueError(f"{name}: image data is damaged (bad compressed data)") from None
         elif kind == b"IEND":
+            ended = pos <= len(data)  # the whole chunk, its CRC included
             break
     if header is None:
         return  # Pillow has refused it already
@@ -88,6 +91,8 @@ def _check_png_complete(data: bytes, *, name: str) -> None:
         raise ValueError(
             f"{name}: image data is truncated ({inflated} of {needed} bytes of pixel rows)"
         )
+    if not ended:
+        raise ValueError(f"{name}: the PNG ends before its IEND chunk (the file is cut short)")
 
 
 def decode_image(
@@ -95,7 +100,8 @@ def decode_image(
 ) -> tuple[np.ndarray, np.ndarray | None]:
     """Grey levels and alpha of an encoded PNG, PGM/PPM or BMP, checking its size before
     decoding. The format must be the one ``name``'s suffix says (any of `IMAGE_FORMATS`
-    without a known suffix); a truncated image is refused.
+    without a known suffix); a truncated image is refused, and so is a PNG without its
+    final IEND chunk even when every pixel row is there.
 
     Returns
     -------

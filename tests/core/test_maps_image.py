@@ -283,3 +283,18 @@ def test_a_bmp_with_a_negative_width_is_invalid_not_too_large(tmp_path):
         read_image_map(tmp_path / "n.bmp")
     assert type(err.value) is ValueError  # not MapTooLarge (413)
     assert str(err.value) == "n.bmp: not a valid BMP (width -10)"
+
+
+def test_a_png_without_its_iend_chunk_is_refused_as_cut_short(tmp_path):
+    """Decided (issue 25): a PNG must end with IEND, even when its pixel rows are all
+    there; a file without it was cut short or made by hand, and a truncated image is
+    refused (the same rule as missing rows)."""
+    whole = _png_with_rows(20, 10, 10)
+    (tmp_path / "whole.png").write_bytes(whole)
+    assert read_image_map(tmp_path / "whole.png").shape == (10, 20)
+    (tmp_path / "cut.png").write_bytes(whole[:-12])  # every row, no IEND
+    with pytest.raises(ValueError, match=r"^cut\.png: the PNG ends before its IEND chunk"):
+        read_image_map(tmp_path / "cut.png")
+    (tmp_path / "half.png").write_bytes(whole[:-6])  # half an IEND chunk
+    with pytest.raises(ValueError, match=r"^half\.png: the PNG ends before its IEND chunk"):
+        read_image_map(tmp_path / "half.png")
