@@ -335,8 +335,14 @@ def test_layout_at_two_sizes_keeps_state_on_resize(browser, live_server, artifac
         f"window.neurofield.renderer.cellAt({canvas['width'] / 2}, {canvas['height'] / 2})"
     )
     page.set_viewport_size({"width": 1300, "height": 760})
-    page.wait_for_timeout(300)
     canvas2 = page.locator("#map").bounding_box()
+    # the renderer has taken the new size (its ResizeObserver ran): not a time, which a
+    # busy machine outlasts
+    page.wait_for_function(
+        f"""(() => {{ const s = window.neurofield.renderer.size;
+            return Math.abs(s.w - {canvas2["width"]}) < 0.01
+                && Math.abs(s.h - {canvas2["height"]}) < 0.01; }})()"""
+    )
     assert state(page)["view"]["scale"] == zoomed["scale"]
     assert centre == page.evaluate(
         f"window.neurofield.renderer.cellAt({canvas2['width'] / 2}, {canvas2['height'] / 2})"

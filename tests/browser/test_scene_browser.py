@@ -170,6 +170,9 @@ def test_clicks_and_drags_on_the_ground_paint_the_session(browser, artifacts_dir
         manager.close()
 
 
+STATE_TIMEOUT_MS = 180_000  # for a state to come about on a busy machine (not a sleep)
+
+
 @pytest.mark.parametrize(
     "viewport",
     [{"width": 1440, "height": 900}, {"width": 1280, "height": 720}],
@@ -183,10 +186,13 @@ def test_the_edit_mode_is_on_screen_without_scrolling(browser, artifacts_dir, vi
         context = browser.new_context(viewport=viewport)
         page = context.new_page()
         page.goto(f"http://127.0.0.1:{handle.port}/?session={session.id}")
-        page.get_by_text("Connected", exact=True).wait_for(timeout=30_000)
-        page.get_by_text("20x30").first.wait_for(timeout=20_000)
+        # Waits for what the test needs, each as long as a machine at load 10 may take
+        # (20 s for the panel's first text was not, there): the scene connected, the
+        # session's panel filled in, the mode dropdown built.
+        page.get_by_text("Connected", exact=True).wait_for(timeout=STATE_TIMEOUT_MS)
+        page.get_by_text("20x30").first.wait_for(timeout=STATE_TIMEOUT_MS)
         mode = page.get_by_role("combobox", name="mode", exact=True)
-        mode.wait_for(timeout=60_000)
+        mode.wait_for(timeout=STATE_TIMEOUT_MS)
         # Fully inside the window and inside every scrolling box around it, unscrolled, once
         # the panel has settled: viser's folders open with an animated collapse (overflow
         # hidden while it runs), so a read during the animation sees the dropdown clipped.
@@ -204,7 +210,7 @@ def test_the_edit_mode_is_on_screen_without_scrolling(browser, artifacts_dir, vi
                 }
                 return out;
             }"""
-        deadline = time.monotonic() + 30
+        deadline = time.monotonic() + STATE_TIMEOUT_MS / 1000
         hidden = mode.evaluate(check)
         while hidden and time.monotonic() < deadline:
             time.sleep(0.25)
