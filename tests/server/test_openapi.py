@@ -82,14 +82,21 @@ def test_call_sequences_answer_within_the_schema_and_never_5xx(live_server):
         .exclude(method="POST", path="/api/experiments")
     )
 
+    calls: list[tuple[str, str, int]] = []
+
     class Workflow(served.as_state_machine()):
         def get_call_kwargs(self, case):
             return {"timeout": 60}
 
         def validate_response(self, response, case, additional_checks=None, **kwargs):
+            calls.append((case.method, case.operation.path, response.status_code))
             case.validate_response(response, checks=CHECKS, transport_kwargs=kwargs)
 
     Workflow.run(settings=BOUNDED)
+    # the sequences ran, and reached operations on things made earlier in them (a 2xx
+    # from a path with an id in it)
+    assert len(calls) >= BOUNDED.max_examples, calls
+    assert any("{" in path and status < 300 for _, path, status in calls), calls
 
 
 _URL: list[str] = []
