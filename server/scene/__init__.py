@@ -81,7 +81,20 @@ def start_scene(
             viser.__version__,
             _viser_private.VISER_VERSION,
         )
-    server = viser.ViserServer(host=host, port=port, label=label, verbose=False)
+    from neurofield.server import security
+    from neurofield.server.config import public_config
+    from neurofield.server.settings import get_settings
+
+    settings = settings or get_settings()
+
+    def foreign_host(host: str | None) -> str | None:  # the same Host rule as the API's
+        if security.host_allowed(host, settings):
+            return None
+        return f"host: {host!r} is not a name of this server (NEUROFIELD_ALLOWED_HOSTS)"
+
+    server = _viser_private.viser_server(
+        foreign_host, host=host, port=port, label=label, verbose=False
+    )
     server.gui.configure_theme(show_share_button=False, dark_mode=False, control_width="medium")
     server.scene.set_up_direction("+z")
     server.scene.world_axes.visible = False
@@ -91,17 +104,13 @@ def start_scene(
     handle = SceneHandle(port=server.get_port(), server=server)
     if port and handle.port != port:
         log.warning("3-D scene: port %s is taken, viser bound %s instead", port, handle.port)
-    from neurofield.server import security
-    from neurofield.server.config import public_config
-    from neurofield.server.settings import get_settings
-
     # The bound port, not the one asked for: the scene's own page is an allowed origin.
-    settings = (settings or get_settings()).model_copy(update={"viser_port": handle.port})
+    settings = settings.model_copy(update={"viser_port": handle.port})
     config = public_config(settings, viser_port=handle.port)
 
     def refusal(origin: str | None, host: str | None) -> str | None:
-        if not security.host_allowed(host, settings):
-            return f"host: {host!r} is not a name of this server (NEUROFIELD_ALLOWED_HOSTS)"
+        if foreign_host(host) is not None:
+            return foreign_host(host)
         if not security.origin_allowed(origin, settings):
             return f"origin: {origin!r} may not open the 3-D scene (NEUROFIELD_ALLOWED_ORIGINS)"
         return None

@@ -8,6 +8,11 @@ the query parameter into the viser-prefixed localStorage key, then reads it back
 the public ``client.local_storage`` API. Messages to one client are delivered in order, so
 the value is written before it is read.
 
+**Who may read the page.** viser serves its client's files from the websocket's port
+through ``process_request`` with no check of ``Host``; :func:`viser_server` starts viser
+with that function wrapped (viser's module sees a ``websockets`` whose ``serve`` wraps it,
+only while the server starts), so a foreign ``Host`` gets a 400, as from the API.
+
 **Who may connect** (contract C5). viser has no hook on its websocket handshake, so
 :func:`refuse_foreign_clients` puts a check first in its websocket server's list of
 connect callbacks (``WebsockServer._client_connect_cb``), which run before viser sends a
@@ -21,11 +26,15 @@ Chromium.
 
 from __future__ import annotations
 
+import http
 import json
+import threading
 from collections.abc import Callable
 
 import viser
+import websockets.asyncio.server
 from viser import _messages
+from viser.infra import _infra
 
 VISER_VERSION = "1.1.1"
 SESSION_KEY = "neurofield.session"
@@ -70,6 +79,55 @@ def query_session(client: viser.ClientHandle, *, timeout: float = 3.0) -> str | 
 def show_session_in_url(client: viser.ClientHandle, session_id: str) -> None:
     """Rewrite the browser's address to ``?session=<id>`` so a reload stays on it."""
     run_javascript(client, _replace_query_js(session_id))
+
+
+class _Over:
+    """``module`` with some attributes replaced (the rest are the module's own)."""
+
+    def __init__(self, module, **replaced) -> None:
+        self._module = module
+        self.__dict__.update(replaced)
+
+    def __getattr__(self, name):
+        return getattr(self._module, name)
+
+
+_starting = threading.Lock()  # one viser server starts at a time (its module is patched)
+
+
+def viser_server(refuse_host: Callable[[str | None], str | None], **kwargs) -> viser.ViserServer:
+    """``viser.ViserServer(**kwargs)`` whose HTTP page answers 400 with the reason when
+    ``refuse_host(host)`` gives one (or when a request has two Host headers); websocket
+    upgrades pass to viser (:func:`refuse_foreign_clients` checks them)."""
+    real = websockets.asyncio.server.serve
+
+    def serve(*args, process_request=None, **options):
+        inner = process_request
+
+        def checked(connection, request):
+            if request.headers.get("Upgrade") != "websocket":
+                hosts = request.headers.get_all("Host")
+                reason = (
+                    "headers: more than one Host header"
+                    if len(hosts) > 1
+                    else refuse_host(next(iter(hosts), None))
+                )
+                if reason is not None:
+                    return connection.respond(http.HTTPStatus.BAD_REQUEST, reason + "\n")
+            return None if inner is None else inner(connection, request)
+
+        return real(*args, process_request=checked, **options)
+
+    patched = _Over(
+        websockets,
+        asyncio=_Over(websockets.asyncio, server=_Over(websockets.asyncio.server, serve=serve)),
+    )
+    with _starting:
+        _infra.websockets = patched  # viser's module looks serve up when it starts serving
+        try:
+            return viser.ViserServer(**kwargs)  # returns once its server listens
+        finally:
+            _infra.websockets = websockets
 
 
 POLICY_VIOLATION = 1008  # websocket close code: the connection breaks a policy

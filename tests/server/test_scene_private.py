@@ -88,3 +88,38 @@ def test_neurofield_serve_refuses_the_scene_to_foreign_origins_and_allows_config
     assert _first_frames(server.viser_port, origin=f"http://127.0.0.1:{server.port}") == (0, 1008)
     frames, code = _first_frames(server.viser_port, origin="http://lab.example:9")
     assert frames > 0 and code is None
+
+
+def _get(port: int, host: str, path: str = "/") -> tuple[int, bytes]:
+    """``(status, body)`` of ``GET path`` to 127.0.0.1:port with this ``Host`` header."""
+    import http.client
+
+    conn = http.client.HTTPConnection("127.0.0.1", port, timeout=60)
+    try:
+        conn.putrequest("GET", path, skip_host=True)
+        conn.putheader("Host", host)
+        conn.endheaders()
+        r = conn.getresponse()
+        return r.status, r.read()
+    finally:
+        conn.close()
+
+
+def test_the_scenes_page_refuses_a_foreign_host_as_the_api_does():
+    manager = SessionManager()
+    settings = Settings(host="127.0.0.1", port=free_port())
+    handle = start_scene(manager, port=0, settings=settings)
+    try:
+        status, body = _get(handle.port, "evil.example")  # a DNS-rebinding page's Host
+        assert status == 400
+        assert (
+            body
+            == b"host: 'evil.example' is not a name of this server (NEUROFIELD_ALLOWED_HOSTS)\n"
+        )
+        assert _get(handle.port, "evil.example", "/index.html")[0] == 400
+        for host in (f"127.0.0.1:{handle.port}", f"localhost:{handle.port}"):
+            status, body = _get(handle.port, host)
+            assert status == 200 and b"<html" in body.lower(), host
+    finally:
+        handle.stop()
+        manager.close()
