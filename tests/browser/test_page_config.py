@@ -62,7 +62,8 @@ def test_the_state_positive_lta_noise_model_is_offered_and_sent(browser, live_se
     page.get_by_role("button", name="Plan & walk").click()
     page.wait_for_function("window.neurofield.state().plan !== null")
     assert page.evaluate("window.neurofield.state().plan.engine") == "field"
-    assert "state LTA noise" in page.locator("#stat-engine-why").inner_text()
+    # the session's own noisy field planned (issue 24): its reason says so
+    assert page.locator("#stat-engine-why").inner_text().startswith("field, tick ")
     assert page.errors == []
     page.context.close()
 

@@ -33,15 +33,16 @@ def test_plan_and_walk_after_a_parameter_change_runs_the_wave_first(browser, liv
     assert get_session(live_server, session_id)["reached_tick"] == hops + 1
     page.wait_for_function("window.neurofield.state().ltaTick > 0")  # the LTA is on the map
     plan = state(page)["plan"]
-    assert plan["reached"] and plan["engine"] == "exact"
+    # the page's plan climbs the wave the user watched (issue 24), at the tick it reached
+    assert plan["reached"] and plan["engine"] == "field"
     assert len(plan["path"]) - 1 == hops
     assert page.locator("#stat-engine-why").inner_text() == plan["engine_reason"]
-    assert plan["engine_reason"].startswith("auto chose exact")
+    assert plan["engine_reason"].startswith(f"field, tick {hops + 1}: the session's own wave")
     assert page.errors == []
     page.context.close()
 
 
-def test_the_engine_line_says_why_auto_chose_the_field(browser, live_server):
+def test_the_engine_line_says_the_sessions_own_field_planned(browser, live_server):
     session_id = make_session(
         live_server,
         blank_rows(10, 12),
@@ -54,13 +55,14 @@ def test_the_engine_line_says_why_auto_chose_the_field(browser, live_server):
     page.wait_for_function("window.neurofield.state().plan !== null")
     assert state(page)["plan"]["engine"] == "field"
     reason = state(page)["plan"]["engine_reason"]
-    assert reason.startswith("auto chose the field: STA noise acts inside")
+    assert reason.startswith("field, tick ") and "(auto;" in reason
     assert page.locator("#stat-engine-why").inner_text() == reason
     page.get_by_label("Engine").select_option("field")
     page.wait_for_function("window.neurofield.state().plan === null")
     page.get_by_role("button", name="Plan & walk").click()
     page.wait_for_function("window.neurofield.state().plan !== null")
-    assert page.locator("#stat-engine-why").inner_text() == "engine 'field' was asked for"
+    reason = page.locator("#stat-engine-why").inner_text()
+    assert reason.startswith("field, tick ") and "(engine 'field' was asked for;" in reason
     page.context.close()
 
 

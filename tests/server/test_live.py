@@ -9,6 +9,7 @@ import threading
 import time
 import urllib.error
 import urllib.request
+from http.client import HTTPException
 
 import numpy as np
 import pytest
@@ -324,7 +325,7 @@ def test_kill_9_during_saves_leaves_the_library_readable_and_earlier_maps_intact
                     {"grid": {"rows": bulk_rows(k)}},
                     timeout=5,
                 )
-            except OSError:
+            except (OSError, HTTPException):  # the server died mid-answer
                 return
             n += 1
 
