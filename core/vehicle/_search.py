@@ -20,6 +20,7 @@ import math
 import numba
 import numpy as np
 
+from .._delay_ring import _link, _unlink  # the field's bucket ring, one tick a bucket
 from .._exact import _heap_pop, _heap_push
 from ._dubins import dubins_length
 
@@ -202,29 +203,6 @@ def best_first(
         via[s] = -1
         pos[s] = -1
     return found, total, prims, expansions
-
-
-@numba.njit(cache=True, nogil=True)
-def _link(k, t, head, nxt, prv):
-    b = t % head.size
-    first = head[b]
-    nxt[k] = first
-    prv[k] = -1
-    if first >= 0:
-        prv[first] = k
-    head[b] = k
-
-
-@numba.njit(cache=True, nogil=True)
-def _unlink(k, t, head, nxt, prv):
-    a = prv[k]
-    z = nxt[k]
-    if a >= 0:
-        nxt[a] = z
-    else:
-        head[t % head.size] = z
-    if z >= 0:
-        prv[z] = a
 
 
 @numba.njit(cache=True, nogil=True)
