@@ -56,18 +56,26 @@ export class SessionList {
     });
   }
 
+  // Refreshes can overlap (the card opening, a session attached): only the newest answer is
+  // drawn, and it keeps the visitor's selection unless the session shown has changed since.
   async refresh() {
+    const asked = (this.asked = (this.asked ?? 0) + 1);
     const sessions = await api.listSessions();
+    if (asked !== this.asked) return; // a newer refresh is on its way
     this.sessions = sessions;
     const list = $("session-list");
     const shown = this.model.id;
+    const picked = shown === this.drawnFor ? list.value : null;
+    this.drawnFor = shown;
     list.replaceChildren(...sessions.map((s) => {
       const opt = document.createElement("option");
       opt.value = s.id;
       opt.textContent = describe(s) + (s.id === shown ? " (shown)" : "");
       return opt;
     }));
-    if (sessions.some((s) => s.id === shown)) list.value = shown;
+    if (picked && sessions.some((s) => s.id === picked)) list.value = picked;
+    else if (sessions.some((s) => s.id === shown)) list.value = shown;
+    list.dataset.drawn = String(asked); // (which refresh the list shows: for tests and tools)
     $("btn-session-delete").disabled = !sessions.length;
     $("btn-session-open").disabled = !sessions.length;
   }

@@ -70,8 +70,14 @@ def test_the_sessions_card_opens_and_deletes_sessions(browser, live_server):
     assert page.locator("#session-list").input_value() == a  # the one shown
     text = listed.filter(has_text=b).inner_text()
     assert "10 × 12" in text
-    # open b
+    # open b; a refresh in between (the card's, a session attached) keeps the visitor's choice
     page.select_option("#session-list", b)
+    drawn = page.locator("#session-list").get_attribute("data-drawn")
+    page.locator("#btn-session-refresh").click()
+    page.wait_for_function(
+        "n => document.getElementById('session-list').dataset.drawn !== n", arg=drawn
+    )
+    assert page.locator("#session-list").input_value() == b
     page.get_by_role("button", name="Open session").click()
     page.wait_for_function(f"window.neurofield.state().id === '{b}'")
     assert page.url.endswith(f"?session={b}")
