@@ -204,6 +204,43 @@ def problems(quick):
     return out
 
 
+def reeds_shepp_against_ompl(n: int = 20000, seed: int = 1) -> None:
+    """Our Reeds-Shepp distance (the A* bound when the car may reverse) against OMPL's
+    ``ReedsSheppStateSpace.distance`` on ``n`` random pose pairs: the largest difference and
+    the time per call of each (ours compiled, called from Python like OMPL's binding)."""
+    from neurofield.core.vehicle._reeds_shepp import reeds_shepp_length
+    from ompl import base as ob
+
+    rng = np.random.default_rng(seed)
+    pairs = np.column_stack(
+        [
+            rng.uniform(-5, 5, (n, 2)),
+            rng.uniform(-4, 4, n),
+            rng.uniform(-5, 5, (n, 2)),
+            rng.uniform(-4, 4, n),
+        ]
+    ).tolist()
+    r = 1.3
+    space = ob.ReedsSheppStateSpace(r)
+    a, b = space.allocState(), space.allocState()
+    reeds_shepp_length(*pairs[0], r)  # compiled before the clock starts
+    t = time.perf_counter()
+    ours_ = [reeds_shepp_length(*p, r) for p in pairs]
+    t_ours = time.perf_counter() - t
+    t = time.perf_counter()
+    theirs = []
+    for x0, y0, th0, x1, y1, th1 in pairs:
+        a.setX(x0), a.setY(y0), a.setYaw(th0), b.setX(x1), b.setY(y1), b.setYaw(th1)
+        theirs.append(space.distance(a, b))
+    t_ompl = time.perf_counter() - t
+    diff = max(abs(u - v) for u, v in zip(ours_, theirs, strict=True))
+    print(
+        f"reeds-shepp distance vs OMPL: {n} pose pairs, max |ours - OMPL| {diff:.2e} m; "
+        f"{1e6 * t_ours / n:.2f} us a call ours, {1e6 * t_ompl / n:.2f} us OMPL's "
+        f"(ratio {t_ompl / t_ours:.2f}; both include the Python call)"
+    )
+
+
 def main(argv=None) -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--runs", type=int, default=3)
@@ -216,6 +253,7 @@ def main(argv=None) -> None:
 
     ou.setLogLevel(ou.LOG_NONE)
     print(f"# bench_car: runs={args.runs} budgets={args.budgets} cpus={os.cpu_count()}")
+    reeds_shepp_against_ompl(2000 if args.quick else 20000)
     print(
         f"{'problem':<12} {'model':<7} {'planner':<22} {'solved':>7} {'length m':>9} "
         f"{'ratio':>6} {'best':>6} {'<=5%':>5} {'time s':>8}"

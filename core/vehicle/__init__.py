@@ -46,8 +46,10 @@ cost, so they agree on ``r.cost`` exactly.
 **Engines.** ``"exact"`` is Dijkstra from the start.  ``"astar"`` is A* with the max of two
 lower bounds, both consistent: the obstacle-free one, the Dubins distance between the state
 and the goal for a forward-only car (every lattice path is a curve of curvature at most
-``1 / turning_radius``, so it is no shorter) and ``max(euclidean distance, turning_radius *
-|heading change|)`` when it may reverse (a weaker bound than Reeds-Shepp's distance); and the
+``1 / turning_radius``, so it is no shorter) and the Reeds-Shepp distance
+(:mod:`._reeds_shepp`) when it may reverse (the same argument with cusps allowed; farther than
+four turning radii from the goal ``max(euclidean distance, turning_radius * |heading
+change|)``, cheaper and beaten by the 2-D bound there); and the
 obstacle-aware one, ``kappa * rho`` with ``rho`` the hop distance (chebyshev, the paper's
 field, computed by :func:`neurofield.core.exact_distance` and cached per map and goal) from
 the state's cell to the goal's over the free cells.  The centre of the car passes only free

@@ -23,6 +23,7 @@ import numpy as np
 from .._delay_ring import _link, _unlink  # the field's bucket ring, one tick a bucket
 from .._exact import _heap_pop, _heap_push
 from ._dubins import dubins_length
+from ._reeds_shepp import reeds_shepp_length
 
 INF = np.iinfo(np.int64).max // 4
 
@@ -64,7 +65,8 @@ def free_states(prefix, pad, h, w, ptr, runs):
 def _heuristic(mode, s, h, w, bins, h2d, kappa_q, goal, radius, q, bin_width):
     """A lower bound on the ticks from state ``s`` to the goal (module docstring of
     ``core.vehicle``): 0 (``mode`` 0), or the max of the 2-D bound and the obstacle-free one
-    (``mode`` 1 Dubins, forward only; ``mode`` 2 Euclid and turning, with reverse; ``mode`` 3
+    (``mode`` 1 Dubins, forward only; ``mode`` 2 Reeds-Shepp, with reverse (near the goal;
+    farther, Euclid and turning, which the 2-D bound beats there anyway); ``mode`` 3
     the 2-D bound alone, for a goal region)."""
     if mode == 0:
         return 0.0
@@ -85,7 +87,10 @@ def _heuristic(mode, s, h, w, bins, h2d, kappa_q, goal, radius, q, bin_width):
         free_ = euclid if far else dubins_length(x, y, th, gx, gy, gth, radius)
     else:
         turn = abs((gth - th + math.pi) % (2.0 * math.pi) - math.pi)
-        free_ = max(euclid, radius * turn)
+        far = euclid > 4.0 * radius
+        free_ = (
+            max(euclid, radius * turn) if far else reeds_shepp_length(x, y, th, gx, gy, gth, radius)
+        )
     return max(flat * kappa_q, free_ * q * (1.0 - 1e-12))
 
 
@@ -168,7 +173,10 @@ def best_first(
             cost = g[s] + delay[p] + (change if ng != gear else 0)
             t = ((ng * h + nr) * w + nc) * bins + end[p]
             if cost < g[t] and _clear(prefix, pad, ptr, runs, p, row, col):
-                hv = _heuristic(mode, t, h, w, bins, h2d, kappa_q, goal, radius, q, bin_width)
+                if g[t] != INF:
+                    hv = key[t] - g[t]  # its bound, from its key (a Reeds-Shepp one is dear)
+                else:
+                    hv = _heuristic(mode, t, h, w, bins, h2d, kappa_q, goal, radius, q, bin_width)
                 if not math.isfinite(hv):
                     continue  # the 2-D bound says no goal is reachable from there
                 if g[t] == INF:

@@ -13,6 +13,7 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 from neurofield.core.vehicle import Vehicle, lattice_edges, reference_field
 from neurofield.core.vehicle._dubins import dubins_length
+from neurofield.core.vehicle._reeds_shepp import reeds_shepp_length
 from vehiclesupport import dijkstra_to, footprint_hits, wrap
 
 SMALL = dict(length=0.1, width=0.06, turning_radius=0.15)
@@ -179,8 +180,7 @@ def test_the_astar_bounds_never_exceed_the_cost_to_go(reverse):
     for s in np.argwhere(reach)[::7]:
         x, y, th = space.pose(s)
         if reverse:
-            turn = abs(wrap(gth - th))
-            bound = max(math.hypot(gx - x, gy - y), r * turn)
+            bound = reeds_shepp_length(x, y, th, gx, gy, gth, r)
         else:
             bound = dubins_length(x, y, th, gx, gy, gth, r)
         assert bound <= cost[tuple(s)] + 1e-9
