@@ -50,12 +50,16 @@ and the goal for a forward-only car (every lattice path is a curve of curvature 
 (:mod:`._reeds_shepp`) when it may reverse (the same argument with cusps allowed; farther than
 four turning radii from the goal ``max(euclidean distance, turning_radius * |heading
 change|)``, cheaper and beaten by the 2-D bound there); and the
-obstacle-aware one, ``kappa * rho`` with ``rho`` the hop distance (chebyshev, the paper's
-field, computed by :func:`neurofield.core.exact_distance` and cached per map and goal) from
-the state's cell to the goal's over the free cells.  The centre of the car passes only free
-cells, and each primitive's centre crosses them in ``hops`` 8-connected steps over a length
-of at least ``kappa * hops`` cells (``kappa = min(1, min length / hops)``, about 1), so
-``kappa * rho`` never exceeds the cost to go.  ``"field"`` runs the oscillatory field on
+obstacle-aware one, the larger of ``kappa * rho`` and ``kappa_octile * rho_octile``, with
+``rho`` the hop distance (chebyshev, the paper's field) and ``rho_octile`` the octile
+distance (diagonal steps sqrt 2) from the state's cell to the goal's over the free cells
+(corners may be cut), both computed by :func:`neurofield.core.exact_distance` and cached per
+map and goal.  The centre of the car passes only free cells, and each primitive's centre
+walks through them in ``hops`` 8-connected steps, an octile length ``octile``, over a length
+of at least ``kappa * hops`` and ``kappa_octile * octile`` cells (``kappa = min(1, min length
+/ hops)``, about 1; ``kappa_octile`` the same with ``octile``, about 0.92), so neither bound
+exceeds the cost to go (the chebyshev one is the tighter along the axes, the octile one on
+diagonals).  ``"field"`` runs the oscillatory field on
 the lattice: each state a neuron, each usable primitive a coupling from its end back to its
 start with a conduction delay of its cost in ticks, the disturbance at the goal states; the
 wave runs until the start's neuron fires and the robot climbs the LTA.  By the delayed

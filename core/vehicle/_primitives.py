@@ -42,6 +42,7 @@ along grid rows, relative to the start cell, the same for every start cell of th
 from __future__ import annotations
 
 import functools
+import heapq
 import math
 from dataclasses import dataclass
 
@@ -50,6 +51,8 @@ import numpy as np
 
 from ._dubins import WORDS, dubins_shortest, sample_curve
 from ._geometry import cell_runs, touched_cells
+
+SQRT2 = math.sqrt(2.0)
 
 
 @dataclass(frozen=True, eq=False)
@@ -69,6 +72,8 @@ class Primitive:
         the start pose (first) to the end pose (last)
     cells : (m, 2) int64 -- the swept cells ``(cx, cy)`` (module docstring)
     hops : int -- the fewest 8-connected cell steps along the cells the pose's centre visits
+    octile : float -- the shortest 8-connected walk (diagonal steps sqrt 2) along the cells
+        the pose's centre visits [cells]: the A* 2-D bound's yardstick (``core.vehicle``)
     """
 
     start: int
@@ -82,6 +87,7 @@ class Primitive:
     poses: np.ndarray
     cells: np.ndarray
     hops: int
+    octile: float
 
     @property
     def label(self) -> str:
@@ -135,26 +141,31 @@ def _best_target(th0, th1, r, window, max_turn):
     return bdx, bdy, bw, bt, bp, bq, best_len
 
 
-def _hops(poses: np.ndarray) -> int:
-    """Fewest 8-connected steps from the first to the last pose's cell through the cells the
-    sampled centre visits (consecutive samples are < 1 cell apart, so they chain)."""
+def _walk(poses: np.ndarray, diagonal: float) -> float:
+    """The shortest 8-connected walk (straight steps 1, diagonal steps ``diagonal``: 1 for
+    the chebyshev metric's hops, sqrt 2 for the octile metric) from the first to the last
+    pose's cell through the cells the sampled centre visits (consecutive samples are < 1
+    cell apart, so they chain)."""
     cells = np.unique(np.round(poses[:, :2]).astype(np.int64), axis=0)
-    index = {tuple(c): i for i, c in enumerate(cells)}
+    inside = {tuple(c) for c in cells}
     start = tuple(np.round(poses[0, :2]).astype(np.int64))
     goal = tuple(np.round(poses[-1, :2]).astype(np.int64))
-    dist = {start: 0}
-    frontier = [start]
-    while frontier:
-        nxt = []
-        for cx, cy in frontier:
-            for ax in (-1, 0, 1):
-                for ay in (-1, 0, 1):
-                    n = (cx + ax, cy + ay)
-                    if n in index and n not in dist:
-                        dist[n] = dist[(cx, cy)] + 1
-                        nxt.append(n)
-        frontier = nxt
-    return dist[goal]
+    dist = {start: 0.0}
+    queue = [(0.0, start)]
+    while queue:
+        d, (cx, cy) = heapq.heappop(queue)
+        if d > dist[(cx, cy)]:
+            continue
+        if (cx, cy) == goal:
+            return d
+        for ax in (-1, 0, 1):
+            for ay in (-1, 0, 1):
+                n = (cx + ax, cy + ay)
+                nd = d + (diagonal if ax and ay else 1.0)
+                if n != (cx, cy) and n in inside and nd < dist.get(n, math.inf):
+                    dist[n] = nd
+                    heapq.heappush(queue, (nd, n))
+    raise AssertionError("the sampled centre's cells do not chain")  # sampling < 1 cell
 
 
 def _forward(i, delta, headings, r, half_length, half_width, step) -> Primitive | None:
@@ -178,7 +189,8 @@ def _forward(i, delta, headings, r, half_length, half_width, step) -> Primitive 
         params=(float(t), float(p), float(q)),
         poses=poses,
         cells=touched_cells(poses, half_length, half_width),
-        hops=_hops(poses),
+        hops=round(_walk(poses, 1.0)),
+        octile=_walk(poses, SQRT2),
     )
 
 
@@ -199,6 +211,7 @@ def _mirror(prim: Primitive, headings: int) -> Primitive:
         poses=poses,
         cells=prim.cells[:, ::-1].copy(),
         hops=prim.hops,
+        octile=prim.octile,
     )
 
 
@@ -224,6 +237,7 @@ def _turn(prim: Primitive, k: int, headings: int) -> Primitive:
         poses=np.stack([x, y, prim.poses[:, 2] + (k % 4) * 0.5 * math.pi], 1),
         cells=np.stack([cx, cy], 1),
         hops=prim.hops,
+        octile=prim.octile,
     )
 
 
@@ -244,6 +258,7 @@ def _backwards(prim: Primitive, headings: int) -> Primitive:
         poses=poses,
         cells=prim.cells,
         hops=prim.hops,
+        octile=prim.octile,
     )
 
 

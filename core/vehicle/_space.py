@@ -122,8 +122,10 @@ class CarSpace:
         self._change = (
             math.ceil(vehicle.direction_change_penalty / res * q - 1e-9) if self.gears == 2 else 0
         )
-        # the 2-D bound's scale: no primitive is shorter than this per cell step it takes
+        # the 2-D bounds' scales: no primitive is shorter than this per hop (chebyshev) or
+        # per octile cell its centre's walk takes
         self.kappa = min(1.0, min(p.length / p.hops for p in prims))
+        self.kappa_octile = min(1.0, min(p.length / p.octile for p in prims))
         self._flat_cache: dict[tuple, np.ndarray] = {}
         self._work = None  # the searches' per-state arrays, kept clean between queries
         self._lock = threading.Lock()  # one search at a time uses them
@@ -232,16 +234,21 @@ class CarSpace:
         return np.flatnonzero(mask)
 
     def flat_bound(self, goal_cells) -> np.ndarray:
-        """The A* heuristic's obstacle-aware part in cells: the hop distance (chebyshev, the
-        paper's field) from every cell to the nearest goal cell over the free cells,
-        computed by ``neurofield.core.exact_distance`` and cached per goal (float64 (H, W),
-        ``inf`` unreachable)."""
+        """The A* heuristic's obstacle-aware part in cells: from every cell to the nearest
+        goal cell over the free cells, the larger of ``kappa`` times the hop distance
+        (chebyshev, the paper's field) and ``kappa_octile`` times the octile distance
+        (diagonal steps sqrt 2), corners cut as the centre's walk may cut them; each is a
+        lower bound on the cost to go (``core.vehicle``), so their max is.  Computed by
+        ``neurofield.core.exact_distance`` and cached per goal (float64 (H, W), ``inf``
+        unreachable)."""
         from .._exact import exact_distance
 
         key = tuple(sorted({(int(r), int(c)) for r, c in goal_cells}))
         hit = self._flat_cache.get(key)
         if hit is None:
-            hit = exact_distance(self.grid, list(key), metric="chebyshev")
+            hops = exact_distance(self.grid, list(key), metric="chebyshev")
+            octile = exact_distance(self.grid, list(key), metric="octile")
+            hit = np.maximum(self.kappa * hops, self.kappa_octile * octile)
             if len(self._flat_cache) >= 16:
                 self._flat_cache.pop(next(iter(self._flat_cache)))
             self._flat_cache[key] = hit
@@ -382,7 +389,7 @@ class CarSpace:
                     mask,
                     mode,
                     flat,
-                    self.kappa * self.ticks_per_cell,
+                    float(self.ticks_per_cell),  # flat_bound holds its kappas
                     np.array([gx, gy, g_state[2] * self.bin_width]),
                     self.vehicle.turning_radius / self.resolution,
                     float(self.ticks_per_cell),

@@ -171,7 +171,7 @@ def test_the_astar_bounds_never_exceed_the_cost_to_go(reverse):
     space = car.cspace(free, resolution=0.05, ticks_per_cell=10)
     goal = min(free_states_list(space), key=lambda s: (abs(s[0] - 10) + abs(s[1] - 12), s))
     cost = space.cost_to_goal(space.pose(goal))
-    flat = space.flat_bound([goal[:2]]) * space.kappa * space.resolution
+    flat = space.flat_bound([goal[:2]]) * space.resolution  # its kappas included
     reach = np.isfinite(cost)
     assert reach.sum() > 100
     assert np.all(flat[:, :, None].repeat(16, 2)[reach] <= cost[reach] + 1e-12)
