@@ -51,6 +51,10 @@ _EXPORTS = {
     "random_building": "_maps_gen",
     "far_apart_pair": "_maps_gen",
     "warm_up": "_warm",
+    "SearchTrace": "_trace",
+    "WaveTrace": "_trace",
+    "search_trace": "_trace",
+    "wave_trace": "_trace",
 }
 
 __all__ = [
@@ -66,6 +70,8 @@ __all__ = [
     "PlanCancelled",
     "PlanOptions",
     "PlanResult",
+    "SearchTrace",
+    "WaveTrace",
     "cancel_when",
     "check_cell",
     "check_free",
@@ -89,7 +95,9 @@ __all__ = [
     "random_map",
     "reference_step",
     "relaxation_fixpoint",
+    "search_trace",
     "warm_up",
+    "wave_trace",
 ]
 
 
@@ -133,5 +141,6 @@ if TYPE_CHECKING:  # pragma: no cover - for type checkers and IDEs only
     from ._repair import IncrementalDistance
     from ._result import PlanResult
     from ._spurious import count_spurious_maxima
+    from ._trace import SearchTrace, WaveTrace, search_trace, wave_trace
     from ._validate import check_cell, check_free, check_goals
     from ._warm import warm_up

@@ -182,12 +182,13 @@ def _heuristic(p, goal_cells, pshape, strides, periodic, weights, scale, slack, 
 def _expand(
     hf, hg, hn, size, pfree, canon, wrap, off, side_start, side_off, costs, cell_cost,
     pshape, strides, periodic, goals, goal_cells, weights, scale, slack, inv_quantum,
-    stamp, gen, g, move, gaps, deltas,
+    stamp, gen, g, move, gaps, deltas, trace_open, trace_closed, trace_count,
 ):  # fmt: skip
     """A*'s main loop (see ``astar_search``) until a goal is closed (returns its index),
     the heap runs dry (-1) or may not hold one more expansion (-2; call again after
-    growing it).  Returns ``(heap size, that code)``."""
+    growing it).  Returns ``(heap size, that code)``.  ``trace_*``: see ``astar_search``."""
     nm = off.size
+    tracing = trace_closed.size > 0
     corner = side_off.size > 0  # corner rule on (no corner cutting)
     has_cell_cost = cell_cost.size > 0
     closed = gen + 1
@@ -215,6 +216,9 @@ def _expand(
         if stamp[p] == closed:
             continue  # a stale entry: p was closed with a smaller g
         stamp[p] = closed
+        if tracing:  # the expansion trace (astar_search): p is the trace_count-th closed
+            trace_closed[p] = trace_count[0]
+            trace_count[0] += 1
         for q in goals:
             if q == p:
                 return size, p
@@ -235,6 +239,8 @@ def _expand(
             c = costs[j] * cell_cost[q] if has_cell_cost else costs[j]
             gq = gp + c
             if stamp[q] != gen or gq < g[q]:
+                if tracing and stamp[q] != gen:  # opened after trace_count expansions
+                    trace_open[q] = trace_count[0]
                 g[q] = gq
                 move[q] = j
                 stamp[q] = gen
@@ -255,7 +261,7 @@ def _expand(
 def _expand_buckets(
     head, enode, eg, enext, used, live, fcur, pfree, canon, wrap, off, side_start,
     side_off, costs, cell_cost, pshape, strides, periodic, goals, goal_cells, weights,
-    scale, stamp, gen, g, move, gaps, deltas,
+    scale, stamp, gen, g, move, gaps, deltas, trace_open, trace_closed, trace_count,
 ):  # fmt: skip
     """``_expand`` for whole-number costs and heuristic: f is an integer, so the open list
     is a ring of buckets, one per f (O(1) per step; a stack each, so the newest, deepest
@@ -265,6 +271,7 @@ def _expand_buckets(
     Returns ``(used, live, fcur, code)`` like ``_expand``'s code: a goal's index, -1 dry,
     -2 out of entries."""
     nm = off.size
+    tracing = trace_closed.size > 0
     mask = head.size - 1
     corner = side_off.size > 0
     has_cell_cost = cell_cost.size > 0
@@ -288,6 +295,9 @@ def _expand_buckets(
         if stamp[p] == closed:
             continue
         stamp[p] = closed
+        if tracing:  # the expansion trace (astar_search): p is the trace_count-th closed
+            trace_closed[p] = trace_count[0]
+            trace_count[0] += 1
         for q in goals:
             if q == p:
                 return used, live, fcur, p
@@ -304,6 +314,8 @@ def _expand_buckets(
             c = costs[j] * cell_cost[q] if has_cell_cost else costs[j]
             gq = gp + c
             if stamp[q] != gen or gq < g[q]:
+                if tracing and stamp[q] != gen:  # opened after trace_count expansions
+                    trace_open[q] = trace_count[0]
                 g[q] = gq
                 move[q] = j
                 stamp[q] = gen
@@ -351,6 +363,9 @@ def astar_search(
     move,
     ring,
     deltas,
+    trace_open,
+    trace_closed,
+    trace_count,
 ):
     """A* from padded ``start`` to the nearest of ``goals`` (padded indices).
 
@@ -367,6 +382,13 @@ def astar_search(
     stamps), so nothing needs clearing.  ``move[q]`` is the move that reached ``q``.
     Returns ``(path of padded indices start..goal, g along it)``; both empty when no goal
     is reachable.
+
+    The expansion trace, off when ``trace_closed`` is empty (the default path: one test
+    per expansion): ``trace_closed[p]`` becomes the number of cells closed before ``p``
+    (its place in the closing order) and ``trace_open[q]`` the number closed when ``q``
+    first entered the open set (padded size, int64, -1 beforehand; the caller sets the
+    start's); ``trace_count[0]`` counts the cells closed.  The search itself is the same
+    with or without it (``core._trace`` tests path and cost equal).
     """
     gaps = np.empty(pshape.size, dtype=np.int64)
     cap = 4096
@@ -380,7 +402,7 @@ def astar_search(
         found = _search_buckets(
             pfree, canon, wrap, off, side_start, side_off, costs, cell_cost, pshape, strides,
             periodic, goals, goal_cells, weights, scale, start, stamp, gen, g, move, gaps, ring,
-            deltas,
+            deltas, trace_open, trace_closed, trace_count,
         )  # fmt: skip
         return _trace(found, off, wrap, canon, g, move)
     h0 = _heuristic(start, goal_cells, pshape, strides, periodic, weights, scale, slack, gaps)
@@ -392,7 +414,7 @@ def astar_search(
         size, found = _expand(
             hf, hg, hn, size, pfree, canon, wrap, off, side_start, side_off, costs,
             cell_cost, pshape, strides, periodic, goals, goal_cells, weights, scale, slack,
-            inv_quantum, stamp, gen, g, move, gaps, deltas,
+            inv_quantum, stamp, gen, g, move, gaps, deltas, trace_open, trace_closed, trace_count,
         )  # fmt: skip
         if found != -2:
             break
@@ -406,7 +428,7 @@ def astar_search(
 def _search_buckets(
     pfree, canon, wrap, off, side_start, side_off, costs, cell_cost, pshape, strides,
     periodic, goals, goal_cells, weights, scale, start, stamp, gen, g, move, gaps, ring,
-    deltas,
+    deltas, trace_open, trace_closed, trace_count,
 ):  # fmt: skip
     """The bucket-ring search of ``astar_search``; returns the goal closed or -1."""
     head = np.full(ring, -1, dtype=np.int64)
@@ -429,7 +451,7 @@ def _search_buckets(
         used, live, fcur, found = _expand_buckets(
             head, enode, eg, enext, used, live, fcur, pfree, canon, wrap, off, side_start,
             side_off, costs, cell_cost, pshape, strides, periodic, goals, goal_cells, weights,
-            scale, stamp, gen, g, move, gaps, deltas,
+            scale, stamp, gen, g, move, gaps, deltas, trace_open, trace_closed, trace_count,
         )  # fmt: skip
         if found != -2:
             return found
@@ -625,13 +647,51 @@ def astar_setup(lat: Lattice, costs: np.ndarray, cell_cost: np.ndarray | None = 
     )
 
 
+_NO_TRACE = np.zeros(0, dtype=np.int64)  # the trace off (never written)
+_NO_COUNT = np.zeros(1, dtype=np.int64)  # written only when tracing
+
+
 def astar_run(
     lat: Lattice, setup: Setup, start: int, goals: np.ndarray, goal_cells: np.ndarray
 ) -> tuple[np.ndarray, np.ndarray]:
     """A* from padded ``start`` to the nearest of the padded ``goals`` (``goal_cells``:
     the same as ``(k, ndim)`` int64 cells): padded path indices and g along them, both
     empty when no goal is reachable."""
+    return _run(lat, setup, start, goals, goal_cells, _scratch(lat.size), None)
+
+
+@dataclass(frozen=True)
+class Expansions:
+    """What :func:`astar_traced` saw, on the padded flat layout: ``opened[q]`` the cells
+    closed when ``q`` first entered the open set, ``closed[q]`` its place in the closing
+    order (-1: never), ``order`` the padded indices closed, in order, and ``g`` their
+    cost from the start when closed (final: a closed cell is never reopened)."""
+
+    opened: np.ndarray
+    closed: np.ndarray
+    order: np.ndarray
+    g: np.ndarray
+
+
+def astar_traced(
+    lat: Lattice, setup: Setup, start: int, goals: np.ndarray, goal_cells: np.ndarray
+) -> tuple[np.ndarray, np.ndarray, Expansions]:
+    """:func:`astar_run` with its expansion trace (the same search: the trace only
+    records), for showing what A* did; slower by the trace's arrays of the padded size."""
     scratch = _scratch(lat.size)
+    opened = np.full(lat.size, -1, dtype=np.int64)
+    closed = np.full(lat.size, -1, dtype=np.int64)
+    count = np.zeros(1, dtype=np.int64)
+    opened[start] = 0
+    path, cost = _run(lat, setup, start, goals, goal_cells, scratch, (opened, closed, count))
+    done = closed >= 0
+    order = np.empty(int(count[0]), dtype=np.int64)
+    order[closed[done]] = np.flatnonzero(done)
+    return path, cost, Expansions(opened, closed, order, scratch.g[order].copy())
+
+
+def _run(lat, setup, start, goals, goal_cells, scratch, trace):
+    t_open, t_closed, t_count = (_NO_TRACE, _NO_TRACE, _NO_COUNT) if trace is None else trace
     return astar_search(
         lat.pfree,
         lat.canon,
@@ -657,6 +717,9 @@ def astar_run(
         scratch.move,
         setup.ring,
         setup.deltas,
+        t_open,
+        t_closed,
+        t_count,
     )
 
 
