@@ -39,6 +39,7 @@ from neurofield.server.routers import (
     maps,
     plan,
     sessions,
+    trace,
 )
 from neurofield.server.security import OriginGuard
 from neurofield.server.sessions import SessionManager
@@ -232,7 +233,7 @@ def create_app(
     )
     app.state.settings = settings
     errors.install(app)
-    for module in (health, plan, sessions, maps, map_files, experiments, arm, mapf, car):
+    for module in (health, plan, trace, sessions, maps, map_files, experiments, arm, mapf, car):
         app.include_router(module.router)
 
     static_dir = settings.static_dir
@@ -248,6 +249,13 @@ def create_app(
     @app.get("/arm", include_in_schema=False)
     def arm_page():
         page = static_dir / "arm.html"
+        if not page.is_file():
+            return JSONResponse({"detail": f"page: {page} is missing"}, status_code=404)
+        return FileResponse(page)
+
+    @app.get("/compare", include_in_schema=False)
+    def compare_page():
+        page = static_dir / "compare.html"
         if not page.is_file():
             return JSONResponse({"detail": f"page: {page} is missing"}, status_code=404)
         return FileResponse(page)

@@ -126,6 +126,12 @@ class Settings(BaseSettings):
     mapf_max_seconds: float = Field(
         10.0, gt=0, description="the longest time_limit of one POST /api/mapf [s] (its default)"
     )
+    max_trace_cells: int = Field(
+        262_144,
+        ge=1,
+        description="cells of one POST /api/plan/trace grid (512 x 512: its answer lists "
+        "a few numbers per cell, ~10 MB there); more is a 413",
+    )
     max_plan_work: int = Field(
         2**30,
         ge=1,

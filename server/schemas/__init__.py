@@ -1,7 +1,7 @@
 """Every request and response body of the REST API (pydantic models), one module a
 resource as in ``routers/``: ``common`` (cells, goals, grids, metrics, noise, cost layers,
 parameters), ``plan``, ``sessions``, ``arm``, ``maps``, ``health`` (health and config) and
-``experiments`` and ``mapf``. Every name is importable from here.
+``experiments``, ``mapf`` and ``trace``. Every name is importable from here.
 
 Grids travel as ``{"rows": ["..#.", ...]}``: one string per row, ``.`` free, ``#`` or ``@``
 obstacle, all rows equally long. Cells travel as ``[row, col]`` with (0, 0) top-left.
@@ -113,6 +113,13 @@ from neurofield.server.schemas.sessions import (
     SessionSummary,
     StepRequest,
 )
+from neurofield.server.schemas.trace import (
+    Algorithm,
+    SearchTraceOut,
+    TraceRequest,
+    TraceResponse,
+    WaveTraceOut,
+)
 
 __all__ = [
     "ARM_EXAMPLE",
@@ -122,6 +129,7 @@ __all__ = [
     "MAX_META_DEPTH",
     "MAX_STARTS",
     "ROW_PATTERN",
+    "Algorithm",
     "Angles",
     "ArmFields",
     "ArmOut",
@@ -189,6 +197,7 @@ __all__ = [
     "RobotOut",
     "RobotRequest",
     "RunRequest",
+    "SearchTraceOut",
     "Selection",
     "SessionCreate",
     "SessionOut",
@@ -196,5 +205,8 @@ __all__ = [
     "SessionPatch",
     "SessionSummary",
     "StepRequest",
+    "TraceRequest",
+    "TraceResponse",
+    "WaveTraceOut",
     "json_depth",
 ]
