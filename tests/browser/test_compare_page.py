@@ -29,10 +29,12 @@ def state(page) -> dict:
     return page.evaluate("window.neurofieldCompare.state()")
 
 
+def xy(page, cell, pane="field"):
+    return page.evaluate("(a) => window.neurofieldCompare.clientXY(...a)", [pane, *cell])
+
+
 def click_cell(page, cell, pane="field"):
-    page.mouse.click(
-        *page.evaluate("(a) => window.neurofieldCompare.clientXY(...a)", [pane, *cell])
-    )
+    page.mouse.click(*xy(page, cell, pane))
 
 
 def plan(page) -> dict:
@@ -92,11 +94,9 @@ def test_the_slider_shows_the_endpoints_counts_at_every_position(
     page.wait_for_function(f"window.neurofieldCompare.state().height === {SIZE}")
     # a wall down column 8 with gaps at rows 0 and 15, painted by one drag
     page.click("#tool-walls")
-    a = page.evaluate("(a) => window.neurofieldCompare.clientXY(...a)", ["search", 1, WALL_COL])
-    b = page.evaluate("(a) => window.neurofieldCompare.clientXY(...a)", ["search", 14, WALL_COL])
-    page.mouse.move(*a)
+    page.mouse.move(*xy(page, (1, WALL_COL), "search"))
     page.mouse.down()
-    page.mouse.move(*b, steps=30)
+    page.mouse.move(*xy(page, (14, WALL_COL), "search"), steps=30)
     page.mouse.up()
     rows = [
         "".join("#" if c == WALL_COL and 1 <= r <= 14 else "." for c in range(SIZE))
