@@ -75,6 +75,7 @@ nav:
       - A planar arm: arm.md
       - Maps and the command line: maps.md
       - The page: page.md
+      - "Compare: the field beside A*": compare.md
       - The 3-D scene: scene.md
       - The demo without an install: demo.md
   - REST and websocket: rest.md

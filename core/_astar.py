@@ -383,12 +383,12 @@ def astar_search(
     Returns ``(path of padded indices start..goal, g along it)``; both empty when no goal
     is reachable.
 
-    The expansion trace, off when ``trace_closed`` is empty (the default path: one test
-    per expansion): ``trace_closed[p]`` becomes the number of cells closed before ``p``
-    (its place in the closing order) and ``trace_open[q]`` the number closed when ``q``
-    first entered the open set (padded size, int64, -1 beforehand; the caller sets the
-    start's); ``trace_count[0]`` counts the cells closed.  The search itself is the same
-    with or without it (``core._trace`` tests path and cost equal).
+    The expansion trace, off when ``trace_closed`` is empty (the default path: a test per
+    expansion and per cell opened): ``trace_closed[p]`` becomes the number of cells
+    closed before ``p`` (its place in the closing order) and ``trace_open[q]`` the number
+    closed when ``q`` first entered the open set (padded size, int64, -1 beforehand; the
+    caller sets the start's); ``trace_count[0]`` counts the cells closed.  The search is
+    the same with or without it (tests/core/test_trace.py: the same path and cost).
     """
     gaps = np.empty(pshape.size, dtype=np.int64)
     cap = 4096
