@@ -28,7 +28,7 @@ export function describeDetail(detail) {
   return String(detail);
 }
 
-async function request(method, path, { json, form, query } = {}) {
+export async function request(method, path, { json, form, query } = {}) {
   let url = path;
   if (query) {
     const q = new URLSearchParams();

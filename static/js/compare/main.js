@@ -6,6 +6,7 @@
 import { api } from "./api.js";
 import { fieldFrame, searchFrame, share } from "./frames.js";
 import { CompareView, FIELD_PALETTE, SEARCH_PALETTE } from "./view.js";
+import { addLibraryMaps } from "../common/library.js";
 
 const $ = (id) => document.getElementById(id);
 const map = { height: 0, width: 0, free: new Uint8Array(0), name: null, start: null, goal: null };
@@ -198,20 +199,8 @@ async function chooseMap(value) {
   }
 }
 
-async function listLibrary() {
-  try {
-    const maps = await api.listMaps();
-    const select = $("map-select");
-    for (const m of maps) {
-      if (m.shape.length !== 2) continue; // the compare view draws 2-D maps
-      const option = document.createElement("option");
-      option.value = `map:${m.name}`;
-      option.textContent = `${m.name} (${m.height} × ${m.width})`;
-      select.append(option);
-    }
-  } catch (err) {
-    say(`the library is not available: ${err.message}`, "error");
-  }
+function listLibrary() {
+  return addLibraryMaps($("map-select"), say);
 }
 
 function body() {

@@ -2,6 +2,8 @@
 // start and goal markers and, at the end, the path. Both panes are one CompareView each;
 // a click or drag reports the cell to main.js, which edits the shared map.
 
+import { CellCanvas } from "../common/cellcanvas.js";
+
 const FREE = [34, 41, 56];
 const WALL = [120, 128, 146];
 const MAX_SIDE = 440;
@@ -9,20 +11,11 @@ const MAX_SIDE = 440;
 export const FIELD_PALETTE = [null, [60, 110, 170], [255, 190, 60]]; // none, fired, active
 export const SEARCH_PALETTE = [null, [80, 200, 120], [70, 120, 200], [255, 90, 70]]; // none, open, closed, current
 
-export class CompareView {
+export class CompareView extends CellCanvas {
   constructor(canvas, palette, { onCell }) {
-    this.canvas = canvas;
-    this.ctx = canvas.getContext("2d");
+    super(canvas, { onCell });
     this.palette = palette;
-    this.onCell = onCell;
-    this.height = 0;
-    this.width = 0;
-    this.cell = 1;
-    this.dragging = null;
     this.offscreen = document.createElement("canvas");
-    canvas.addEventListener("pointerdown", (e) => this.pointer(e, "down"));
-    canvas.addEventListener("pointermove", (e) => this.pointer(e, "move"));
-    window.addEventListener("pointerup", () => (this.dragging = null));
   }
 
   setSize(height, width) {
@@ -34,36 +27,6 @@ export class CompareView {
     this.offscreen.width = width;
     this.offscreen.height = height;
     this.image = this.offscreen.getContext("2d").createImageData(width, height);
-  }
-
-  pointer(event, kind) {
-    if (kind === "down") {
-      event.preventDefault();
-      this.dragging = { last: null };
-    }
-    if (!this.dragging) return;
-    const cell = this.cellAt(event.clientX, event.clientY);
-    if (cell == null) return;
-    const last = this.dragging.last;
-    if (last && last[0] === cell[0] && last[1] === cell[1]) return;
-    this.dragging.last = cell;
-    this.onCell(cell, kind);
-  }
-
-  cellAt(clientX, clientY) {
-    const box = this.canvas.getBoundingClientRect();
-    const x = ((clientX - box.left - this.canvas.clientLeft) / this.canvas.clientWidth) * this.canvas.width;
-    const y = ((clientY - box.top - this.canvas.clientTop) / this.canvas.clientHeight) * this.canvas.height;
-    const cell = [Math.floor(y / this.cell), Math.floor(x / this.cell)];
-    return cell[0] >= 0 && cell[1] >= 0 && cell[0] < this.height && cell[1] < this.width ? cell : null;
-  }
-
-  // The page (client) coordinates of a cell's centre.
-  clientXY(r, c) {
-    const box = this.canvas.getBoundingClientRect();
-    const sx = this.canvas.clientWidth / this.canvas.width;
-    const sy = this.canvas.clientHeight / this.canvas.height;
-    return [box.left + this.canvas.clientLeft + (c + 0.5) * this.cell * sx, box.top + this.canvas.clientTop + (r + 0.5) * this.cell * sy];
   }
 
   // free: Uint8Array (1 free); states: Uint8Array or null; path: [[r, c], ...] or null.

@@ -7,6 +7,7 @@ import { agentColour } from "./colours.js";
 import { FleetModel } from "./model.js";
 import { parseScen } from "./scen.js";
 import { FleetView } from "./view.js";
+import { addLibraryMaps } from "../common/library.js";
 
 const $ = (id) => document.getElementById(id);
 const model = new FleetModel();
@@ -135,20 +136,8 @@ async function chooseMap(value) {
   }
 }
 
-async function listLibrary() {
-  try {
-    const maps = await api.listMaps();
-    const select = $("map-select");
-    for (const m of maps) {
-      if (m.shape.length !== 2) continue; // MAPF is on 2-D grids
-      const option = document.createElement("option");
-      option.value = `map:${m.name}`;
-      option.textContent = `${m.name} (${m.height} × ${m.width})`;
-      select.append(option);
-    }
-  } catch (err) {
-    say(`the library is not available: ${err.message}`, "error");
-  }
+function listLibrary() {
+  return addLibraryMaps($("map-select"), say);
 }
 
 function intInput(id, lo, hi) {

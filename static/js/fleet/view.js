@@ -2,6 +2,7 @@
 // goal marker and disc in its own colour (colours.js), and the start waiting for its goal.
 // `drawn` keeps the agent positions ([row, col], fractional between ticks) of the last draw.
 
+import { CellCanvas } from "../common/cellcanvas.js";
 import { agentColour } from "./colours.js";
 
 const FREE = "rgb(34, 41, 56)";
@@ -9,52 +10,12 @@ const WALL = "rgb(120, 128, 146)";
 const GRID_LINE = "rgba(14, 17, 23, 0.55)";
 const MAX_SIDE = 640;
 
-export class FleetView {
+export class FleetView extends CellCanvas {
   constructor(canvas, { onCell }) {
-    this.canvas = canvas;
-    this.ctx = canvas.getContext("2d");
-    this.onCell = onCell;
-    this.cell = 1;
+    super(canvas, { onCell });
     this.drawn = [];
     this.background = null;
     this.showPaths = true;
-    this.dragging = null; // {button} while the mouse is down
-    canvas.addEventListener("pointerdown", (e) => this.pointer(e, "down"));
-    canvas.addEventListener("pointermove", (e) => this.pointer(e, "move"));
-    window.addEventListener("pointerup", () => (this.dragging = null));
-  }
-
-  pointer(event, kind) {
-    if (kind === "down") {
-      event.preventDefault();
-      this.dragging = { last: null };
-    }
-    if (!this.dragging) return;
-    const cell = this.cellAt(event.clientX, event.clientY);
-    if (cell == null) return;
-    const last = this.dragging.last;
-    if (last && last[0] === cell[0] && last[1] === cell[1]) return;
-    this.dragging.last = cell;
-    this.onCell(cell, kind);
-  }
-
-  cellAt(clientX, clientY) {
-    const box = this.canvas.getBoundingClientRect();
-    const x = ((clientX - box.left - this.canvas.clientLeft) / this.canvas.clientWidth) * this.canvas.width;
-    const y = ((clientY - box.top - this.canvas.clientTop) / this.canvas.clientHeight) * this.canvas.height;
-    const cell = [Math.floor(y / this.cell), Math.floor(x / this.cell)];
-    return cell[0] >= 0 && cell[1] >= 0 && cell[0] < this.height && cell[1] < this.width ? cell : null;
-  }
-
-  // The page (client) coordinates of a cell's centre.
-  clientXY(r, c) {
-    const box = this.canvas.getBoundingClientRect();
-    const sx = this.canvas.clientWidth / this.canvas.width;
-    const sy = this.canvas.clientHeight / this.canvas.height;
-    return [
-      box.left + this.canvas.clientLeft + (c + 0.5) * this.cell * sx,
-      box.top + this.canvas.clientTop + (r + 0.5) * this.cell * sy,
-    ];
   }
 
   // The canvas (pixel) coordinates of a cell's centre.
