@@ -111,8 +111,9 @@ def run_instances(args) -> None:
                 speed = f"{statistics.median(ratios):.1f}"
             else:
                 speed = f">{mp / mo:.0f}" if peer_t else "-"
+            peer_solved = "-" if args.no_peer else solved[1]
             print(
-                f"{name:<24} {count:>6} {solved[0]:>8}/{solved[1]:<8} {mo:>14.3f} {mp:>14.3f} "
+                f"{name:<24} {count:>6} {solved[0]:>8}/{peer_solved:<8} {mo:>14.3f} {mp:>14.3f} "
                 f"{go:>9} {gb:>15} {speed:>9}",
                 flush=True,
             )

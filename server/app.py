@@ -1,7 +1,8 @@
 """The app factory: routers, error handlers, static page and the lifespan's objects.
 
 ``create_app(settings)`` returns a FastAPI app whose lifespan puts on ``app.state``:
-``settings``, ``db`` (server.db.Database), ``library`` (MapLibrary), ``sessions``
+``settings``, ``db`` (server.db.Database), ``library`` (MapLibrary), ``scenarios``
+(server.scenarios.ScenarioLibrary: MAPF scenarios), ``sessions``
 (SessionManager), ``experiment_runs`` (experiments.ExperimentRuns), ``plan_pool`` (a
 thread per core but one for plans, server.offload.planned), ``big_plan_pool`` (one thread
 for plans over ``settings.big_plan_work``), ``heavy_limiter`` (one worker
@@ -38,9 +39,11 @@ from neurofield.server.routers import (
     mapf,
     maps,
     plan,
+    scenarios,
     sessions,
     trace,
 )
+from neurofield.server.scenarios import ScenarioLibrary
 from neurofield.server.security import OriginGuard
 from neurofield.server.sessions import SessionManager
 from neurofield.server.settings import Settings, get_settings
@@ -175,6 +178,7 @@ def create_app(
             max_step_ticks=settings.max_step_ticks,
         )
         app.state.db, app.state.library, app.state.sessions = db, library, manager
+        app.state.scenarios = ScenarioLibrary(db)
         manager.add_listener(memory.trim_after_deletes)
         app.state.experiment_runs = ExperimentRuns(
             db, settings.data_dir / "experiments", keep_finished=settings.keep_experiments
@@ -233,7 +237,19 @@ def create_app(
     )
     app.state.settings = settings
     errors.install(app)
-    for module in (health, plan, trace, sessions, maps, map_files, experiments, arm, mapf, car):
+    for module in (
+        health,
+        plan,
+        trace,
+        sessions,
+        maps,
+        map_files,
+        experiments,
+        arm,
+        mapf,
+        scenarios,
+        car,
+    ):
         app.include_router(module.router)
 
     static_dir = settings.static_dir

@@ -1,4 +1,5 @@
-"""Multi-agent path finding: a grid (or a library map) and agents in, paths out."""
+"""Multi-agent path finding: a grid (or a library map) and agents (or a stored scenario)
+in, paths out."""
 
 from __future__ import annotations
 
@@ -30,18 +31,39 @@ def _free(body: MapfRequest, settings, library):
     return free
 
 
-def _mapf_json(body: MapfRequest, settings, library) -> bytes:
+def _agents(body: MapfRequest, free, scenarios) -> tuple[list, list, str]:
+    """``(starts, goals, how core's starts[i] is named in an error)``: the request's agents
+    or the first ``agents_count`` of its stored scenario, checked to be for the map's size."""
+    if (body.agents is None) == (body.scenario is None):
+        raise ValueError("agents: give exactly one of `agents` and `scenario`")
+    if body.agents is not None:
+        if body.agents_count is not None:
+            raise ValueError("agents_count: only with `scenario` (agents lists them all)")
+        return [a.start for a in body.agents], [a.goal for a in body.agents], r"agents[\2].\1"
+    try:
+        info, inst = scenarios.instance(body.scenario, body.agents_count)
+    except KeyError:
+        raise NotFound(f"scenario: no scenario named {body.scenario!r}") from None
+    if (info["height"], info["width"]) != free.shape:
+        where = f"map {body.map!r}" if body.map is not None else "the grid"
+        raise ValueError(
+            f"scenario: {body.scenario!r} is for {info['map']}, a {info['height']} x "
+            f"{info['width']} map; {where} is {free.shape[0]} x {free.shape[1]}"
+        )
+    return inst.starts, inst.goals, rf"scenario {body.scenario!r} agent \2's \1"
+
+
+def _mapf_json(body: MapfRequest, settings, library, scenarios) -> bytes:
     limit = settings.mapf_max_seconds
     time_limit = limit if body.time_limit is None else body.time_limit
     if time_limit > limit:
         raise ValueError(f"time_limit: at most {limit:g} s on this server, got {time_limit:g}")
     free = _free(body, settings, library)
-    starts = [a.start for a in body.agents]
-    goals = [a.goal for a in body.agents]
+    starts, goals, named = _agents(body, free, scenarios)
     try:
         r = solve(free, starts, goals, time_limit=time_limit, solver=body.solver, seed=body.seed)
     except ValueError as exc:
-        raise ValueError(_CORE_NAME.sub(r"agents[\2].\1", str(exc))) from None
+        raise ValueError(_CORE_NAME.sub(named, str(exc))) from None
     return json_bytes(
         {
             "solved": r.solved,
@@ -72,7 +94,14 @@ async def mapf(request: Request, body: MapfRequest) -> Response:
     No plan within ``time_limit`` is not an error: ``solved`` is false and ``reason`` says
     why. Two agents on one start or goal, a cell off the map or on an obstacle, or a goal
     its agent cannot reach is a 422 naming ``agents[i]``.
+
+    Instead of ``agents``, ``scenario`` (a stored MovingAI scenario, ``PUT
+    /api/scenarios/{name}``) and ``agents_count`` take its first ``agents_count`` agents:
+    404 for an unknown scenario, 422 for a count above its agents or a scenario for a map
+    of another size.
     """
     app = request.app
-    data = await planned(request, _mapf_json, body, app.state.settings, app.state.library)
+    data = await planned(
+        request, _mapf_json, body, app.state.settings, app.state.library, app.state.scenarios
+    )
     return json_response(data)

@@ -78,6 +78,7 @@ from neurofield.server.schemas.mapf import (
     MapfRequest,
     MapfResponse,
     MapfSolver,
+    ScenarioInfo,
 )
 from neurofield.server.schemas.maps import (
     ImportedMap,
@@ -197,6 +198,7 @@ __all__ = [
     "RobotOut",
     "RobotRequest",
     "RunRequest",
+    "ScenarioInfo",
     "SearchTraceOut",
     "Selection",
     "SessionCreate",

@@ -1,4 +1,4 @@
-"""Request and response bodies of ``POST /api/mapf`` (pydantic only).
+"""Request and response bodies of ``POST /api/mapf`` and ``/api/scenarios`` (pydantic only).
 
 Cells travel as ``[row, col]`` with (0, 0) top-left; a path is a list of cells, one per
 tick, from the agent's start to its goal.
@@ -49,11 +49,24 @@ class MapfAgent(_Body):
 
 
 class MapfRequest(_Body):
-    """Agents with a start and a goal each on ``grid`` or the library map ``map``."""
+    """Agents with a start and a goal each (``agents``), or the first ``agents_count`` of a
+    stored scenario (``scenario``), on ``grid`` or the library map ``map``."""
 
     grid: MapfGrid | None = None
     map: str | None = Field(None, min_length=1, max_length=64, description="a library map")
-    agents: list[MapfAgent] = Field(min_length=1, max_length=MAX_AGENTS)
+    agents: list[MapfAgent] | None = Field(None, min_length=1, max_length=MAX_AGENTS)
+    scenario: str | None = Field(
+        None,
+        min_length=1,
+        max_length=64,
+        description="a stored scenario (PUT /api/scenarios/{name}) instead of agents",
+    )
+    agents_count: int | None = Field(
+        None,
+        ge=1,
+        le=MAX_AGENTS,
+        description="with scenario: its first agents_count agents (default: all of them)",
+    )
     solver: MapfSolver = Field(
         "lacam",
         description="lacam: complete, the first plan; lacam*: improves it until time_limit "
@@ -96,3 +109,14 @@ class MapfResponse(BaseModel):
     optimal: bool
     nodes: int
     reason: str | None = None
+
+
+class ScenarioInfo(BaseModel):
+    """A stored MovingAI scenario: the map file and size its lines name, and its agents."""
+
+    name: str
+    map: str = Field(description="the map file its lines name, e.g. random-32-32-20.map")
+    height: int
+    width: int
+    agents: int = Field(description="its lines: a k-agent instance is the first k")
+    updated: float = Field(description="unix time of the last save [s]")
