@@ -18,8 +18,9 @@ Server -> client
     client gets a full STA1/STA3 frame (always the first one);
     JSON text events (dicts built by the functions below): ``status``, ``reset``,
     ``edit`` (a paint or goal move the running field follows), ``robot``, ``movers``,
-    ``reached``, ``path``, ``error``, and ``closed`` (the session is gone: its last event,
-    after an ``error`` for older clients).
+    ``fleet`` (a fleet set, replanned, dropped or cleared: the whole fleet; a tick's step:
+    its agents' cells), ``reached``, ``path``, ``error``, and ``closed`` (the session is
+    gone: its last event, after an ``error`` for older clients).
 Client -> server
     JSON commands: ``{"type": "play", "fps": 1..120}``, ``{"type": "pause"}``,
     ``{"type": "step", "ticks": n}`` (ticks optional, default 1), ``{"type": "reset"}``.
@@ -256,6 +257,25 @@ def robot_event(cell, state: str, step: int, **extra) -> dict:
 def movers_event(movers: list[dict], tick: int) -> dict:
     """The session's moving obstacles after a move (``cells``: two corners, ``velocity``)."""
     return {"type": "movers", "movers": movers, "tick": int(tick)}
+
+
+def fleet_event(reason: str, fleet: dict | None, tick: int) -> dict:
+    """The session's whole fleet (plans included; null when it is gone) after it was set,
+    replanned, cleared or dropped (``reason``: set, replan, cleared, dropped: why)."""
+    return {"type": "fleet", "reason": reason, "fleet": fleet, "tick": int(tick)}
+
+
+def fleet_step_event(cells: list, step: int, state: str, steps: int, tick: int) -> dict:
+    """The fleet's agents after one tick's step along their plans (``reason`` step)."""
+    return {
+        "type": "fleet",
+        "reason": "step",
+        "cells": cells,
+        "step": int(step),
+        "steps": int(steps),
+        "state": state,
+        "tick": int(tick),
+    }
 
 
 def reached_event(tick: int) -> dict:

@@ -18,6 +18,7 @@ from neurofield.server.errors import Conflict, NotFound, error_responses
 from neurofield.server.offload import heavy, json_bytes, json_response, until_done_or_gone
 from neurofield.server.schemas import (
     DemoRequest,
+    FleetPut,
     InflateRequest,
     LtaOut,
     LtaPacked,
@@ -35,7 +36,7 @@ from neurofield.server.schemas import (
     SessionSummary,
     StepRequest,
 )
-from neurofield.server.sessions import Session
+from neurofield.server.sessions import FLEET_TIME_LIMIT, Session
 from neurofield.server.viewers import Viewer
 from neurofield.server.wire import lta_base64_chunks, lta_json_chunks
 from starlette.concurrency import run_in_threadpool
@@ -325,6 +326,35 @@ def clear_movers(session_id: str, sessions: SessionsDep) -> dict:
     """Remove every moving obstacle."""
     session = sessions.get(session_id)
     session.clear_movers()
+    return session.summary(rows=False)
+
+
+@router.put("/{session_id}/fleet", response_model=SessionSummary, responses=E404_422)
+def put_fleet(
+    session_id: str, body: FleetPut, sessions: SessionsDep, settings: SettingsDep
+) -> dict:
+    """Put a fleet on a 2-D session (replacing one there): agents with a start and a goal
+    each, planned together by ``core.mapf`` (as ``POST /api/mapf``) on the session's grid.
+    While the session plays, every tick moves every agent one step along its plan; an edit
+    of the map (a paint, a new grid) replans the fleet from where its agents stand. Viewers
+    get ``fleet`` events. A cell off the map or on an obstacle, two agents on one cell or a
+    goal its agent cannot reach is a 422 naming ``agents[i]``; no plan within
+    ``time_limit`` is not an error (the fleet is ``blocked``, its ``reason`` says why)."""
+    limit = settings.mapf_max_seconds
+    time_limit = min(FLEET_TIME_LIMIT, limit) if body.time_limit is None else body.time_limit
+    if time_limit > limit:
+        raise ValueError(f"time_limit: at most {limit:g} s on this server, got {time_limit:g}")
+    session = sessions.get(session_id)
+    agents = [(a.start, a.goal) for a in body.agents]
+    session.set_fleet(agents, solver=body.solver, time_limit=time_limit, seed=body.seed)
+    return session.summary(rows=False)
+
+
+@router.delete("/{session_id}/fleet", response_model=SessionSummary, responses=E404)
+def clear_fleet(session_id: str, sessions: SessionsDep) -> dict:
+    """Remove the session's fleet (viewers get a ``fleet`` event with ``fleet`` null)."""
+    session = sessions.get(session_id)
+    session.clear_fleet()
     return session.summary(rows=False)
 
 

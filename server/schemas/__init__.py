@@ -64,6 +64,7 @@ from neurofield.server.schemas.experiments import (
     FigureName,
     Progress,
 )
+from neurofield.server.schemas.fleet import FleetAgentOut, FleetOut, FleetPut
 from neurofield.server.schemas.health import (
     Config,
     Health,
@@ -151,6 +152,9 @@ __all__ = [
     "ExperimentStart",
     "FigureName",
     "Finite",
+    "FleetAgentOut",
+    "FleetOut",
+    "FleetPut",
     "Goal",
     "Grid",
     "Health",

@@ -23,6 +23,7 @@ from neurofield.server.schemas.common import (
     _Body,
     whole,
 )
+from neurofield.server.schemas.fleet import FleetOut
 from neurofield.server.schemas.health import InhibitionBound
 from pydantic import BaseModel, ConfigDict, Field, PrivateAttr
 
@@ -298,6 +299,7 @@ class SessionSummary(BaseModel):
     )
     robot: RobotOut | None = Field(None, description="the session's robot")
     movers: list[MoverOut] = Field(default_factory=list, description="moving obstacles")
+    fleet: FleetOut | None = Field(None, description="the session's fleet (PUT .../fleet)")
     inhibition_bound: InhibitionBound | None = Field(
         None, description="the period-2 bound on A for this session's ndim and disturbance"
     )

@@ -9,6 +9,8 @@ session's edits through events (``_events.Hub``) rather than reading each other'
 - ``_running.RunningField``: the field, what readers see of it, steps and runs in chunks;
 - ``_robot.Robot`` and ``_movers.Movers``: the robot that walks the field and the moving
   obstacles it keeps out of the way of;
+- ``_fleet.Fleet``: many agents walking at once on ``core.mapf`` plans, replanned together
+  when the map is edited;
 - ``_planning.Planner``: ``core.plan`` on the session's world;
 - ``_ticker.Player`` and ``_ticker.Ticker``: whether a session plays, and the thread that
   plays it (the event loop never ticks);
@@ -20,6 +22,8 @@ session's edits through events (``_events.Hub``) rather than reading each other'
 """
 
 from neurofield.server.sessions._arm import ARM_LINKS, ArmSession, ArmState, arm_state
+from neurofield.server.sessions._fleet import DEFAULT_TIME_LIMIT as FLEET_TIME_LIMIT
+from neurofield.server.sessions._fleet import MAX_FLEET_AGENTS
 from neurofield.server.sessions._manager import DEFAULT_MAX_STEP_TICKS, SessionManager
 from neurofield.server.sessions._running import Snapshot
 from neurofield.server.sessions._session import Session
@@ -28,6 +32,8 @@ from neurofield.server.sessions._world import World
 __all__ = [
     "ARM_LINKS",
     "DEFAULT_MAX_STEP_TICKS",
+    "FLEET_TIME_LIMIT",
+    "MAX_FLEET_AGENTS",
     "ArmSession",
     "ArmState",
     "Session",

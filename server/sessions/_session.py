@@ -4,14 +4,16 @@
   immutable value the session swaps whole; ``_world``'s functions check a change;
 - the running field (``_running.RunningField``): the ``core.NeuralField``, what readers see
   of it, and its steps and runs;
-- the robot (``_robot.Robot``), the movers (``_movers.Movers``), the planner
+- the robot (``_robot.Robot``), the movers (``_movers.Movers``), the fleet
+  (``_fleet.Fleet``: many agents on ``core.mapf`` plans), the planner
   (``_planning.Planner``) and the player (``_ticker.Player``: playing, fps, the ticker).
 
 A new world is published as an ``Edited`` event (``_events.Hub``): the robot, the movers
 and the planner react to it (a robot whose cell is gone is dropped, movers off a grid of
 another shape too, the last plan is forgotten); then the running field follows it in
 place (an ``edit`` event to the listeners, the tick goes on) or restarts (``reset``). A
-tick of the ticker steps the field, moves the movers and walks the robot, in that order.
+tick of the ticker steps the field, moves the movers, walks the robot and (while it
+plays) the fleet, in that order; the fleet replans on an edit of the free cells.
 
 Readers never wait behind the field: the world and a snapshot of the field (tick, active
 count, ...) are immutable values swapped under ``lock``, and :meth:`Session.summary` reads
@@ -29,6 +31,7 @@ import numpy as np
 from neurofield.server import planning, wire
 from neurofield.server.errors import NotFound
 from neurofield.server.sessions._events import Edited, Hub, Listener, Listeners, TurnLock
+from neurofield.server.sessions._fleet import Fleet
 from neurofield.server.sessions._movers import Movers
 from neurofield.server.sessions._planning import Planner, compared, exact_cost
 from neurofield.server.sessions._robot import Robot
@@ -64,8 +67,9 @@ class Session:
         self.movers = Movers()
         self.robot = Robot(self.movers, self._listeners.emit)
         self._planner = Planner()
+        self.fleet = Fleet(self._listeners.emit)
         self._hub = Hub()
-        for part in (self.robot, self.movers, self._planner):
+        for part in (self.robot, self.movers, self._planner, self.fleet):
             self._hub.subscribe(part.on_edit)
         field = RunningField.build(world, world.free)
         self._running = RunningField(
@@ -208,6 +212,8 @@ class Session:
             self.check_open()
             robot = self.robot.cell
             new, arr = painted(self._world, cells, obstacle=obstacle, cost=cost, robot=robot)
+            if obstacle and cost is None:
+                self._keep_fleet_free(arr)
             what = {"obstacle": bool(obstacle)} if cost is None else {"cost": float(cost)}
             self._change("paint", new, follow=True, cells=arr, **what)
 
@@ -288,6 +294,8 @@ class Session:
                 if moved:
                     self._movers_moved()
                 self.robot.tick(world, running.field, self.fps)
+                if self.playing:
+                    self.fleet.tick(running.tick)
                 self._running.publish(self._world, frame=True)
             except Exception as exc:  # never let the thread die silently
                 log.exception("session %s: tick failed", self.id)
@@ -326,6 +334,38 @@ class Session:
         """The field runs on the grid less the movers now; the listeners hear of it."""
         self._running.follow_free(self._world, self.movers.field_free(self._world))
         self.emit(wire.movers_event(self.movers.json(), self._running.tick))
+
+    # -- the fleet -------------------------------------------------------------------
+    def _keep_fleet_free(self, cells: np.ndarray) -> None:
+        """A wall may not be painted on a fleet agent's cell or goal (``ValueError``)."""
+        for name, cell in self.fleet.cells():
+            if (cells == np.asarray(cell)).all(axis=1).any():
+                raise ValueError(
+                    f"cells: [{', '.join(map(str, cell))}] is {name}; drop the fleet "
+                    "before painting an obstacle there"
+                )
+
+    def set_fleet(self, agents, *, solver: str, time_limit: float, seed: int = 0) -> None:
+        """Put a fleet on the session (``_fleet.Fleet.set``: ``agents`` are ``(start,
+        goal)`` pairs, planned together by ``core.mapf``); it walks a step a tick while the
+        session plays and replans when the map is edited."""
+        with self.lock:
+            self.check_open()
+            self.fleet.set(
+                agents,
+                world=self._world,
+                solver=solver,
+                time_limit=time_limit,
+                seed=seed,
+                tick=self._running.tick,
+            )
+            self.touch()
+
+    def clear_fleet(self) -> None:
+        with self.lock:
+            self.check_open()
+            self.fleet.clear(self._running.tick)
+            self.touch()
 
     # -- planning --------------------------------------------------------------------
     def plan(self):

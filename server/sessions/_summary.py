@@ -34,6 +34,7 @@ def summary_json(session, *, rows: bool, grid_form: str | None, later: list | No
         "settled": session.settled,
         "robot": session.robot.json(),
         "movers": session.movers.json(),
+        "fleet": session.fleet.json(),
         "inhibition_bound": planning.inhibition_bound_json(
             len(shape), float(world.params["disturbance"])
         ),
