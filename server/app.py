@@ -56,7 +56,7 @@ Path planning with M. Lemmon's oscillatory neural fields (NIPS 1991).
 
 Grids travel as `{"rows": ["..#.", ...]}` (`.` free, `#` or `@` obstacle); cells as
 `[row, col]` with (0, 0) top-left. Errors are `{"detail": "<field>: <problem>"}`
-(422 invalid input, 404 unknown session or map, 408 a body too slow, 409 a conflict (a
+(422 invalid input, 404 unknown session, map or scenario, 408 a body too slow, 409 a conflict (a
 built-in map, an existing map without `overwrite=true`, a run stopped by a reset), 413 too
 large, 429 limit reached; 400/403 a Host or Origin this server does not serve).
 

@@ -267,7 +267,8 @@ class Session:
         """Tick ``fps`` times a second (1..120) on the session's ticker thread."""
         with self.lock:
             self.check_open()
-            self._running.require()
+            if self.fleet.state is None:  # a fleet walks without a goal (and a field)
+                self._running.require()
             self.player.play(fps)
             self.emit(self.status())
 
@@ -282,6 +283,9 @@ class Session:
         move (the field follows them), the robot walks; then the frame."""
         with self.lock:
             running = self._running
+            if running.field is None and self.playing and self.fleet.walking and not self.closed:
+                self.fleet.tick(running.tick)  # no goal, no field: the fleet walks alone
+                return
             if not (self.playing or self.robot.walking) or self.closed or running.field is None:
                 self.player.stop()
                 return

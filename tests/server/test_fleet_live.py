@@ -192,3 +192,20 @@ def test_bad_fleets_name_what_is_wrong(live_server, pairs, extra, detail):
 def test_a_fleet_needs_a_session(live_server):
     status, out = put_fleet(live_server, "no-such-session", [((0, 0), (0, 1))])
     assert status == 404, out
+
+
+def test_a_fleet_walks_a_session_without_a_goal(live_server):
+    status, s = http("POST", f"{live_server.url}/api/sessions", {"grid": {"rows": ["." * 6] * 3}})
+    assert status == 201 and s["goal"] is None, s
+    sid = s["id"]
+    status, out = call(live_server, "POST", sid, "/play", {"fps": 30})
+    assert status == 422 and out["detail"].startswith("goal: the session has no goal"), out
+    pairs = [((0, 0), (2, 5)), ((2, 5), (0, 0)), ((1, 0), (1, 5))]
+    status, s = put_fleet(live_server, sid, pairs)
+    assert status == 200, s
+    with connect(f"{live_server.ws_url}/api/sessions/{sid}/stream") as ws:
+        assert call(live_server, "POST", sid, "/play", {"fps": 60})[0] == 200
+        events = fleet_events(ws, lambda e: e.get("state") == "reached")
+    steps = walked_the_plan(events, s["fleet"]["paths"])
+    assert steps[-1]["cells"] == [list(g) for _, g in pairs]
+    assert steps[-1]["step"] == s["fleet"]["makespan"]
