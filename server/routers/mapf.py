@@ -10,7 +10,7 @@ from neurofield.core.mapf import solve
 from neurofield.server.deps import grid_to_free
 from neurofield.server.errors import NotFound, error_responses
 from neurofield.server.offload import json_bytes, json_response, planned
-from neurofield.server.schemas import MapfRequest, MapfResponse
+from neurofield.server.schemas import MAX_AGENTS, MapfRequest, MapfResponse
 
 router = APIRouter(prefix="/api", tags=["mapf"])
 # core names agent i's cells starts[i] / goals[i]; the request calls them agents[i].start
@@ -44,6 +44,11 @@ def _agents(body: MapfRequest, free, scenarios) -> tuple[list, list, str]:
         info, inst = scenarios.instance(body.scenario, body.agents_count)
     except KeyError:
         raise NotFound(f"scenario: no scenario named {body.scenario!r}") from None
+    if len(inst.starts) > MAX_AGENTS:
+        raise ValueError(
+            f"agents_count: scenario {body.scenario!r} has {len(inst.starts)} agents, at most "
+            f"{MAX_AGENTS} plan in one request; give agents_count"
+        )
     if (info["height"], info["width"]) != free.shape:
         where = f"map {body.map!r}" if body.map is not None else "the grid"
         raise ValueError(

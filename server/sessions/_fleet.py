@@ -65,6 +65,7 @@ class FleetState:
     lower_bound: int = 0
     plan_time: float = 0.0
     reason: str | None = None
+    paths_json: list = dataclasses.field(default_factory=list)  # ``paths`` as JSON lists
 
     @property
     def state(self) -> str:
@@ -91,7 +92,7 @@ class FleetState:
             "lower_bound": self.lower_bound,
             "plan_time": self.plan_time,
             "reason": self.reason,
-            "paths": [[list(c) for c in p] for p in self.paths],
+            "paths": self.paths_json,
         }
 
 
@@ -99,12 +100,26 @@ class Fleet:
     """The session's fleet (None until set). Every method runs with the session's lock."""
 
     def __init__(self, emit) -> None:
-        self.state: FleetState | None = None
+        self._state: FleetState | None = None
+        self._json: dict | None = None  # the fleet's JSON, a new dict after every change
         self._emit = emit  # the session's listeners
         self._tick = 0  # the field's tick, for the events
 
+    @property
+    def state(self) -> FleetState | None:
+        return self._state
+
+    @state.setter
+    def state(self, state: FleetState | None) -> None:
+        self._state = state
+        self._changed()
+
+    def _changed(self) -> None:
+        """Readers (the session's summary, without the lock) see whole values only."""
+        self._json = None if self._state is None else self._state.json()
+
     def json(self) -> dict | None:
-        return None if self.state is None else self.state.json()
+        return self._json
 
     @property
     def walking(self) -> bool:
@@ -159,6 +174,7 @@ class Fleet:
         state.paths = [list(p) for p in r.paths] if r.solved else []
         state.sum_of_costs, state.makespan = r.sum_of_costs, r.makespan
         state.lower_bound, state.plan_time = r.lower_bound, r.time
+        state.paths_json = [[list(c) for c in p] for p in state.paths]
         state.step = 0
 
     def on_edit(self, event) -> None:
@@ -184,10 +200,12 @@ class Fleet:
         try:
             self._plan(state, new, names=_replan_name)
         except ValueError as exc:  # e.g. a goal walled off: the agents stand, blocked
-            state.solved, state.paths, state.reason = False, [], str(exc)
+            state.solved, state.paths, state.paths_json = False, [], []
+            state.reason = str(exc)
             state.sum_of_costs = state.makespan = None
             state.step = 0
         state.replans += 1
+        self._changed()
         self._event("replan")
 
     def tick(self, tick: int) -> None:
@@ -199,6 +217,7 @@ class Fleet:
         state.step += 1
         state.steps += 1
         state.cells = [p[min(state.step, len(p) - 1)] for p in state.paths]
+        self._changed()
         self._emit(
             wire.fleet_step_event(
                 [list(c) for c in state.cells], state.step, state.state, state.steps, tick

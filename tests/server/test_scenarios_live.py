@@ -193,3 +193,24 @@ def test_scenarios_survive_a_restart(server_factory, tmp_path):
     body = {"grid": {"rows": rows(free)}, "scenario": "s", "agents_count": 20}
     status, out = call(again, "POST", "/api/mapf", body)
     assert status == 200 and out["solved"], out
+
+
+def test_a_scenario_over_the_request_limit_needs_a_count(live_server):
+    from neurofield.server.schemas import MAX_AGENTS
+
+    side = 70  # 4,900 cells: room for MAX_AGENTS + 1 distinct starts and goals
+    cells = [(r, c) for r in range(side) for c in range(side)][: MAX_AGENTS + 1]
+    lines = [f"0\tempty.map\t{side}\t{side}\t{c}\t{r}\t{side - 1 - c}\t{r}\t1" for r, c in cells]
+    text = "version 1\n" + "\n".join(lines) + "\n"
+    status, info = call(live_server, "PUT", "/api/scenarios/big", raw=text.encode())
+    assert status == 200 and info["agents"] == MAX_AGENTS + 1, info
+    body = {"grid": {"rows": ["." * side] * side}, "scenario": "big"}
+    status, out = call(live_server, "POST", "/api/mapf", body)
+    assert status == 422, out
+    assert out["detail"] == (
+        f"agents_count: scenario 'big' has {MAX_AGENTS + 1} agents, at most {MAX_AGENTS} plan "
+        "in one request; give agents_count"
+    )
+    status, out = call(live_server, "POST", "/api/mapf", {**body, "agents_count": 3})
+    assert status == 200 and out["solved"] and len(out["paths"]) == 3, out
+    assert call(live_server, "DELETE", "/api/scenarios/big")[0] == 204
