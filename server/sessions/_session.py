@@ -197,7 +197,7 @@ class Session:
         if field is UNSET:
             field = RunningField.build(world, self.movers.field_free(world))
         self._running.restart(field)
-        if field is None and self.playing:
+        if field is None and self.playing and self.fleet.state is None:  # a fleet walks on
             self.player.stop()
         self.touch()
         self.emit(wire.reset_event(reason, self.summary(rows=False), **extra))

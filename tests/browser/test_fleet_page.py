@@ -296,3 +296,79 @@ def test_a_scenario_file_gives_its_first_n_agents_on_its_movingai_map(browser, l
     validate(free, inst.starts, inst.goals, direct["paths"])
     assert page.text_content("#fig-soc") == str(direct["sum_of_costs"])
     assert page.errors == []
+
+
+def test_run_live_walks_the_fleet_on_a_session_and_a_painted_wall_replans_it(browser, live_server):
+    page = open_fleet_page(browser, live_server)
+    page.select_option("#map-select", f"blank:{SIZE}x{SIZE}")
+    page.wait_for_function(f"window.neurofieldFleet.state().height === {SIZE}")
+    page.click("#tool-walls")
+    page.mouse.move(*xy(page, (WALL_ROW, 0)))
+    page.mouse.down()
+    page.mouse.move(*xy(page, (WALL_ROW, SIZE - 1)), steps=40)
+    page.mouse.up()
+    click_cell(page, (WALL_ROW, GAP))
+    page.click("#tool-agents")
+    for start, goal in AGENTS:
+        click_cell(page, start)
+        page.wait_for_function(
+            f"window.neurofieldFleet.state().pending?.join() === '{start[0]},{start[1]}'"
+        )
+        click_cell(page, goal)
+    page.eval_on_selector("#speed", "(el) => { el.value = '3'; }")  # 3 ticks a second
+    page.click("#btn-live")
+    page.wait_for_function("document.body.dataset.live === 'walking'", timeout=SOLVE_MS)
+    live = state(page)["live"]
+    sid = live["id"]
+    session = httpx.get(f"{live_server.url}/api/sessions/{sid}", timeout=30).json()
+    free = expected_free()
+    assert session["grid"]["rows"] == ["".join("." if v else "#" for v in row) for row in free]
+    assert session["fleet"]["agents"][0]["start"] == list(AGENTS[0][0])
+    validate(free, [a for a, _ in AGENTS], [b for _, b in AGENTS], live["paths"])
+    # a wall on an agent's goal is the server's 422 in words, and the cell stays free
+    page.click("#tool-walls")
+    goal = AGENTS[0][1]
+    click_cell(page, goal)
+    page.wait_for_function(
+        "document.getElementById('message').textContent.includes(\"fleet agent 0's goal\")"
+    )
+    assert page.text_content("#message") == (
+        f"cells: [{goal[0]}, {goal[1]}] is fleet agent 0's goal; drop the fleet before "
+        "painting an obstacle there"
+    )
+    page.wait_for_function(f"window.neurofieldFleet.state().rows[{goal[0]}][{goal[1]}] === '.'")
+    # a wall off every agent's way: the session replans the fleet from where it stands
+    used = {tuple(c) for p in live["paths"] for c in p}
+    wall = next(
+        (r, c) for r in range(SIZE) for c in range(SIZE) if free[r, c] and (r, c) not in used
+    )
+    click_cell(page, wall)
+    page.wait_for_function("document.body.dataset.liveReplans === '1'", timeout=60_000)
+    page.wait_for_function("document.body.dataset.live === 'reached'", timeout=120_000)
+    s = state(page)
+    goals = [list(b) for _, b in AGENTS]
+    assert s["live"]["replans"] == 1 and s["live"]["cells"] == goals
+    assert s["drawn"] == goals
+    session = httpx.get(f"{live_server.url}/api/sessions/{sid}", timeout=30).json()
+    assert session["grid"]["rows"][wall[0]][wall[1]] == "#"
+    fleet = session["fleet"]
+    assert fleet["state"] == "reached" and fleet["replans"] == 1 and fleet["cells"] == goals
+    free[wall] = False
+    validate(
+        free,
+        [tuple(c) for c in (p[0] for p in fleet["paths"])],
+        [b for _, b in AGENTS],
+        fleet["paths"],
+    )
+    assert page.text_content("#live-status").startswith("live: reached")
+    # Stop live deletes the session
+    page.click("#btn-live")
+    page.wait_for_function("document.body.dataset.live === 'off'")
+    status = 200
+    for _ in range(100):
+        status = httpx.get(f"{live_server.url}/api/sessions/{sid}", timeout=30).status_code
+        if status == 404:
+            break
+        page.wait_for_timeout(100)
+    assert status == 404
+    assert page.errors == []

@@ -195,7 +195,7 @@ def test_a_fleet_needs_a_session(live_server):
 
 
 def test_a_fleet_walks_a_session_without_a_goal(live_server):
-    status, s = http("POST", f"{live_server.url}/api/sessions", {"grid": {"rows": ["." * 6] * 3}})
+    status, s = http("POST", f"{live_server.url}/api/sessions", {"grid": {"rows": ["." * 6] * 5}})
     assert status == 201 and s["goal"] is None, s
     sid = s["id"]
     status, out = call(live_server, "POST", sid, "/play", {"fps": 30})
@@ -204,8 +204,16 @@ def test_a_fleet_walks_a_session_without_a_goal(live_server):
     status, s = put_fleet(live_server, sid, pairs)
     assert status == 200, s
     with connect(f"{live_server.ws_url}/api/sessions/{sid}/stream") as ws:
-        assert call(live_server, "POST", sid, "/play", {"fps": 60})[0] == 200
+        assert call(live_server, "POST", sid, "/play", {"fps": 10})[0] == 200
+        fleet_events(ws, lambda e: e["reason"] == "step")
+        # a paint restarts a session without a goal (no field to follow it): it plays on
+        used = {tuple(c) for p in s["fleet"]["paths"] for c in p}
+        wall = next([r, c] for r in range(5) for c in range(6) if (r, c) not in used)
+        status, out = call(live_server, "POST", sid, "/paint", {"cells": [wall]})
+        assert status == 200 and out["playing"], out
+        events = fleet_events(ws, lambda e: e["reason"] == "replan")
+        replan = events[-1]["fleet"]
         events = fleet_events(ws, lambda e: e.get("state") == "reached")
-    steps = walked_the_plan(events, s["fleet"]["paths"])
+    steps = walked_the_plan(events, replan["paths"])
     assert steps[-1]["cells"] == [list(g) for _, g in pairs]
-    assert steps[-1]["step"] == s["fleet"]["makespan"]
+    assert replan["replans"] == 1 and wall not in [c for e in steps for c in e["cells"]]

@@ -1,9 +1,12 @@
 // The fleet page: many agents on one map, planned together by POST /api/mapf and played back
-// tick by tick. Wiring only: the instance (model.js), the canvas (view.js), the toolbar and
-// the timeline; `window.neurofieldFleet` exposes a read-only state for the tests.
+// tick by tick, or run live on a server session (live.js: the agents walk on the session's
+// ticker, a painted wall replans them). Wiring only: the instance (model.js), the canvas
+// (view.js), the toolbar and the timeline; `window.neurofieldFleet` exposes a read-only
+// state for the tests.
 
 import { api } from "./api.js";
 import { agentColour } from "./colours.js";
+import { LiveFleet } from "./live.js";
 import { FleetModel } from "./model.js";
 import { parseScen } from "./scen.js";
 import { FleetView } from "./view.js";
@@ -20,6 +23,8 @@ let lastFrame = null;
 let solves = 0; // answers shown so far (solved or not)
 let solving = false;
 let lastBody = null; // the body of the answer shown
+let live = null; // a LiveFleet while the fleet runs on a session
+let liveStarting = false;
 
 function say(text, kind = "info") {
   const m = $("message");
@@ -58,15 +63,15 @@ function showFigures() {
     setFigure("fig-gap", p.gap, p.gap == null ? "–" : `${(p.gap * 100).toFixed(2)} %`);
     setFigure("fig-time", p.time, `${(p.time * 1000).toFixed(1)} ms`);
     setFigure("fig-solver", p.solver, p.solver);
-    setFigure("fig-nodes", p.nodes, String(p.nodes));
+    setFigure("fig-nodes", p.nodes, p.nodes == null ? "–" : String(p.nodes));
     $("fig-reason").hidden = !p.reason;
     $("fig-reason").textContent = p.reason || "";
   }
   const ready = !!(p && p.solved);
   const slider = $("timeline");
-  slider.disabled = !ready;
+  slider.disabled = !ready || !!live;
   slider.max = String(ready ? p.makespan : 0);
-  $("btn-play").disabled = !ready;
+  $("btn-play").disabled = !ready || !!live;
   $("pending").textContent = model.pending
     ? `start at [${model.pending.join(", ")}]: now click its goal (Esc drops it)`
     : "Click a free cell for an agent's start, then one for its goal.";
@@ -83,7 +88,11 @@ function instanceChanged() {
 }
 
 function cellClicked(cell, kind) {
-  if (solving) return;
+  if (solving || liveStarting) return;
+  if (live) {
+    livePaint(cell, kind);
+    return;
+  }
   if (tool === "walls") {
     if (kind === "down") paintWall = model.isFree(cell);
     if (model.paint(cell, paintWall)) {
@@ -148,6 +157,10 @@ function intInput(id, lo, hi) {
 
 async function solve() {
   if (solving) return;
+  if (live) {
+    say("stop the live run first", "error");
+    return;
+  }
   if (model.agents.length === 0) {
     say("place agents first (click a start, then its goal), or N random agents", "error");
     return;
@@ -195,7 +208,7 @@ function frame(now) {
 }
 
 function play() {
-  if (!model.plan || !model.plan.solved) return;
+  if (!model.plan || !model.plan.solved || live) return;
   if (tick >= model.plan.makespan) tick = 0;
   playing = true;
   lastFrame = null;
@@ -208,6 +221,115 @@ function pause() {
   playing = false;
   $("btn-play").dataset.playing = "false";
   document.body.dataset.playing = "false";
+}
+
+// -- live: the fleet on a session of its own ------------------------------------------------
+// The session's fleet as the page's plan: its current plan, from where it was made.
+function planOf(fleet) {
+  const gap = fleet.sum_of_costs == null || fleet.lower_bound === 0 ? null : fleet.sum_of_costs / fleet.lower_bound - 1;
+  return {
+    solved: fleet.solved,
+    paths: fleet.paths,
+    makespan: fleet.makespan,
+    sum_of_costs: fleet.sum_of_costs,
+    lower_bound: fleet.lower_bound,
+    gap,
+    time: fleet.plan_time,
+    solver: fleet.solver,
+    optimal: false,
+    nodes: null,
+    reason: fleet.reason,
+  };
+}
+
+function showLive() {
+  const fleet = live && live.fleet;
+  const status = $("live-status");
+  const button = $("btn-live");
+  button.dataset.live = String(!!live);
+  button.textContent = live ? "Stop live" : "Run live";
+  if (!fleet) {
+    status.textContent = liveStarting ? "starting…" : "";
+    document.body.dataset.live = liveStarting ? "starting" : "off";
+    return;
+  }
+  status.textContent = `live: ${fleet.state}, step ${fleet.step}, ${fleet.steps} ticks walked, ${fleet.replans} replan${fleet.replans === 1 ? "" : "s"}`;
+  document.body.dataset.live = fleet.state;
+  document.body.dataset.liveReplans = String(fleet.replans);
+  document.body.dataset.liveSteps = String(fleet.steps);
+}
+
+function liveFleet(fleet, reason) {
+  if (!fleet) {
+    say(`the session dropped the fleet (${reason})`, "error");
+    stopLive();
+    return;
+  }
+  model.plan = planOf(fleet);
+  tick = fleet.step;
+  if (reason === "replan") say(fleet.solved ? `replanned from where the agents stand (${fleet.replans})` : `blocked: ${fleet.reason}`, fleet.solved ? "info" : "error");
+  showFigures();
+  showLive();
+  redraw();
+}
+
+function liveStep(fleet) {
+  tick = fleet.step;
+  showLive();
+  redraw();
+}
+
+async function startLive() {
+  if (model.agents.length === 0) {
+    say("place agents first (click a start, then its goal), or N random agents", "error");
+    return;
+  }
+  pause();
+  liveStarting = true;
+  showLive();
+  const runner = new LiveFleet({ onFleet: liveFleet, onStep: liveStep });
+  const agents = model.agents.map((a) => ({ start: a.start, goal: a.goal }));
+  try {
+    const fleet = await runner.start(model.rows(), agents, $("solver").value, Number($("speed").value));
+    live = runner;
+    liveFleet(live.fleet || fleet, "set");
+    say(`live on session ${runner.id.slice(0, 8)}: paint walls to make the fleet replan`);
+  } catch (err) {
+    await runner.stop(); // the session goes with the failed start
+    say(err.message, "error");
+  } finally {
+    liveStarting = false;
+    showLive();
+  }
+}
+
+async function stopLive() {
+  const runner = live;
+  live = null;
+  model.plan = null;
+  tick = 0;
+  showFigures();
+  showLive();
+  redraw();
+  if (runner) await runner.stop();
+}
+
+// A click or drag on the live map paints a wall (or erases one) on the session.
+async function livePaint(cell, kind) {
+  if (kind === "down") paintWall = model.isFree(cell);
+  if (model.isFree(cell) !== paintWall || !model.inside(cell)) return;
+  model.setFree(cell, !paintWall);
+  view.gridChanged(model);
+  redraw();
+  const runner = live;
+  try {
+    await runner.paint(cell, paintWall);
+  } catch (err) {
+    model.setFree(cell, paintWall); // the server refused: the cell is as it was
+    view.gridChanged(model);
+    redraw();
+    say(err.message, "error");
+  }
 }
 
 function guarded(action) {
@@ -253,6 +375,7 @@ $("btn-clear").addEventListener("click", () => {
   instanceChanged();
 });
 $("btn-solve").addEventListener("click", solve);
+$("btn-live").addEventListener("click", () => (live ? stopLive() : liveStarting ? null : startLive()));
 $("btn-play").addEventListener("click", () => (playing ? pause() : play()));
 $("timeline").addEventListener("input", (e) => {
   pause();
@@ -294,6 +417,7 @@ window.neurofieldFleet = Object.freeze({
     solves,
     drawn: view.drawn.map((p) => [...p]),
     colours: model.agents.map((_, i) => agentColour(i)),
+    live: live && live.fleet && { id: live.id, ...JSON.parse(JSON.stringify(live.fleet)) },
   }),
   clientXY: (r, c) => view.clientXY(r, c),
   pixel: (r, c) => {

@@ -92,6 +92,14 @@ export class FleetModel {
     return true;
   }
 
+  // Set one cell free (or a wall) and keep the agents and the plan (a live run: the server
+  // replans them).
+  setFree(cell, free) {
+    if (!this.inside(cell)) return;
+    this.free[cell[0] * this.width + cell[1]] = free ? 1 : 0;
+    this.mapName = null;
+  }
+
   // Scatter walls on `fraction` of the free cells none of the agents uses.
   randomWalls(fraction, seed) {
     const random = rng(seed);
