@@ -1,9 +1,16 @@
-"""The session's own robot and its moving obstacles on the scene, from their events
-(``robot``, ``movers``): every viewer of the session sees the same robot walk and re-route
-as the map changes (the page draws them too)."""
+"""The session's own robot, its moving obstacles and its fleet on the scene, from their
+events (``robot``, ``movers``, ``fleet``): every viewer of the session sees the same robot
+walk and re-route as the map changes (the page draws them too), and the fleet's plan in
+space-time: each agent's path a line going up one ``factor`` a tick (time up) from where
+the plan was made, in the agent's colour (the fleet page's), and the agents as points on
+their lines at the step they have walked to."""
 
 from __future__ import annotations
 
+import colorsys
+import itertools
+
+import numpy as np
 from neurofield.server.scene._field_nodes import FieldNodes
 
 STATE_RGB = {
@@ -13,6 +20,27 @@ STATE_RGB = {
 }
 IDLE_RGB = (200, 210, 230)
 MOVER_RGB = (180, 120, 255)
+GOLDEN = 137.50776405003785  # [deg] the fleet page's hues, a golden angle apart
+FLEET_TUBES = "/neurofield/fleet/tubes"
+FLEET_AGENTS = "/neurofield/fleet/agents"
+
+
+def agent_rgb(i: int) -> tuple[int, int, int]:
+    """Agent ``i``'s colour, as the fleet page's ``agentColour(i)`` (static/js/fleet)."""
+    hue = (i * GOLDEN + 12) % 360
+    light = 0.62 if i % 2 == 0 else 0.55
+    r, g, b = colorsys.hls_to_rgb(hue / 360, light, 0.78)
+    return round(r * 255), round(g * 255), round(b * 255)
+
+
+def fleet_segments(paths, cell_xy, base, dz: float) -> np.ndarray:
+    """``(N, 2, 3)`` segments of the plan in space-time: agent ``i``'s cell ``k`` ticks after
+    the plan at height ``base[i] + k * dz`` (a wait is a vertical segment)."""
+    out = []
+    for i, path in enumerate(paths):
+        points = [(*cell_xy(tuple(c)), base[i] + k * dz) for k, c in enumerate(path)]
+        out.extend(itertools.pairwise(points))
+    return np.asarray(out, dtype=np.float32).reshape(-1, 2, 3)
 
 
 class LiveDisplay:
@@ -22,8 +50,10 @@ class LiveDisplay:
         self.field = field
         self.robot: dict | None = None  # the newest robot event (or session JSON's robot)
         self.movers: list[dict] = []
+        self.fleet: dict | None = None  # the session's fleet JSON (cells and step kept current)
         self._robot_node = None
         self._mover_nodes: list = []
+        self._fleet_nodes: list = []
 
     def clear(self) -> None:
         if self._robot_node is not None:
@@ -32,16 +62,82 @@ class LiveDisplay:
         for node in self._mover_nodes:
             node.remove()
         self._mover_nodes = []
+        self._clear_fleet()
+
+    def _clear_fleet(self) -> None:
+        for node in self._fleet_nodes:
+            node.remove()
+        self._fleet_nodes = []
 
     def forget(self) -> None:
-        """Another session: nothing of the old one's robot and movers stays."""
+        """Another session: nothing of the old one's robot, movers and fleet stays."""
         self.clear()
-        self.robot, self.movers = None, []
+        self.robot, self.movers, self.fleet = None, [], None
 
     def show(self) -> None:
         """Draw what is known (after a rebuild too)."""
         self.show_robot(self.robot)
         self.show_movers(self.movers)
+        self.show_fleet(self.fleet)
+
+    def fleet_event(self, event: dict) -> None:
+        """A ``fleet`` event: a whole fleet (set, replanned, gone) or a tick's step."""
+        if event.get("reason") == "step":
+            if self.fleet is not None:
+                keys = ("cells", "step", "steps", "state")
+                self.fleet = {**self.fleet, **{k: event[k] for k in keys}}
+                self._show_fleet_agents()
+            return
+        self.show_fleet(event.get("fleet"))
+
+    def _fleet_base(self) -> list[float]:
+        layout, paths = self.field.layout, self.fleet["paths"]
+        return [self.field.top_at(tuple(p[0])) + layout.factor for p in paths]
+
+    def show_fleet(self, fleet: dict | None) -> None:
+        self.fleet = fleet
+        self._clear_fleet()
+        layout = self.field.layout
+        if fleet is None or layout is None or not fleet.get("paths"):
+            return
+        colours = [agent_rgb(i) for i in range(len(fleet["paths"]))]
+        segments = fleet_segments(fleet["paths"], layout.cell_xy, self._fleet_base(), layout.factor)
+        if len(segments):
+            per_agent = [len(p) - 1 for p in fleet["paths"]]
+            rgb = np.repeat(np.asarray(colours, dtype=np.uint8), per_agent, axis=0)
+            self._fleet_nodes.append(
+                self.field.client.scene.add_line_segments(
+                    FLEET_TUBES,
+                    points=segments,
+                    colors=np.repeat(rgb[:, None, :], 2, axis=1),
+                    thickness=3.0,
+                    thickness_units="screen",
+                )
+            )
+        self._show_fleet_agents()
+
+    def _show_fleet_agents(self) -> None:
+        """The agents as points on their lines, at the step they have walked to."""
+        fleet, layout = self.fleet, self.field.layout
+        if fleet is None or layout is None or not fleet.get("paths"):
+            return
+        base, step = self._fleet_base(), int(fleet["step"])
+        points = [
+            (
+                *layout.cell_xy(tuple(c)),
+                base[i] + min(step, len(fleet["paths"][i]) - 1) * layout.factor,
+            )
+            for i, c in enumerate(fleet["cells"])
+        ]
+        colours = [agent_rgb(i) for i in range(len(points))]
+        node = self.field.client.scene.add_point_cloud(
+            FLEET_AGENTS,
+            points=np.asarray(points, dtype=np.float32),
+            colors=np.asarray(colours, dtype=np.uint8),
+            point_size=1.6 * layout.factor,
+            point_shape="circle",
+        )
+        self._fleet_nodes = [n for n in self._fleet_nodes if n.name != FLEET_AGENTS] + [node]
 
     def show_robot(self, robot: dict | None) -> None:
         self.robot = robot

@@ -193,6 +193,10 @@ class ClientView:
         if todo.robot_event is not None:
             robot, todo.robot_event = todo.robot_event, None
             self.live.show_robot(robot)
+        if todo.fleet_events:
+            events, todo.fleet_events = todo.fleet_events, None
+            for event in _last_whole_fleet_on(events):
+                self.live.fleet_event(event)
         quiet = now - self.actions.param_touch >= PARAMS_QUIET_SECONDS
         if todo.params and session is not None and quiet:
             # Not while the user is moving a control: an older reset would move it back.
@@ -236,6 +240,7 @@ class ClientView:
         self.live.forget()
         if session is not None and len(session.shape) == 2:
             self.live.robot, self.live.movers = session.robot_json(), session.movers_json()
+            self.live.fleet = session.fleet.json()
         self._rebuild(new_session=True)
         if session is not None:
             self._show_last_plan(session)
@@ -295,3 +300,13 @@ class ClientView:
         self.controls.info.content = info_text(
             self.session, self.field.layout, self.voxels, self._message, self._engine
         )
+
+
+def _last_whole_fleet_on(events: list) -> list:
+    """The fleet events worth showing: from the last whole fleet on, and of the steps after
+    it only the newest (each step carries every agent's cell)."""
+    whole = [i for i, e in enumerate(events) if e.get("reason") != "step"]
+    events = events[whole[-1] :] if whole else events
+    head = [e for e in events if e.get("reason") != "step"]
+    steps = [e for e in events if e.get("reason") == "step"]
+    return head + steps[-1:]
