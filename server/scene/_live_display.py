@@ -54,6 +54,7 @@ class LiveDisplay:
         self._robot_node = None
         self._mover_nodes: list = []
         self._fleet_nodes: list = []
+        self._fleet_z0 = 0.0  # the height of the lines' tick 0
 
     def clear(self) -> None:
         if self._robot_node is not None:
@@ -90,9 +91,11 @@ class LiveDisplay:
             return
         self.show_fleet(event.get("fleet"))
 
-    def _fleet_base(self) -> list[float]:
-        layout, paths = self.field.layout, self.fleet["paths"]
-        return [self.field.top_at(tuple(p[0])) + layout.factor for p in paths]
+    def _fleet_base(self) -> float:
+        """One height for tick 0 of every line (so a height is one tick for all agents):
+        above the field's tops under the plan's cells."""
+        cells = {tuple(c) for p in self.fleet["paths"] for c in p}
+        return max(self.field.top_at(c) for c in cells) + self.field.layout.factor
 
     def show_fleet(self, fleet: dict | None) -> None:
         self.fleet = fleet
@@ -101,7 +104,9 @@ class LiveDisplay:
         if fleet is None or layout is None or not fleet.get("paths"):
             return
         colours = [agent_rgb(i) for i in range(len(fleet["paths"]))]
-        segments = fleet_segments(fleet["paths"], layout.cell_xy, self._fleet_base(), layout.factor)
+        self._fleet_z0 = self._fleet_base()  # once a plan: the steps only move the points
+        base = [self._fleet_z0] * len(fleet["paths"])
+        segments = fleet_segments(fleet["paths"], layout.cell_xy, base, layout.factor)
         if len(segments):
             per_agent = [len(p) - 1 for p in fleet["paths"]]
             rgb = np.repeat(np.asarray(colours, dtype=np.uint8), per_agent, axis=0)
@@ -121,12 +126,9 @@ class LiveDisplay:
         fleet, layout = self.fleet, self.field.layout
         if fleet is None or layout is None or not fleet.get("paths"):
             return
-        base, step = self._fleet_base(), int(fleet["step"])
+        base, step, paths = self._fleet_z0, int(fleet["step"]), fleet["paths"]
         points = [
-            (
-                *layout.cell_xy(tuple(c)),
-                base[i] + min(step, len(fleet["paths"][i]) - 1) * layout.factor,
-            )
+            (*layout.cell_xy(tuple(c)), base + min(step, len(paths[i]) - 1) * layout.factor)
             for i, c in enumerate(fleet["cells"])
         ]
         colours = [agent_rgb(i) for i in range(len(points))]

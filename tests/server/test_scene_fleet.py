@@ -46,6 +46,9 @@ def test_the_scene_draws_the_fleets_plan_in_space_time_and_walks_it(scene):
         assert a[:2] == pytest.approx(layout.cell_xy(tuple(fleet["paths"][0][k])), abs=0.1)
         assert b[:2] == pytest.approx(layout.cell_xy(tuple(fleet["paths"][0][k + 1])), abs=0.1)
         assert b[2] - a[2] == pytest.approx(layout.factor, abs=0.1)
+    # one height is one tick for every agent: their lines start at one height
+    offsets = np.cumsum([0] + [len(p) - 1 for p in fleet["paths"]])[:-1]
+    assert np.allclose(tubes[offsets, 0, 2], tubes[0, 0, 2], atol=0.1)
     colours = array(client, FLEET_TUBES, "colors", 6).reshape(-1, 2, 3)
     assert tuple(colours[0, 0]) == agent_rgb(0) and tuple(colours[-1, 1]) == agent_rgb(2)
 
