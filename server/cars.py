@@ -32,6 +32,8 @@ def _map(body, settings, library) -> tuple[np.ndarray, float, tuple]:
     """The grid, resolution and origin a request names (a stored map's own frame by
     default)."""
     meta = {}
+    if (body.grid is None) == (body.map is None):
+        raise ValueError("grid: give exactly one of `grid` and `map`")
     if body.map is not None:
         try:
             stored = library.get(body.map)

@@ -4,9 +4,9 @@ from __future__ import annotations
 
 from fastapi import APIRouter, Request
 from neurofield.server import cars, offload
-from neurofield.server.car_schemas import CarPlanRequest, CarPlanResponse
 from neurofield.server.deps import LibraryDep, SettingsDep
 from neurofield.server.errors import error_responses
+from neurofield.server.schemas.car import CarPlanRequest, CarPlanResponse
 
 router = APIRouter(prefix="/api/car", tags=["car"])
 

@@ -1,7 +1,7 @@
 """Every request and response body of the REST API (pydantic models), one module a
 resource as in ``routers/``: ``common`` (cells, goals, grids, metrics, noise, cost layers,
 parameters), ``plan``, ``sessions``, ``arm``, ``maps``, ``health`` (health and config) and
-``experiments``, ``mapf`` and ``trace``. Every name is importable from here.
+``experiments``, ``mapf``, ``trace`` and ``car``. Every name is importable from here.
 
 Grids travel as ``{"rows": ["..#.", ...]}``: one string per row, ``.`` free, ``#`` or ``@``
 obstacle, all rows equally long. Cells travel as ``[row, col]`` with (0, 0) top-left.
@@ -31,6 +31,12 @@ from neurofield.server.schemas.arm import (
     Point,
     Polygon,
 )
+from neurofield.server.schemas.car import (
+    CarPlanRequest,
+    CarPlanResponse,
+    CarVehicle,
+    Pose,
+)
 from neurofield.server.schemas.common import (
     EXAMPLE_ROWS,
     MAX_META_BYTES,
@@ -44,6 +50,7 @@ from neurofield.server.schemas.common import (
     ErrorResponse,
     Goal,
     Grid,
+    Grid2D,
     LtaNoiseModel,
     MapName,
     Metric,
@@ -51,6 +58,7 @@ from neurofield.server.schemas.common import (
     MetricPreset,
     Noise,
     NoiseOut,
+    OnMap,
     ParamsOut,
     Periodic,
     PlanOptions,
@@ -75,7 +83,6 @@ from neurofield.server.schemas.health import (
 from neurofield.server.schemas.mapf import (
     MAX_AGENTS,
     MapfAgent,
-    MapfGrid,
     MapfRequest,
     MapfResponse,
     MapfSolver,
@@ -140,6 +147,9 @@ __all__ = [
     "ArmSessionCreate",
     "ArmSessionPatch",
     "Bits",
+    "CarPlanRequest",
+    "CarPlanResponse",
+    "CarVehicle",
     "Cell",
     "Circle",
     "Config",
@@ -157,6 +167,7 @@ __all__ = [
     "FleetPut",
     "Goal",
     "Grid",
+    "Grid2D",
     "Health",
     "ImportedMap",
     "InflateRequest",
@@ -171,7 +182,6 @@ __all__ = [
     "MapOut",
     "MapPut",
     "MapfAgent",
-    "MapfGrid",
     "MapfRequest",
     "MapfResponse",
     "MapfSolver",
@@ -183,6 +193,7 @@ __all__ = [
     "MoversRequest",
     "Noise",
     "NoiseOut",
+    "OnMap",
     "PackedGrid",
     "PaintRequest",
     "ParamsOut",
@@ -196,6 +207,7 @@ __all__ = [
     "PlayRequest",
     "Point",
     "Polygon",
+    "Pose",
     "Progress",
     "RandomRequest",
     "Range",

@@ -172,6 +172,35 @@ class Grid(_Body):
     )
 
 
+class Grid2D(_Body):
+    """A 2-D grid (``POST /api/mapf``, ``POST /api/car/plan``): text ``rows`` (``.`` free,
+    ``#`` or ``@`` obstacle, row 0 at the top) or ``shape`` ``[H, W]`` and ``packed``, the
+    base64 of ``np.packbits(free.ravel(), bitorder="little")``, C order, bit 1 = free."""
+
+    rows: (
+        list[Annotated[str, Field(min_length=1, json_schema_extra={"pattern": ROW_PATTERN})]] | None
+    ) = Field(None, min_length=1)
+    shape: list[int] | None = Field(None, min_length=2, max_length=2)
+    packed: str | None = None
+
+    @model_validator(mode="after")
+    def _one_form(self):
+        if self.rows is not None:
+            if self.shape is not None or self.packed is not None:
+                raise ValueError("give either rows or shape and packed, not both")
+        elif self.shape is None or self.packed is None:
+            raise ValueError('expected {"rows": [...]} or {"shape": [H, W], "packed": "..."}')
+        return self
+
+
+class OnMap(_Body):
+    """A request on one 2-D map: ``grid`` (rows or packed) or ``map``, a stored map's name;
+    exactly one (the routers say so: ``grid: give exactly one of `grid` and `map```)."""
+
+    grid: Grid2D | None = None
+    map: str | None = Field(None, min_length=1, max_length=64, description="a stored map's name")
+
+
 class MetricKernel(_Body):
     """A custom metric: the cost of each of the 8 moves (centre unused, null = forbidden)."""
 

@@ -8,7 +8,8 @@ from __future__ import annotations
 
 from typing import Annotated, Literal
 
-from pydantic import BaseModel, ConfigDict, Field, model_validator
+from neurofield.server.schemas.common import OnMap, _Body
+from pydantic import BaseModel, ConfigDict, Field
 
 #: ``core.mapf.SOLVERS`` (tests/server/test_mapf_live.py checks they agree).
 MapfSolver = Literal["lacam", "lacam*", "pibt"]
@@ -21,39 +22,15 @@ Cell2 = Annotated[
 ]
 
 
-class _Body(BaseModel):
-    model_config = ConfigDict(extra="forbid", strict=True)
-
-
-class MapfGrid(_Body):
-    """A 2-D grid as text rows (``.`` free, ``#`` or ``@`` obstacle), or packed: ``shape``
-    ``[H, W]`` and ``packed``, the base64 of ``np.packbits(free.ravel(), bitorder="little")``."""
-
-    rows: list[Annotated[str, Field(min_length=1)]] | None = Field(None, min_length=1)
-    shape: list[int] | None = Field(None, min_length=2, max_length=2)
-    packed: str | None = None
-
-    @model_validator(mode="after")
-    def _one_form(self):
-        if self.rows is not None:
-            if self.shape is not None or self.packed is not None:
-                raise ValueError("give either rows or shape and packed, not both")
-        elif self.shape is None or self.packed is None:
-            raise ValueError('expected {"rows": [...]} or {"shape": [H, W], "packed": "..."}')
-        return self
-
-
 class MapfAgent(_Body):
     start: Cell2
     goal: Cell2
 
 
-class MapfRequest(_Body):
+class MapfRequest(OnMap):
     """Agents with a start and a goal each (``agents``), or the first ``agents_count`` of a
     stored scenario (``scenario``), on ``grid`` or the library map ``map``."""
 
-    grid: MapfGrid | None = None
-    map: str | None = Field(None, min_length=1, max_length=64, description="a library map")
     agents: list[MapfAgent] | None = Field(None, min_length=1, max_length=MAX_AGENTS)
     scenario: str | None = Field(
         None,

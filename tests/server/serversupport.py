@@ -73,3 +73,22 @@ def packed(free: np.ndarray) -> dict:
 
     bits = np.packbits(np.asarray(free, dtype=bool).ravel(), bitorder="little")
     return {"shape": list(free.shape), "packed": base64.b64encode(bits.tobytes()).decode()}
+
+
+def http(method: str, url: str, body=None, timeout: float = 120.0):
+    """``(status, parsed JSON body or None)`` of one real HTTP request (JSON in and out;
+    4xx and 5xx answers too)."""
+    import json
+    import urllib.error
+    import urllib.request
+
+    data = None if body is None else json.dumps(body).encode()
+    req = urllib.request.Request(
+        url, data=data, method=method, headers={"content-type": "application/json"}
+    )
+    try:
+        with urllib.request.urlopen(req, timeout=timeout) as r:
+            raw = r.read()
+            return r.status, (json.loads(raw) if raw else None)
+    except urllib.error.HTTPError as exc:
+        return exc.code, json.loads(exc.read() or b"null")

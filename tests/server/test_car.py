@@ -3,31 +3,16 @@
 from __future__ import annotations
 
 import base64
-import json
 import math
-import urllib.error
-import urllib.request
 
 import numpy as np
 import pytest
+from serversupport import http
 from vehiclesupport import footprint_hits
 
 pytestmark = pytest.mark.slow
 
 CAR = {"length": 0.5, "width": 0.3, "turning_radius": 1.0}
-
-
-def http(method: str, url: str, body=None, timeout: float = 120.0):
-    data = None if body is None else json.dumps(body).encode()
-    req = urllib.request.Request(
-        url, data=data, method=method, headers={"content-type": "application/json"}
-    )
-    try:
-        with urllib.request.urlopen(req, timeout=timeout) as r:
-            raw = r.read()
-            return r.status, (json.loads(raw) if raw else None)
-    except urllib.error.HTTPError as exc:
-        return exc.code, json.loads(exc.read() or b"null")
 
 
 def wall_rows():
@@ -140,7 +125,7 @@ def test_an_unreachable_goal_is_an_answer_not_an_error(live_server):
         ({"vehicle": {**CAR, "length": 0}}, 422, "vehicle.length"),
         ({"vehicle": {**CAR, "headings": 30}}, 422, "vehicle.headings: must be a multiple of 4"),
         ({"vehicle": {**CAR, "turning_radius": 50.0}}, 422, "turning_radius: 50 m is 1000 cells"),
-        ({"map": "no-such-map"}, 422, "give either grid or map"),
+        ({"map": "no-such-map"}, 422, "grid: give exactly one of `grid` and `map`"),
         ({"engine": "rrt"}, 422, "engine"),
         ({"resolution": None}, 422, "resolution: required"),
         ({"grid": {"shape": [2, 2, 2], "packed": "/w=="}}, 422, "grid.shape"),

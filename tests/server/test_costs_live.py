@@ -8,31 +8,17 @@ import base64
 import itertools
 import json
 import math
-import urllib.error
-import urllib.request
 
 import numpy as np
 import pytest
 from neurofield.core.maps import format_rows
+from serversupport import http
 from websockets.sync.client import connect
 
 from neurofield import core
 
 SQRT2 = math.sqrt(2.0)
 BASE = {"chebyshev": lambda d: 1.0, "octile": lambda d: SQRT2 if d == 2 else 1.0}
-
-
-def http(method: str, url: str, body=None, timeout: float = 30.0):
-    data = None if body is None else json.dumps(body).encode()
-    req = urllib.request.Request(
-        url, data=data, method=method, headers={"content-type": "application/json"}
-    )
-    try:
-        with urllib.request.urlopen(req, timeout=timeout) as r:
-            raw = r.read()
-            return r.status, (json.loads(raw) if raw else None)
-    except urllib.error.HTTPError as exc:
-        return exc.code, json.loads(exc.read() or b"null")
 
 
 def packed(cost: np.ndarray, dtype: str) -> dict:

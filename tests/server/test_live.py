@@ -7,31 +7,16 @@ import signal
 import sqlite3
 import threading
 import time
-import urllib.error
-import urllib.request
 from http.client import HTTPException
 
 import numpy as np
 import pytest
 from neurofield.core.maps import format_rows, parse_rows
 from neurofield.server import wire
-from serversupport import hop_distance
+from serversupport import hop_distance, http
 from websockets.sync.client import connect
 
 pytestmark = pytest.mark.slow
-
-
-def http(method: str, url: str, body=None, timeout: float = 30.0):
-    data = None if body is None else json.dumps(body).encode()
-    req = urllib.request.Request(
-        url, data=data, method=method, headers={"content-type": "application/json"}
-    )
-    try:
-        with urllib.request.urlopen(req, timeout=timeout) as r:
-            raw = r.read()
-            return r.status, (json.loads(raw) if raw else None)
-    except urllib.error.HTTPError as exc:
-        return exc.code, json.loads(exc.read() or b"null")
 
 
 def closed_form(n: int, rho: np.ndarray) -> np.ndarray:

@@ -9,37 +9,12 @@ from __future__ import annotations
 
 from typing import Annotated, Literal
 
-from pydantic import BaseModel, ConfigDict, Field, model_validator
+from neurofield.server.schemas.common import OnMap, _Body
+from pydantic import BaseModel, ConfigDict, Field
 
 Metres = Annotated[float, Field(allow_inf_nan=False)]
 Positive = Annotated[float, Field(gt=0, allow_inf_nan=False)]
 CAR_ENGINES = ("auto", "exact", "astar", "field")
-ROW_PATTERN = "^[.#@]+$"
-
-
-class _Body(BaseModel):
-    model_config = ConfigDict(extra="forbid", strict=True)
-
-
-class CarGrid(_Body):
-    """A 2-D occupancy grid: text ``rows`` (``.`` free, ``#`` or ``@`` blocked, row 0 at the
-    top) or ``shape`` + ``packed`` (base64 of ``np.packbits(free.ravel(),
-    bitorder="little")``, C order, bit 1 = free), as ``/api/plan`` takes them."""
-
-    rows: list[Annotated[str, Field(min_length=1, pattern=ROW_PATTERN)]] | None = Field(
-        None, min_length=1
-    )
-    shape: list[int] | None = Field(None, min_length=2, max_length=2)
-    packed: str | None = None
-
-    @model_validator(mode="after")
-    def _one_form(self):
-        if self.rows is not None:
-            if self.shape is not None or self.packed is not None:
-                raise ValueError("give either rows or shape and packed, not both")
-        elif self.shape is None or self.packed is None:
-            raise ValueError('expected {"rows": [...]} or {"shape": [h, w], "packed": "..."}')
-        return self
 
 
 class Pose(_Body):
@@ -63,11 +38,9 @@ class CarVehicle(_Body):
     direction_change_penalty: float = Field(0.0, ge=0.0, le=1e6, allow_inf_nan=False)
 
 
-class CarPlanRequest(_Body):
+class CarPlanRequest(OnMap):
     """Plan a car from ``start`` to ``goal`` on ``grid`` (or the stored map ``map``)."""
 
-    grid: CarGrid | None = None
-    map: str | None = Field(None, description="a stored map's name instead of grid")
     resolution: Positive | None = Field(
         None, description="metres per cell; default: the stored map's own (ROS maps)"
     )
@@ -102,12 +75,6 @@ class CarPlanRequest(_Body):
             ]
         },
     )
-
-    @model_validator(mode="after")
-    def _one_map(self):
-        if (self.grid is None) == (self.map is None):
-            raise ValueError("give either grid or map, not both and not neither")
-        return self
 
 
 class Snap(BaseModel):
