@@ -9,13 +9,16 @@ heuristic's 2-D distance fields, which ``CarSpace`` caches per goal.  Errors are
 from __future__ import annotations
 
 import hashlib
+import json
 import threading
+import time
 from collections import OrderedDict
 
 import numpy as np
 from neurofield.core.vehicle import CarSpace, Vehicle
-from neurofield.server import grids
+from neurofield.server import grids, wire
 from neurofield.server.errors import NotFound, TooLarge
+from neurofield.server.schemas.car import MAX_FIELD_STATES
 
 #: The most lattice states (cells x headings) one request may ask for: a 384 x 384 map at 72
 #: headings is 10.6 million.
@@ -66,18 +69,30 @@ def space_for(body, settings, library) -> CarSpace:
             f"grid: {free.shape[0]} x {free.shape[1]} cells at {v.headings} headings is "
             f"{states} lattice states, over the limit of {MAX_STATES}"
         )
+    if getattr(body, "include_field", False) and free.size * v.headings > MAX_FIELD_STATES:
+        raise TooLarge(
+            f"include_field: {free.shape[0]} x {free.shape[1]} cells at {v.headings} headings "
+            f"is {free.size * v.headings} states, over the limit of {MAX_FIELD_STATES}; plan "
+            "without it or on fewer headings"
+        )
     key = (
         hashlib.blake2b(np.packbits(free).tobytes(), digest_size=16).hexdigest(),
         free.shape,
         resolution,
         origin,
-        tuple(sorted(v.model_dump().items())),
+        json.dumps(v.model_dump(), sort_keys=True),
     )
     with _lock:
         hit = _cache.get(key)
         if hit is not None:
             _cache.move_to_end(key)
             return hit
+    if v.footprint is not None and (v.length is not None or v.width is not None):
+        raise ValueError("vehicle.footprint: give length and width or footprint, not both")
+    if v.footprint is None:
+        for name in ("length", "width"):
+            if getattr(v, name) is None:
+                raise ValueError(f"vehicle.{name}: required (or a footprint polygon)")
     try:
         car = Vehicle(
             v.length,
@@ -87,6 +102,7 @@ def space_for(body, settings, library) -> CarSpace:
             reverse_penalty=v.reverse_penalty,
             direction_change_penalty=v.direction_change_penalty,
             headings=v.headings,
+            footprint=v.footprint,
         )
     except ValueError as exc:
         raise ValueError(f"vehicle.{exc}") from None
@@ -100,6 +116,7 @@ def space_for(body, settings, library) -> CarSpace:
 
 def plan_json(body, settings, library) -> dict:
     """The body of ``POST /api/car/plan``."""
+    began = time.perf_counter()
     space = space_for(body, settings, library)
     start = (body.start.x, body.start.y, body.start.theta)
     goal = (body.goal.x, body.goal.y, body.goal.theta)
@@ -111,8 +128,19 @@ def plan_json(body, settings, library) -> dict:
         heading_tolerance=body.heading_tolerance,
     )
     out = result.to_dict()
+    out["time"] = time.perf_counter() - began
     out["resolution"] = space.resolution
     out["origin"] = list(space.origin)
     if body.nav_path:
         out["nav_path"] = result.to_nav_path(body.frame_id)
+    if body.include_field:
+        cost = space.cost_to_goal(
+            goal,
+            position_tolerance=body.position_tolerance,
+            heading_tolerance=body.heading_tolerance,
+        )
+        out["field"] = wire.lta_base64(cost)
+        out["field_shape"] = list(cost.shape)
+        out["field_encoding"] = "base64"
+        out["field_dtype"] = "<f4"
     return out

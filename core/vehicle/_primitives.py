@@ -26,7 +26,10 @@ exactly symmetric under the lattice's rotations and the diagonal mirror.
 
 **Reverse.** A car reversing with heading ``theta`` traces the curve a forward car with
 heading ``theta + pi`` drives; the reverse primitives of bin ``i`` are the forward
-primitives of bin ``i + headings / 2``, their poses turned back by ``pi``.
+primitives of bin ``i + headings / 2``, their poses turned back by ``pi``.  A rectangle
+centred on the pose is symmetric under that half turn and under the diagonal mirror, so
+mirrored and reversed primitives carry the mirrored (or the same) cells; a polygon need
+not be, so every primitive of a polygon footprint has its cells swept from its own poses.
 
 **Swept cells.** The poses along each primitive are sampled every ``step`` of arc length
 (``(k, 3)``, start and end included).  Between two samples a pose is within ``step / 2`` of
@@ -34,13 +37,15 @@ arc length of one, so every point of the footprint (at most ``rho`` from the pos
 half the rectangle's diagonal) is within ``margin = step / 2 * (1 + rho / turning_radius)``
 of where it is at that sample (a translation of at most ``step / 2`` and a rotation of at most
 ``step / (2 r)``).  The swept cells are the cells a rectangle grown by ``margin`` on every
-side touches at some sample (separating-axis test, :mod:`._geometry`): if they are all free,
+side touches at some sample (separating-axis test, :mod:`._geometry`; a polygon footprint is
+tested against the cell squares grown by ``margin``): if they are all free,
 no pose of the primitive puts the footprint on a blocked cell.  They are stored as runs
 along grid rows, relative to the start cell, the same for every start cell of the bin.
 """
 
 from __future__ import annotations
 
+import dataclasses
 import functools
 import heapq
 import math
@@ -50,7 +55,7 @@ import numba
 import numpy as np
 
 from ._dubins import WORDS, dubins_shortest, sample_curve
-from ._geometry import cell_runs, touched_cells
+from ._geometry import cell_runs, shape_cells
 
 SQRT2 = math.sqrt(2.0)
 
@@ -168,7 +173,7 @@ def _walk(poses: np.ndarray, diagonal: float) -> float:
     raise AssertionError("the sampled centre's cells do not chain")  # sampling < 1 cell
 
 
-def _forward(i, delta, headings, r, half_length, half_width, step) -> Primitive | None:
+def _forward(i, delta, headings, r, shape, step) -> Primitive | None:
     bin_width = 2.0 * math.pi / headings
     th0 = i * bin_width
     th1 = (i + delta) * bin_width
@@ -188,7 +193,7 @@ def _forward(i, delta, headings, r, half_length, half_width, step) -> Primitive 
         word=WORDS[w],
         params=(float(t), float(p), float(q)),
         poses=poses,
-        cells=touched_cells(poses, half_length, half_width),
+        cells=shape_cells(poses, shape),
         hops=round(_walk(poses, 1.0)),
         octile=_walk(poses, SQRT2),
     )
@@ -266,14 +271,13 @@ def _backwards(prim: Primitive, headings: int) -> Primitive:
 def build_primitives(
     headings: int,
     radius: float,
-    half_length: float,
-    half_width: float,
+    shape: tuple,
     step: float,
     reverse: bool,
 ) -> tuple[Primitive, ...]:
     """Every primitive of the lattice (module docstring), ordered by start bin, forward
-    before reverse; lengths in cells (``radius``, the half extents grown by the margin and
-    ``step`` are in cells too)."""
+    before reverse; lengths in cells (``radius``, the footprint ``shape`` of
+    :func:`~._geometry.shape_cells` grown by the margin and ``step`` are in cells too)."""
     quarter = headings // 4
     eighth = headings // 8
     deltas = control_set(headings)
@@ -281,9 +285,7 @@ def build_primitives(
     for i in range(eighth + 1):
         own = [d for d in deltas if not (2 * i == quarter and d < 0)]
         base[i] = [
-            p
-            for d in own
-            if (p := _forward(i, d, headings, radius, half_length, half_width, step)) is not None
+            p for d in own if (p := _forward(i, d, headings, radius, shape, step)) is not None
         ]
         if 2 * i == quarter:  # the diagonal bin is its own mirror: its right turns mirror
             base[i] += [_mirror(p, headings) for p in base[i] if p.end != p.start]
@@ -291,17 +293,17 @@ def build_primitives(
         base[i] = [_mirror(p, headings) for p in base[quarter - i]]
     forward = [_turn(p, k, headings) for k in range(4) for i in range(quarter) for p in base[i]]
     prims = forward + ([_backwards(p, headings) for p in forward] if reverse else [])
+    if shape[0] != "rect":  # not symmetric: each primitive's own swept cells
+        prims = [dataclasses.replace(p, cells=shape_cells(p.poses, shape)) for p in prims]
     prims.sort(key=lambda p: (p.start, p.reverse))
     return tuple(prims)
 
 
-def footprint_cells(headings: int, half_length: float, half_width: float) -> tuple[np.ndarray, ...]:
-    """Per heading bin, the cells ``(cx, cy)`` the grown rectangle at that bin's centre
-    heading touches from the centre of cell ``(0, 0)`` (the state's own footprint)."""
+def footprint_cells(headings: int, shape: tuple) -> tuple[np.ndarray, ...]:
+    """Per heading bin, the cells ``(cx, cy)`` the grown footprint ``shape`` at that bin's
+    centre heading touches from the centre of cell ``(0, 0)`` (the state's own footprint)."""
     width = 2.0 * math.pi / headings
-    return tuple(
-        touched_cells([(0.0, 0.0, h * width)], half_length, half_width) for h in range(headings)
-    )
+    return tuple(shape_cells([(0.0, 0.0, h * width)], shape) for h in range(headings))
 
 
 def pack_runs(cell_sets) -> tuple[np.ndarray, np.ndarray]:

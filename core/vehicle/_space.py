@@ -90,13 +90,10 @@ class CarSpace:
         self.ticks_per_cell = q
         self.bin_width = 2.0 * math.pi / bins
         self.margin = STEP * res / 2.0 * (1.0 + vehicle.footprint_radius / vehicle.turning_radius)
-        half_length = (vehicle.length / 2.0 + self.margin) / res
-        half_width = (vehicle.width / 2.0 + self.margin) / res
-        self.primitives = build_primitives(
-            bins, radius, half_length, half_width, STEP, vehicle.reverse
-        )
+        shape = vehicle.footprint_shape(self.margin, res)
+        self.primitives = build_primitives(bins, radius, shape, STEP, vehicle.reverse)
         prims = self.primitives
-        self._foot_ptr, self._foot_runs = pack_runs(footprint_cells(bins, half_length, half_width))
+        self._foot_ptr, self._foot_runs = pack_runs(footprint_cells(bins, shape))
         self._ptr, self._runs = pack_runs([p.cells for p in prims])
         reach = [np.abs(self._runs).max(initial=0), np.abs(self._foot_runs).max(initial=0)]
         self._pad = int(max(reach)) + 2
@@ -191,9 +188,11 @@ class CarSpace:
     def _check_fits(self) -> None:
         if not self.free.any():
             v = self.vehicle
+            what = f"a {v.length:g} x {v.width:g} m footprint"
+            if v.polygon is not None:
+                what = f"the footprint polygon ({v.length:g} x {v.width:g} m)"
             raise ValueError(
-                f"vehicle: a {v.length:g} x {v.width:g} m footprint fits nowhere on this map "
-                "(in no cell, at no heading)"
+                f"vehicle: {what} fits nowhere on this map (in no cell, at no heading)"
             )
 
     def _free_state(self, state, pose, name: str) -> None:

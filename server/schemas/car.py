@@ -25,12 +25,31 @@ class Pose(_Body):
     theta: Metres = 0.0
 
 
-class CarVehicle(_Body):
-    """The car: a ``length`` x ``width`` rectangle centred on its pose [m], its minimum
-    turning radius [m], and whether it may reverse."""
+#: The most vertices of a footprint polygon (``core.vehicle``'s ``MAX_VERTICES``).
+MAX_VERTICES = 64
+#: The most lattice states ``include_field`` sends (4 bytes each, as base64).
+MAX_FIELD_STATES = 3_000_000
 
-    length: Positive
-    width: Positive
+Vertex = Annotated[
+    list[Annotated[float, Field(ge=-1e6, le=1e6, allow_inf_nan=False)]],
+    Field(min_length=2, max_length=2, description="[x, y] in the vehicle's frame [m]"),
+]
+
+
+class CarVehicle(_Body):
+    """The car: a ``length`` x ``width`` rectangle centred on its pose [m] or a polygon
+    ``footprint``, its minimum turning radius [m], and whether it may reverse."""
+
+    length: Positive | None = Field(None, description="the rectangle's length [m]")
+    width: Positive | None = Field(None, description="the rectangle's width [m]")
+    footprint: list[Vertex] | None = Field(
+        None,
+        min_length=3,
+        max_length=MAX_VERTICES,
+        description="instead of length and width: a simple polygon (convex or not) in the "
+        "vehicle's frame, x along the heading, y to its left, the pose at [0, 0]",
+        examples=[[[-0.25, -0.15], [0.2, -0.15], [0.3, 0.0], [0.2, 0.15], [-0.25, 0.15]]],
+    )
     turning_radius: Positive
     reverse: bool = False
     headings: int = Field(72, ge=8, le=360, description="heading bins, a multiple of 4")
@@ -58,6 +77,13 @@ class CarPlanRequest(OnMap):
     position_tolerance: float = Field(0.0, ge=0.0, le=1e6, allow_inf_nan=False)
     heading_tolerance: float = Field(0.0, ge=0.0, le=7.0, allow_inf_nan=False)
     nav_path: bool = Field(False, description="add the path as a ROS nav_msgs/Path (JSON)")
+    include_field: bool = Field(
+        False,
+        description="add the lattice's field: the cost to the goal [m] of every state (row, "
+        "col, heading bin) as base64 of little-endian float32 in C order, inf where the goal "
+        f"cannot be reached (the LTA after n ticks is max(0, n - D)); at most "
+        f"{MAX_FIELD_STATES} states (413)",
+    )
     frame_id: str = Field("map", max_length=256)
 
     model_config = ConfigDict(
@@ -118,4 +144,20 @@ class CarPlanResponse(BaseModel):
     warnings: list[str]
     resolution: float
     origin: list[float]
-    nav_path: dict | None = None
+    time: float = Field(
+        description="seconds the plan took: the lattice (unless cached for this map and "
+        "vehicle) and the search, not the field of include_field"
+    )
+    nav_path: dict | None = Field(
+        None,
+        description="with nav_path: a nav_msgs/Path as JSON (header.frame_id, poses[i].pose"
+        " .position and .orientation as a quaternion about z)",
+    )
+    field: str | None = Field(
+        None,
+        description="with include_field: base64 of float32 (H, W, headings), little-endian, "
+        "C order: the cost to the goal [m] per state, inf unreachable or blocked",
+    )
+    field_shape: list[int] | None = Field(None, description="with include_field: [H, W, headings]")
+    field_encoding: Literal["base64"] | None = None
+    field_dtype: Literal["<f4"] | None = None

@@ -111,3 +111,79 @@ def dijkstra_to(n, src, dst, cost, goals):
 
 def wrap(a):
     return (np.asarray(a) + np.pi) % (2 * np.pi) - np.pi
+
+
+def _segments_meet(a, b, c, d) -> bool:
+    """Whether closed segments ab and cd share a point (orientations, then collinear overlap)."""
+
+    def orient(p, q, r):
+        v = (q[0] - p[0]) * (r[1] - p[1]) - (q[1] - p[1]) * (r[0] - p[0])
+        return 0 if abs(v) < 1e-15 else (1 if v > 0 else -1)
+
+    def within(p, q, r):
+        return (
+            min(p[0], q[0]) - 1e-15 <= r[0] <= max(p[0], q[0]) + 1e-15
+            and min(p[1], q[1]) - 1e-15 <= r[1] <= max(p[1], q[1]) + 1e-15
+        )
+
+    o1, o2, o3, o4 = orient(a, b, c), orient(a, b, d), orient(c, d, a), orient(c, d, b)
+    if o1 != o2 and o3 != o4:
+        return True
+    return (
+        (o1 == 0 and within(a, b, c))
+        or (o2 == 0 and within(a, b, d))
+        or (o3 == 0 and within(c, d, a))
+        or (o4 == 0 and within(c, d, b))
+    )
+
+
+def _inside(poly, p) -> bool:
+    """Point p strictly inside the simple polygon (winding number, no crossing rule)."""
+    total = 0.0
+    for i in range(len(poly)):
+        a = poly[i] - p
+        b = poly[(i + 1) % len(poly)] - p
+        total += math.atan2(a[0] * b[1] - a[1] * b[0], a @ b)
+    return abs(total) > math.pi
+
+
+def polygon_hits(free, poly, resolution, origin=(0.0, 0.0), grow=0.0):
+    """Blocked (or off-map) cells whose closed square, grown by ``grow`` [m] on every side,
+    the simple polygon ``poly`` ((k, 2) [m], in the map's frame) touches: a list of (row, col).
+
+    The classic test, not separating axes: two simple polygons meet iff an edge of one meets
+    an edge of the other, or a vertex of one lies inside the other."""
+    h, w = free.shape
+    poly = np.asarray(poly, dtype=float)
+    c0 = math.floor((poly[:, 0].min() - grow - origin[0]) / resolution) - 1
+    c1 = math.floor((poly[:, 0].max() + grow - origin[0]) / resolution) + 1
+    r0 = h - 1 - (math.floor((poly[:, 1].max() + grow - origin[1]) / resolution) + 1)
+    r1 = h - 1 - (math.floor((poly[:, 1].min() - grow - origin[1]) / resolution) - 1)
+    hits = []
+    k = len(poly)
+    for row in range(r0, r1 + 1):
+        for col in range(c0, c1 + 1):
+            if 0 <= row < h and 0 <= col < w and free[row, col]:
+                continue
+            x0 = origin[0] + col * resolution - grow
+            y0 = origin[1] + (h - row - 1) * resolution - grow
+            side = resolution + 2 * grow
+            sq = np.array([[x0, y0], [x0 + side, y0], [x0 + side, y0 + side], [x0, y0 + side]])
+            touch = any(
+                _segments_meet(poly[i], poly[(i + 1) % k], sq[j], sq[(j + 1) % 4])
+                for i in range(k)
+                for j in range(4)
+            )
+            touch = touch or _inside(poly, sq[0])
+            touch = touch or bool(np.all((poly[0] >= sq[0] - 1e-15) & (poly[0] <= sq[2] + 1e-15)))
+            if touch:
+                hits.append((row, col))
+    return hits
+
+
+def place(outline, pose):
+    """The vehicle-frame polygon ``outline`` at ``pose`` (x, y, theta) in the map's frame."""
+    x, y, th = pose
+    c, s = math.cos(th), math.sin(th)
+    pts = np.asarray(outline, dtype=float)
+    return np.stack([x + c * pts[:, 0] - s * pts[:, 1], y + s * pts[:, 0] + c * pts[:, 1]], 1)

@@ -8,7 +8,7 @@ import math
 import numpy as np
 import pytest
 from serversupport import http
-from vehiclesupport import footprint_hits
+from vehiclesupport import footprint_hits, place, polygon_hits
 
 pytestmark = pytest.mark.slow
 
@@ -159,3 +159,113 @@ def test_an_unknown_map_is_a_404(live_server):
     }
     status, out = http("POST", f"{live_server.url}/api/car/plan", body)
     assert status == 404 and out["detail"].startswith("map: no map named"), out
+
+
+def field_of(out) -> np.ndarray:
+    """The answer's include_field as an (H, W, headings) float32 array."""
+    assert out["field_encoding"] == "base64" and out["field_dtype"] == "<f4"
+    raw = np.frombuffer(base64.b64decode(out["field"]), dtype="<f4")
+    return raw.reshape(out["field_shape"])
+
+
+def test_include_field_is_the_cost_to_go_of_every_state(live_server):
+    """The field at the start's state is the plan's cost, 0 at the goal, inf off the free
+    states; planning from any other state costs what the field says there."""
+    free, rows = wall_rows()
+    body = {
+        "grid": {"rows": rows},
+        "resolution": 0.05,
+        "vehicle": {**CAR, "headings": 16},
+        "start": {"x": 0.5, "y": 0.5, "theta": 0.0},
+        "goal": {"x": 3.5, "y": 2.5, "theta": math.pi / 2},
+        "include_field": True,
+    }
+    status, out = http("POST", f"{live_server.url}/api/car/plan", body)
+    assert status == 200, out
+    d = field_of(out)
+    assert d.shape == (60, 80, 16)
+    s, g = out["start"]["state"], out["goal"]["state"]
+    assert d[tuple(s)] == np.float32(out["cost"])
+    assert d[tuple(g)] == 0.0
+    blocked = ~free
+    assert np.isinf(d[blocked]).all()  # a car on a wall cell is never free
+    assert out["time"] > 0
+    rng = np.random.default_rng(1)
+    finite = np.argwhere(np.isfinite(d) & (d > 0))
+    for row, col, b in finite[rng.choice(len(finite), 4, replace=False)]:
+        x, y = 0.05 * (col + 0.5), 0.05 * (60 - row - 0.5)
+        again = {**body, "start": {"x": x, "y": y, "theta": b * 2 * math.pi / 16}}
+        again.pop("include_field")
+        status, other = http("POST", f"{live_server.url}/api/car/plan", again)
+        assert status == 200, other
+        assert other["start"]["state"] == [row, col, b]
+        assert np.float32(other["cost"]) == d[row, col, b]
+    # without include_field: no field in the answer
+    status, plain = http(
+        "POST", f"{live_server.url}/api/car/plan", {**body, "include_field": False}
+    )
+    assert status == 200 and plain["field"] is None and plain["field_shape"] is None
+
+
+def test_a_field_over_the_limit_is_a_413_naming_include_field(live_server):
+    body = {
+        "grid": {"shape": [220, 220], "packed": packed_ones(220 * 220)},
+        "resolution": 0.05,
+        "vehicle": CAR,
+        "start": {"x": 0.5, "y": 0.5, "theta": 0.0},
+        "goal": {"x": 3.5, "y": 2.5, "theta": 0.0},
+        "include_field": True,
+    }
+    status, out = http("POST", f"{live_server.url}/api/car/plan", body)
+    assert status == 413, out
+    assert out["detail"].startswith("include_field: 220 x 220 cells at 72 headings"), out
+
+
+def packed_ones(cells: int) -> str:
+    return base64.b64encode(np.packbits(np.ones(cells, bool), bitorder="little")).decode()
+
+
+FORKLIFT = [[-0.25, -0.15], [0.05, -0.15], [0.05, -0.1], [0.3, -0.1], [0.3, -0.05]]
+FORKLIFT += [[0.05, -0.05], [0.05, 0.05], [0.3, 0.05], [0.3, 0.1], [0.05, 0.1]]
+FORKLIFT += [[0.05, 0.15], [-0.25, 0.15]]
+
+
+def test_a_polygon_footprint_plans_collision_free_under_the_exact_polygon_test(live_server):
+    free, rows = wall_rows()
+    vehicle = {"footprint": FORKLIFT, "turning_radius": 1.0, "reverse": True}
+    body = {
+        "grid": {"rows": rows},
+        "resolution": 0.05,
+        "vehicle": vehicle,
+        "start": {"x": 0.5, "y": 0.5, "theta": 0.0},
+        "goal": {"x": 3.5, "y": 2.5, "theta": math.pi / 2},
+        "nav_path": True,
+    }
+    status, out = http("POST", f"{live_server.url}/api/car/plan", body)
+    assert status == 200, out
+    assert out["reached"] and out["nav_path"]["header"]["frame_id"] == "map"
+    for pose in out["poses"]:
+        assert polygon_hits(free, place(FORKLIFT, pose), 0.05) == [], pose
+
+
+@pytest.mark.parametrize(
+    ("vehicle", "detail"),
+    [
+        ({"footprint": FORKLIFT, "length": 0.5}, "vehicle.footprint: give length and width or"),
+        ({"width": 0.3}, "vehicle.length: required (or a footprint polygon)"),
+        ({"footprint": [[0, 0], [1, 1], [1, 0], [0, 1]]}, "vehicle.footprint: the polygon has"),
+        ({"footprint": [[0, 0], [0.2, 0.2], [0.2, 0], [0, 0.1]]}, "vehicle.footprint: edges 0"),
+        ({"footprint": [[0, 0], [1, 0]]}, "vehicle.footprint"),
+    ],
+)
+def test_bad_footprints_are_422s_naming_them(live_server, vehicle, detail):
+    body = {
+        "grid": {"rows": ["." * 40] * 30},
+        "resolution": 0.05,
+        "vehicle": {"turning_radius": 1.0} | vehicle,
+        "start": {"x": 0.5, "y": 0.5, "theta": 0.0},
+        "goal": {"x": 1.5, "y": 1.0, "theta": 0.0},
+    }
+    status, out = http("POST", f"{live_server.url}/api/car/plan", body)
+    assert status == 422, out
+    assert detail in out["detail"], out["detail"]
