@@ -283,6 +283,13 @@ def create_app(
             return JSONResponse({"detail": f"page: {page} is missing"}, status_code=404)
         return FileResponse(page)
 
+    @app.get("/car", include_in_schema=False)
+    def car_page():
+        page = static_dir / "car.html"
+        if not page.is_file():
+            return JSONResponse({"detail": f"page: {page} is missing"}, status_code=404)
+        return FileResponse(page)
+
     _docs(app)
     _openapi_with_raw_bodies(app)
     app.add_middleware(PlanShortcut)  # innermost of ours: every check outside still applies

@@ -1,6 +1,6 @@
 """The wheel is the product: one import package, the page's files inside it, and a
 `neurofield serve` from a wheel install (not editable, outside the checkout) that serves the
-page, the arm and fleet pages, /docs, the 3-D scene and plans."""
+page, the arm, fleet and car pages, /docs, the 3-D scene and plans."""
 
 from __future__ import annotations
 
@@ -182,11 +182,13 @@ def test_a_wheel_install_serves_the_page_the_scene_and_plans(built, tmp_path):
         assert status == 200 and b"<html" in arm.lower()
         status, fleet, _ = _get(f"{base}/fleet")
         assert status == 200 and b"/static/js/fleet/main.js" in fleet
+        status, car, _ = _get(f"{base}/car")
+        assert status == 200 and b"/static/js/car/main.js" in car
         # every file of static/ is served, and the pages' own links point at files that exist
         for rel in sorted(_repo_static_files()):
             status, body, _ = _get(f"{base}/static/{rel}")
             assert status == 200 and body == (ROOT / "static" / rel).read_bytes(), rel
-        for html in (page, arm, fleet):
+        for html in (page, arm, fleet, car):
             for src in re.findall(rb'(?:src|href)="(/static/[^"]+)"', html):
                 assert _get(base + src.decode())[0] == 200, src
         status, docs, _ = _get(f"{base}/docs")

@@ -97,6 +97,8 @@ export const api = {
   createArmSession: (body) => request("POST", "/api/arm/sessions", { json: body }),
   patchArmSession: (id, body) => request("PATCH", `/api/arm/sessions/${enc(id)}`, { json: body }),
   armPath: (id) => request("POST", `/api/arm/sessions/${enc(id)}/path`, { json: {} }),
+  // cars (core.vehicle): a plan on the heading lattice
+  carPlan: (body) => request("POST", "/api/car/plan", { json: body }),
 
   listMaps: () => request("GET", "/api/maps"),
   getMap: (name) => request("GET", `/api/maps/${enc(name)}`),
