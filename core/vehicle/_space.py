@@ -237,7 +237,8 @@ class CarSpace:
         goal cell over the free cells, the larger of ``kappa`` times the hop distance
         (chebyshev, the paper's field) and ``kappa_octile`` times the octile distance
         (diagonal steps sqrt 2), corners cut as the centre's walk may cut them; each is a
-        lower bound on the cost to go (``core.vehicle``), so their max is.  Computed by
+        lower bound on the cost to go (``core.vehicle``), so their max is (over every cell
+        for a polygon footprint that does not hold its pose).  Computed by
         ``neurofield.core.exact_distance`` and cached per goal (float64 (H, W), ``inf``
         unreachable)."""
         from .._exact import exact_distance
@@ -245,8 +246,11 @@ class CarSpace:
         key = tuple(sorted({(int(r), int(c)) for r, c in goal_cells}))
         hit = self._flat_cache.get(key)
         if hit is None:
-            hops = exact_distance(self.grid, list(key), metric="chebyshev")
-            octile = exact_distance(self.grid, list(key), metric="octile")
+            # the pose crosses free cells only when the footprint holds it; else every cell
+            # may be crossed (a weaker bound, still a bound)
+            cells = self.grid if self.vehicle.covers_pose else np.ones_like(self.grid)
+            hops = exact_distance(cells, list(key), metric="chebyshev")
+            octile = exact_distance(cells, list(key), metric="octile")
             hit = np.maximum(self.kappa * hops, self.kappa_octile * octile)
             if len(self._flat_cache) >= 16:
                 self._flat_cache.pop(next(iter(self._flat_cache)))

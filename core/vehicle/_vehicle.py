@@ -177,6 +177,25 @@ class Vehicle:
         return np.array([[-hl, -hw], [hl, -hw], [hl, hw], [-hl, hw]])
 
     @property
+    def covers_pose(self) -> bool:
+        """Whether the footprint holds its own pose ``(0, 0)`` (inside or on its boundary):
+        always for the rectangle; a polygon need not (a trailer ahead of its hitch).  Only
+        then does the pose cross free cells alone, which the A* 2-D bound relies on."""
+        if self.polygon is None:
+            return True
+        xs, ys = self.polygon[:, 0], self.polygon[:, 1]
+        inside = False
+        k = len(xs)
+        for i in range(k):
+            ax, ay, bx, by = xs[i], ys[i], xs[(i + 1) % k], ys[(i + 1) % k]
+            on_line = ax * by - ay * bx == 0
+            if on_line and min(ax, bx) <= 0 <= max(ax, bx) and min(ay, by) <= 0 <= max(ay, by):
+                return True  # on an edge
+            if (ay > 0) != (by > 0) and ax - ay * (bx - ax) / (by - ay) > 0:
+                inside = not inside
+        return inside
+
+    @property
     def footprint_radius(self) -> float:
         """The farthest footprint point from the pose [m] (half the rectangle's diagonal)."""
         if self.polygon is None:

@@ -154,3 +154,36 @@ def test_either_orientation_is_the_same_vehicle():
     sa = a.cspace(free, resolution=0.05)
     sb = b.cspace(free, resolution=0.05)
     np.testing.assert_array_equal(sa.free, sb.free)
+
+
+# A trailer seen from its hitch: the outline lies wholly ahead of the pose.
+TRAILER = [(0.04, -0.06), (0.2, -0.06), (0.2, 0.06), (0.04, 0.06)]
+
+
+def test_whether_the_footprint_holds_its_pose():
+    assert Vehicle(0.5, 0.3, 1.0).covers_pose
+    assert Vehicle(turning_radius=1.0, footprint=FORKLIFT).covers_pose
+    assert not Vehicle(turning_radius=1.0, footprint=TRAILER).covers_pose
+    edge = [(0.0, -0.1), (0.3, -0.1), (0.3, 0.1), (0.0, 0.1)]  # the pose on an edge
+    assert Vehicle(turning_radius=1.0, footprint=edge).covers_pose
+
+
+def test_the_astar_bound_holds_for_a_footprint_off_its_pose():
+    """The pose of a trailer crosses blocked cells (the outline is elsewhere), so the 2-D
+    bound must not route it round them: it stays under the cost to go, and A* agrees with
+    Dijkstra."""
+    free = np.ones((22, 26), bool)
+    free[4:18, 12] = False  # a thin wall the pose may pass over, the trailer not
+    car = Vehicle(turning_radius=0.15, reverse=True, footprint=TRAILER, headings=16)
+    space = car.cspace(free, resolution=0.05)
+    goal = space.pose((11, 20, 0))
+    cost = space.cost_to_goal(goal)
+    flat = space.flat_bound([(11, 20)]) * space.resolution
+    reach = np.isfinite(cost)
+    assert reach.sum() > 100
+    assert np.all(flat[:, :, None].repeat(16, 2)[reach] <= cost[reach] + 1e-12)
+    start = space.pose((11, 4, 0))
+    a, d = space.plan(start, goal, engine="astar"), space.plan(start, goal, engine="exact")
+    assert a.reached and a.cost == d.cost
+    for pose in a.poses:
+        assert polygon_hits(free, place(TRAILER, pose), 0.05) == [], pose
