@@ -3,11 +3,9 @@
 // and goal poses as footprints with an arrow. `drawn` keeps what the last draw put on the
 // canvas, in metres, for the tests.
 
+import { fitCells, gridBackground } from "../common/cellcanvas.js";
 import { footprint, footprintStops } from "./model.js";
 
-const FREE = "rgb(34, 41, 56)";
-const WALL = "rgb(120, 128, 146)";
-const GRID_LINE = "rgba(14, 17, 23, 0.55)";
 export const FORWARD = [94, 200, 229];
 export const REVERSE = [255, 138, 101];
 const START = "#4cd38a";
@@ -72,41 +70,12 @@ export class CarView {
   setGrid(model) {
     this.height = model.height;
     this.width = model.width;
-    this.cell = Math.max(1, Math.floor(MAX_SIDE / Math.max(model.height, model.width)));
-    this.canvas.width = this.width * this.cell;
-    this.canvas.height = this.height * this.cell;
-    this.canvas.style.width = `${this.canvas.width}px`;
-    this.canvas.style.height = `${this.canvas.height}px`;
+    this.cell = fitCells(this.canvas, model.height, model.width, MAX_SIDE);
     this.gridChanged(model);
   }
 
   gridChanged(model) {
-    const { width, height, cell } = this;
-    const bg = document.createElement("canvas");
-    bg.width = width * cell;
-    bg.height = height * cell;
-    const ctx = bg.getContext("2d");
-    ctx.fillStyle = FREE;
-    ctx.fillRect(0, 0, bg.width, bg.height);
-    ctx.fillStyle = WALL;
-    for (let r = 0; r < height; r++) {
-      for (let c = 0; c < width; c++) if (!model.free[r * width + c]) ctx.fillRect(c * cell, r * cell, cell, cell);
-    }
-    if (cell >= 8) {
-      ctx.strokeStyle = GRID_LINE;
-      ctx.lineWidth = 1;
-      ctx.beginPath();
-      for (let r = 1; r < height; r++) {
-        ctx.moveTo(0, r * cell + 0.5);
-        ctx.lineTo(bg.width, r * cell + 0.5);
-      }
-      for (let c = 1; c < width; c++) {
-        ctx.moveTo(c * cell + 0.5, 0);
-        ctx.lineTo(c * cell + 0.5, bg.height);
-      }
-      ctx.stroke();
-    }
-    this.background = bg;
+    this.background = gridBackground(model.free, this.height, this.width, this.cell, 8);
     this.heat = null;
   }
 

@@ -50,3 +50,48 @@ export class CellCanvas {
     ];
   }
 }
+
+const FREE = "rgb(34, 41, 56)";
+const WALL = "rgb(120, 128, 146)";
+const GRID_LINE = "rgba(14, 17, 23, 0.55)";
+
+// Size `canvas` for a height x width grid in square cells no bigger than maxSide pixels
+// across the longer side; returns the cell's side in pixels.
+export function fitCells(canvas, height, width, maxSide) {
+  const cell = Math.max(1, Math.floor(maxSide / Math.max(height, width)));
+  canvas.width = width * cell;
+  canvas.height = height * cell;
+  canvas.style.width = `${canvas.width}px`;
+  canvas.style.height = `${canvas.height}px`;
+  return cell;
+}
+
+// An offscreen canvas with the free cells and walls (free: 1 free, row-major) and, from
+// `linesFrom` pixels a cell on, the grid lines: drawn once, copied on every frame.
+export function gridBackground(free, height, width, cell, linesFrom = 6) {
+  const bg = document.createElement("canvas");
+  bg.width = width * cell;
+  bg.height = height * cell;
+  const ctx = bg.getContext("2d");
+  ctx.fillStyle = FREE;
+  ctx.fillRect(0, 0, bg.width, bg.height);
+  ctx.fillStyle = WALL;
+  for (let r = 0; r < height; r++) {
+    for (let c = 0; c < width; c++) if (!free[r * width + c]) ctx.fillRect(c * cell, r * cell, cell, cell);
+  }
+  if (cell >= linesFrom) {
+    ctx.strokeStyle = GRID_LINE;
+    ctx.lineWidth = 1;
+    ctx.beginPath();
+    for (let r = 1; r < height; r++) {
+      ctx.moveTo(0, r * cell + 0.5);
+      ctx.lineTo(bg.width, r * cell + 0.5);
+    }
+    for (let c = 1; c < width; c++) {
+      ctx.moveTo(c * cell + 0.5, 0);
+      ctx.lineTo(c * cell + 0.5, bg.height);
+    }
+    ctx.stroke();
+  }
+  return bg;
+}

@@ -2,12 +2,9 @@
 // goal marker and disc in its own colour (colours.js), and the start waiting for its goal.
 // `drawn` keeps the agent positions ([row, col], fractional between ticks) of the last draw.
 
-import { CellCanvas } from "../common/cellcanvas.js";
+import { CellCanvas, fitCells, gridBackground } from "../common/cellcanvas.js";
 import { agentColour } from "./colours.js";
 
-const FREE = "rgb(34, 41, 56)";
-const WALL = "rgb(120, 128, 146)";
-const GRID_LINE = "rgba(14, 17, 23, 0.55)";
 const MAX_SIDE = 640;
 
 export class FleetView extends CellCanvas {
@@ -26,41 +23,12 @@ export class FleetView extends CellCanvas {
   setGrid(model) {
     this.height = model.height;
     this.width = model.width;
-    this.cell = Math.max(1, Math.floor(MAX_SIDE / Math.max(model.height, model.width)));
-    this.canvas.width = this.width * this.cell;
-    this.canvas.height = this.height * this.cell;
-    this.canvas.style.width = `${this.canvas.width}px`;
-    this.canvas.style.height = `${this.canvas.height}px`;
+    this.cell = fitCells(this.canvas, model.height, model.width, MAX_SIDE);
     this.gridChanged(model);
   }
 
   gridChanged(model) {
-    const { width, height, cell } = this;
-    const bg = document.createElement("canvas");
-    bg.width = width * cell;
-    bg.height = height * cell;
-    const ctx = bg.getContext("2d");
-    ctx.fillStyle = FREE;
-    ctx.fillRect(0, 0, bg.width, bg.height);
-    ctx.fillStyle = WALL;
-    for (let r = 0; r < height; r++) {
-      for (let c = 0; c < width; c++) if (!model.free[r * width + c]) ctx.fillRect(c * cell, r * cell, cell, cell);
-    }
-    if (cell >= 6) {
-      ctx.strokeStyle = GRID_LINE;
-      ctx.lineWidth = 1;
-      ctx.beginPath();
-      for (let r = 1; r < height; r++) {
-        ctx.moveTo(0, r * cell + 0.5);
-        ctx.lineTo(bg.width, r * cell + 0.5);
-      }
-      for (let c = 1; c < width; c++) {
-        ctx.moveTo(c * cell + 0.5, 0);
-        ctx.lineTo(c * cell + 0.5, bg.height);
-      }
-      ctx.stroke();
-    }
-    this.background = bg;
+    this.background = gridBackground(model.free, this.height, this.width, this.cell, 6);
   }
 
   draw(model, t) {
