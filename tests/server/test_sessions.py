@@ -10,7 +10,7 @@ import weakref
 import numpy as np
 import pytest
 from neurofield.server import wire
-from neurofield.server.errors import LimitReached, NotFound, TooLarge
+from neurofield.server.errors import Interrupted, LimitReached, NotFound, TooLarge
 from neurofield.server.sessions import SessionManager
 
 from neurofield import core
@@ -247,7 +247,7 @@ def test_concurrent_paint_step_and_play_never_corrupt_the_state():
 
     s.add_listener(check)
     s.play(120)
-    errors = []
+    errors, interrupted = [], []
 
     def painter(seed):
         rng = np.random.default_rng(seed)
@@ -255,7 +255,12 @@ def test_concurrent_paint_step_and_play_never_corrupt_the_state():
             for _ in range(30):
                 r, c = rng.integers(1, 29, size=2)
                 s.paint([[r, c]], obstacle=bool(rng.integers(2)))
-                s.step(int(rng.integers(1, 4)))
+                try:
+                    s.step(int(rng.integers(1, 4)))
+                except Interrupted:
+                    # the contract: a step whose chunk ran past CHUNK_SECONDS (a loaded
+                    # machine) while another thread painted stops, saying so
+                    interrupted.append(seed)
         except Exception as exc:  # pragma: no cover - the assertion below reports it
             errors.append(exc)
 
