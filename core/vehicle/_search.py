@@ -65,8 +65,9 @@ def free_states(prefix, pad, h, w, ptr, runs):
 def _heuristic(mode, s, h, w, bins, h2d, kappa_q, goal, radius, q, bin_width):
     """A lower bound on the ticks from state ``s`` to the goal (module docstring of
     ``core.vehicle``): 0 (``mode`` 0), or the max of the 2-D bound and the obstacle-free one
-    (``mode`` 1 Dubins, forward only; ``mode`` 2 Reeds-Shepp, with reverse (near the goal;
-    farther, Euclid and turning, which the 2-D bound beats there anyway); ``mode`` 3
+    (``mode`` 1 Dubins, forward only; ``mode`` 2 Reeds-Shepp, with reverse (within four
+    turning radii of the goal; farther, Euclid and turning: a Reeds-Shepp curve costs ~5 us,
+    more than the states it saves there); ``mode`` 3
     the 2-D bound alone, for a goal region)."""
     if mode == 0:
         return 0.0
@@ -82,9 +83,10 @@ def _heuristic(mode, s, h, w, bins, h2d, kappa_q, goal, radius, q, bin_width):
     gx, gy, gth = goal[0], goal[1], goal[2]
     euclid = math.hypot(gx - x, gy - y)
     if mode == 1:
-        # far from the goal the 2-D bound wins anyway; a Dubins curve costs ~1 us
-        far = euclid > 4.0 * radius
-        free_ = euclid if far else dubins_length(x, y, th, gx, gy, gth, radius)
+        # everywhere: a Dubins curve costs ~1 us and, unlike the heading-blind 2-D bound,
+        # knows which way the car faces (2-2.5 times fewer states expanded than the
+        # straight line far from the goal, bench_car_smac)
+        free_ = dubins_length(x, y, th, gx, gy, gth, radius)
     else:
         turn = abs((gth - th + math.pi) % (2.0 * math.pi) - math.pi)
         far = euclid > 4.0 * radius
