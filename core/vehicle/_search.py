@@ -83,9 +83,13 @@ def _heuristic(mode, s, h, w, bins, h2d, kappa_q, goal, radius, q, bin_width):
     gx, gy, gth = goal[0], goal[1], goal[2]
     euclid = math.hypot(gx - x, gy - y)
     if mode == 1:
-        # everywhere: a Dubins curve costs ~1 us and, unlike the heading-blind 2-D bound,
-        # knows which way the car faces (2-2.5 times fewer states expanded than the
-        # straight line far from the goal, bench_car_smac)
+        # A Dubins curve (~1 us) knows which way the car faces, unlike the 2-D bound; it is
+        # skipped only where it cannot win: no Dubins curve is longer than the straight
+        # line plus (2 + 4 pi) r (an LSL curve: at most a full turn on each end's circle and
+        # the straight between their centres, at most 2 r longer than the line), so a 2-D
+        # bound above that wins anyway.
+        if flat * kappa_q >= (euclid + (2.0 + 4.0 * math.pi) * radius) * q:
+            return flat * kappa_q
         free_ = dubins_length(x, y, th, gx, gy, gth, radius)
     else:
         turn = abs((gth - th + math.pi) % (2.0 * math.pi) - math.pi)
