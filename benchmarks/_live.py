@@ -26,15 +26,15 @@ def free_port() -> int:
 
 
 @contextmanager
-def live_server(data_dir: str, root: Path = ROOT, **env: str):
-    """``(process, port)`` of a server (scene off, no demo) until the block ends, once its
-    start-up warm-up is complete; ``root`` runs the code of another checkout (e.g. an
-    older commit's, for before/after figures)."""
+def live_server(data_dir: str, root: Path = ROOT, *, viser_port: int | None = None, **env: str):
+    """``(process, port)`` of a server (no demo; the 3-D scene on ``viser_port``, off when
+    None) until the block ends, once its start-up warm-up is complete; ``root`` runs the
+    code of another checkout (e.g. an older commit's, for before/after figures)."""
     port = free_port()
     environ = dict(
         os.environ,
         NEUROFIELD_DATA_DIR=data_dir,
-        NEUROFIELD_SCENE="false",
+        NEUROFIELD_SCENE="false" if viser_port is None else "true",
         NEUROFIELD_DEMO="false",
         PYTHONUNBUFFERED="1",
         **env,
@@ -42,6 +42,8 @@ def live_server(data_dir: str, root: Path = ROOT, **env: str):
     if Path(root) != ROOT:
         environ["PYTHONPATH"] = str(root)
     cmd = [sys.executable, "-m", "neurofield.cli", "serve", "--port", str(port)]
+    if viser_port is not None:
+        cmd += ["--viser-port", str(viser_port)]
     proc = subprocess.Popen(
         [*cmd, "--log-level", "warning"],
         cwd=root,

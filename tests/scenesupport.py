@@ -8,6 +8,9 @@ plain msgpack of one message dict. The client keeps the scene tree and GUI it wa
 answers localStorage reads like a browser whose URL has ``?session=<id>``, and can click
 buttons, change inputs and click or drag scene nodes.
 
+``abrupt_viewer(port, ...)`` is a viewer that leaves without a close handshake: one
+thread, a raw socket, reset (TCP RST) once the scene reached the point asked for.
+
 ``running_scene()`` is an in-process session manager with a scene on a free port and a
 ``connect(session_id)`` that opens a client and waits for its view; ``wait_until`` polls a
 condition (never a fixed sleep).
@@ -15,8 +18,11 @@ condition (never a fixed sleep).
 
 from __future__ import annotations
 
+import base64
 import contextlib
+import os
 import socket
+import struct
 import threading
 import time
 from collections.abc import Iterator
@@ -227,6 +233,120 @@ class ViserProtocolClient:
     def move_camera(self, position, look_at) -> None:
         self.camera.update(position=tuple(map(float, position)), look_at=tuple(map(float, look_at)))
         self.send(_messages.ViewerCameraMessage(**self.camera))
+
+
+CAMERA = dict(
+    wxyz=(1.0, 0.0, 0.0, 0.0),
+    position=(0.0, -10.0, 10.0),
+    fov=1.0,
+    near=0.01,
+    far=1000.0,
+    image_height=600,
+    image_width=800,
+    look_at=(0.0, 0.0, 0.0),
+    up_direction=(0.0, 0.0, 1.0),
+)
+
+
+def _client_frame(payload: bytes) -> bytes:
+    """One masked binary websocket frame (client -> server)."""
+    mask = os.urandom(4)
+    n = len(payload)
+    if n < 126:
+        head = struct.pack("!BB", 0x82, 0x80 | n)
+    elif n < 1 << 16:
+        head = struct.pack("!BBH", 0x82, 0x80 | 126, n)
+    else:
+        head = struct.pack("!BBQ", 0x82, 0x80 | 127, n)
+    masked = (
+        np.frombuffer(payload, np.uint8) ^ np.resize(np.frombuffer(mask, np.uint8), n)
+    ).tobytes()
+    return head + mask + masked
+
+
+class _RawReader:
+    """Reads a server's websocket frames (unmasked, unfragmented) off a raw socket."""
+
+    def __init__(self, sock: socket.socket) -> None:
+        self.sock, self.buffer = sock, bytearray()
+
+    def exact(self, n: int) -> bytes:
+        while len(self.buffer) < n:
+            chunk = self.sock.recv(max(65536, n - len(self.buffer)))
+            if not chunk:
+                raise ConnectionError("the server closed the connection")
+            self.buffer += chunk
+        out = bytes(self.buffer[:n])
+        del self.buffer[:n]
+        return out
+
+    def until(self, marker: bytes) -> bytes:
+        while marker not in self.buffer:
+            chunk = self.sock.recv(65536)
+            if not chunk:
+                raise ConnectionError("the server closed the connection")
+            self.buffer += chunk
+        return self.exact(self.buffer.index(marker) + len(marker))
+
+    def frame(self) -> tuple[int, bytes]:
+        """``(opcode, payload)`` of the next frame."""
+        b0, b1 = self.exact(2)
+        n = b1 & 0x7F
+        if n == 126:
+            (n,) = struct.unpack("!H", self.exact(2))
+        elif n == 127:
+            (n,) = struct.unpack("!Q", self.exact(8))
+        return b0 & 0x0F, self.exact(n)
+
+
+def abrupt_viewer(
+    port: int, *, session_id: str | None = None, until: str = "asked", timeout: float = 60.0
+) -> None:
+    """Open a viser viewer on ``port`` and reset its TCP connection (no websocket close)
+    once ``until`` is reached: ``"asked"``, the scene asked the page which session it wants
+    (the lookup is never answered: the viewer leaves while the server waits for it), or
+    ``"scene"``, the view answered ``session_id`` and received the field."""
+    if until not in ("asked", "scene"):
+        raise ValueError(f"until: {until!r} is not 'asked' or 'scene'")
+    sock = socket.create_connection(("127.0.0.1", port), timeout=timeout)
+    try:
+        key = base64.b64encode(os.urandom(16)).decode()
+        sock.sendall(
+            (
+                f"GET / HTTP/1.1\r\nHost: 127.0.0.1:{port}\r\nUpgrade: websocket\r\n"
+                f"Connection: Upgrade\r\nSec-WebSocket-Key: {key}\r\n"
+                f"Sec-WebSocket-Version: 13\r\n"
+                f"Sec-WebSocket-Protocol: viser-v{viser.__version__}\r\n\r\n"
+            ).encode()
+        )
+        reader = _RawReader(sock)
+        head = reader.until(b"\r\n\r\n")
+        if b" 101 " not in head.split(b"\r\n", 1)[0]:
+            raise ConnectionError(f"no websocket: {head[:100]!r}")
+
+        def send(message: _messages.Message) -> None:
+            sock.sendall(_client_frame(msgspec.msgpack.encode(message.as_serializable_dict())))
+
+        send(_messages.ViewerCameraMessage(**CAMERA))
+        deadline = time.monotonic() + timeout
+        while time.monotonic() < deadline:
+            opcode, payload = reader.frame()
+            if opcode != 0x2:
+                continue  # pings, text
+            for m in ViserProtocolClient.decode(payload):
+                if m["type"] == "LocalStorageGetItemRequestMessage":
+                    if until == "asked":
+                        return
+                    answer = _messages.LocalStorageGetItemResponseMessage(
+                        value=session_id, error=None, request_uuid=m["request_uuid"]
+                    )
+                    send(answer)
+                elif m.get("name") == "/neurofield/field" and "props" in m:
+                    return
+        raise AssertionError(f"timed out after {timeout} s waiting for {until!r}")
+    finally:
+        sock.setsockopt(socket.SOL_SOCKET, socket.SO_LINGER, struct.pack("ii", 1, 0))
+        sock.close()  # linger 0: a reset, no FIN, no close frame
 
 
 def labels(client: ViserProtocolClient) -> set[str]:

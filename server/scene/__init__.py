@@ -81,7 +81,7 @@ def start_scene(
             viser.__version__,
             _viser_private.VISER_VERSION,
         )
-    from neurofield.server import security
+    from neurofield.server import memory, security
     from neurofield.server.config import public_config
     from neurofield.server.settings import get_settings
 
@@ -117,29 +117,42 @@ def start_scene(
 
     _viser_private.refuse_foreign_clients(server, refusal)
 
+    def connected(client: viser.ClientHandle) -> bool:
+        return client.client_id in server.get_clients()
+
     def on_connect(client: viser.ClientHandle) -> None:
+        # viser runs this in its thread pool, and the session lookup waits for the browser
+        # (up to 3 s): a viewer that drops meanwhile has had its disconnect callback before
+        # its view exists. So the view is registered first and the connection checked after:
+        # either that check sees the client gone, or viser's disconnect (which drops the
+        # client from get_clients() before it calls on_disconnect) finds the view.
         session_id = _viser_private.query_session(client)
+        if not connected(client):
+            memory.collect_soon()  # viser's handle of it is a cycle too
+            return  # gone already: build nothing for it
         view = ClientView(
-            client,
-            sessions,
-            session_id,
-            config=config,
-            connected=lambda: client.client_id in server.get_clients(),
+            client, sessions, session_id, config=config, connected=lambda: connected(client)
         )
         with handle._lock:
-            if handle.server is None:  # stopping
-                stale = view
-            else:
+            kept = handle.server is not None  # not stopping
+            if kept:
                 handle.views[client.client_id] = view
-                stale = None
-        if stale is not None:
-            stale.close()
+        if not kept:
+            view.close()
+        elif not connected(client):
+            forget(client)
 
-    def on_disconnect(client: viser.ClientHandle) -> None:
+    def forget(client: viser.ClientHandle) -> None:
         with handle._lock:
             view = handle.views.pop(client.client_id, None)
         if view is not None:
             view.close()
+        # the view and viser's client handle are cycles: free them soon, not at the
+        # collector's leisure (server.memory)
+        memory.collect_soon()
+
+    def on_disconnect(client: viser.ClientHandle) -> None:
+        forget(client)
 
     def on_sessions(event: dict) -> None:
         with handle._lock:

@@ -20,7 +20,7 @@ import threading
 import time
 
 import viser
-from neurofield.server import planning
+from neurofield.server import memory, planning
 from neurofield.server.scene import _gui, _viser_private
 from neurofield.server.scene._actions import PanelActions
 from neurofield.server.scene._arm_display import ArmDisplay
@@ -136,6 +136,14 @@ class ClientView:
 
     # -- the worker ----------------------------------------------------------------------
     def _loop(self) -> None:
+        try:
+            self._run()
+        finally:
+            # The view is garbage once this thread ends (a cycle): have it collected
+            # then, not at the collector's leisure (server.memory).
+            memory.collect_soon()
+
+    def _run(self) -> None:
         last = time.monotonic()
         while True:
             animating = (
@@ -153,6 +161,8 @@ class ClientView:
             try:
                 self._work(now, dt)
             except Exception:  # keep the view alive whatever one update did
+                if self._closed or not self._connected():
+                    return  # the client left during the update: nothing to report
                 log.exception("scene view of client %s failed", self.client.client_id)
 
     def _work(self, now: float, dt: float) -> None:

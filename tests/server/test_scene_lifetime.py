@@ -2,17 +2,24 @@
 
 from __future__ import annotations
 
+import collections
+import gc
 import json
 import socket
+import threading
 import urllib.request
 
+import pytest
 from neurofield.server.scene import start_scene
 from neurofield.server.sessions import SessionManager
 
 from tests.conftest import port_is_free
 from tests.scenesupport import (
     ViserProtocolClient,
+    abrupt_viewer,
     can_listen,
+    paper_session,
+    running_scene,
     wait_until,
 )
 
@@ -62,3 +69,59 @@ def test_a_taken_port_moves_the_scene_on_and_the_handle_reports_the_port_bound(c
         finally:
             handle.stop()
     manager.close()
+
+
+def _scene_objects(*, collect: bool = True) -> collections.Counter:
+    """Live objects of the scene's own classes (views, panels, field nodes, inboxes...)
+    and the views' worker threads, by type name; ``collect=False``: garbage not collected
+    yet counts too."""
+    if collect:
+        gc.collect()
+    counts = collections.Counter(
+        type(o).__qualname__
+        for o in gc.get_objects()
+        if str(getattr(type(o), "__module__", "")).startswith("neurofield.server.scene")
+    )
+    counts["scene-client threads"] = _threads("scene-client-")
+    return +counts
+
+
+def _threads(prefix: str) -> int:
+    return sum(t.name.startswith(prefix) for t in threading.enumerate())
+
+
+# viser warns of each message queued for a client that is gone, as a server outside the
+# tests does (a warning, not an error there): a view built or updating while its client
+# leaves queues some.
+@pytest.mark.filterwarnings("ignore:Queued a .* on a closed connection:UserWarning")
+@pytest.mark.parametrize("until", ["asked", "scene"])
+def test_viewers_that_drop_without_a_close_leave_nothing_behind(until):
+    # Issue 25: 600 viewers cut off at the TCP level grew the server. "asked": each
+    # leaves while the scene waits for the page to say which session it wants, so viser
+    # had its disconnect before the view existed (the view used to stay in handle.views
+    # with its panel, scene nodes and inbox); "scene": each leaves once its view is shown.
+    # Views are cycles: the collector is off, so only the scene's own collection after a
+    # viewer leaves (server.memory.collect_soon) frees them, as on a server whose heap is
+    # frozen, where the collector came by too rarely.
+    with running_scene() as (manager, handle, connect):
+        session = paper_session(manager)
+        client, _ = connect(session.id)  # one viewer that stays, attached to the session
+        baseline = _scene_objects()
+        assert baseline["ClientView"] == 1 and baseline["scene-client threads"] == 1
+        gc.disable()
+        try:
+            for _ in range(30):
+                abrupt_viewer(handle.port, session_id=session.id, until=until)
+            wait_until(lambda: len(handle.server.get_clients()) == 1, what="viser to drop them")
+            wait_until(lambda: _threads("scene-client-") == 1, what="their views to stop")
+            # every view that stopped asked for a collection; wait for it (counting the
+            # objects meanwhile would hold them all and make the collection find nothing)
+            wait_until(lambda: _threads("collect-soon") == 0, what="the collection")
+            assert _scene_objects(collect=False) == baseline
+        finally:
+            gc.enable()
+        assert list(handle.views) == list(handle.server.get_clients())
+        assert session.viewers == 1
+        client.set_gui("mode", "paint")  # the viewer that stayed still works
+        view = next(iter(handle.views.values()))
+        wait_until(lambda: view.controls.mode.value == "paint", what="the mode")
