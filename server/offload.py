@@ -90,6 +90,12 @@ class BigWork:
         self.run = run
 
 
+def in_its_lane(work: int, settings, run):
+    """``run()`` here (the small lane), or a :class:`BigWork` for the big lane past
+    ``settings.big_plan_work`` (``planning.check_work`` counts ``work``)."""
+    return BigWork(run) if work > settings.big_plan_work else run()
+
+
 async def planned(request: Request, fn, /, *args, **kwargs):
     """``fn(*args, **kwargs)`` in the plan pool, in arrival order (see :func:`in_plan_pool`)."""
     return await in_plan_pool(request.app, fn, *args, gone=request.is_disconnected, **kwargs)
@@ -104,15 +110,23 @@ async def in_plan_pool(app, fn, /, *args, gone=None, **kwargs):
     ``gone()`` (an async callable) says the client left, it never starts, or stops at its
     next check (``core.cancel_when``: before each engine run and each start), and
     :class:`~server.errors.Cancelled` is raised."""
-    loop = asyncio.get_running_loop()
     out = await asyncio.wrap_future(app.state.plan_pool.submit(partial(fn, *args, **kwargs)))
     if not isinstance(out, BigWork):
         return out
+    return await in_big_lane(app, out.run, gone=gone)
+
+
+async def in_big_lane(app, run, /, *, gone=None):
+    """``run()`` in the big lane (``app.state.big_plan_pool``, one at a time), watched:
+    once ``gone()`` (an async callable) says the client left, it never starts, or stops
+    at its next check (``core.cancel_when``), and :class:`~server.errors.Cancelled` is
+    raised."""
+    loop = asyncio.get_running_loop()
     cancel = threading.Event()
 
     def watched():
         with core.cancel_when(cancel):
-            return out.run()
+            return run()
 
     future = app.state.big_plan_pool.submit(watched)
     waiting = asyncio.wrap_future(future, loop=loop)

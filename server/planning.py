@@ -21,7 +21,7 @@ from neurofield.server.constants import (
     PARAM_FIELDS,
     WIRE_NAMES,
 )
-from neurofield.server.errors import on_wire
+from neurofield.server.errors import TooLarge, on_wire
 
 from neurofield import core
 
@@ -156,3 +156,20 @@ def result_json(result, *, include_lta: bool = False, lta_encoding: str = "json"
     # to_dict gives plain ints for cells and None for non-finite LTA values; only the
     # top-level floats (cost) can still be inf, which JSON cannot carry
     return {k: _finite(v) if isinstance(v, float | np.generic) else v for k, v in data.items()}
+
+
+def check_work(cells: int, starts: int, params: dict, settings, grid: str = "grid") -> int:
+    """A plan's work, cells x starts x engine runs (1 + max_replans when replanning),
+    within ``settings.max_plan_work`` (``TooLarge`` naming the biggest factor). Every
+    planning route counts it so: ``/api/plan``, ``/api/plan/many``, a session's ``/path``
+    and ``/api/arm/plan`` (an arm's cells are its C-space's: ``grid="resolution"``)."""
+    runs = 1 + params["max_replans"] if params["replan"] else 1
+    work = cells * starts * runs
+    if work > settings.max_plan_work:
+        field = "starts" if starts > 1 else "max_replans" if runs > 1 else grid
+        raise TooLarge(
+            f"{field}: {cells} cells x {starts} starts x {runs} engine runs (1 + max_replans) "
+            f"= {work} is over the plan work limit of {settings.max_plan_work} "
+            f"(NEUROFIELD_MAX_PLAN_WORK): fewer starts, fewer max_replans or a smaller {grid}"
+        )
+    return work

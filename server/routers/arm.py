@@ -32,7 +32,16 @@ def _plan(body: ArmPlanRequest, settings) -> dict:
     params = planning.merge_params(
         None, body.model_dump(include={"metric", "corner_cutting", "engine"})
     )
-    return arms.plan_json(spec, body.start, body.goal, params, include_cspace=body.include_cspace)
+    # the work budget of /api/plan, over the C-space's cells (the build is the big lane's too)
+    cells = spec.resolution ** len(spec.links)
+    work = planning.check_work(cells, 1, params, settings, grid="resolution")
+    return offload.in_its_lane(
+        work,
+        settings,
+        lambda: arms.plan_json(
+            spec, body.start, body.goal, params, include_cspace=body.include_cspace
+        ),
+    )
 
 
 @router.post(
@@ -48,6 +57,11 @@ async def plan(body: ArmPlanRequest, settings: SettingsDep, request: Request) ->
     a cell is blocked when any pose in it may collide (the sweep bound of ``core.cspace``),
     so moving linearly between consecutive poses of ``path`` never collides. An unreachable
     goal is not an error: ``reached`` is false and ``reason`` says why.
+
+    The work budget is ``/api/plan``'s, over the C-space's cells (resolution ** links):
+    over NEUROFIELD_MAX_PLAN_WORK a 413; over NEUROFIELD_BIG_PLAN_WORK the plan (and the
+    C-space's build) waits for its turn in the big plans' lane and stops once its client
+    goes.
     """
     return await offload.planned(request, _plan, body, settings)
 

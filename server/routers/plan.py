@@ -6,8 +6,8 @@ from fastapi import APIRouter, Request, Response
 from neurofield.server import costs, grids, planning, wire, world
 from neurofield.server.bodies import openapi_body, parse, read_raw
 from neurofield.server.deps import grid_to_free
-from neurofield.server.errors import NotFound, TooLarge, error_responses
-from neurofield.server.offload import BigWork, json_bytes, json_response, planned
+from neurofield.server.errors import NotFound, error_responses
+from neurofield.server.offload import in_its_lane, json_bytes, json_response, planned
 from neurofield.server.schemas import PlanManyRequest, PlanManyResponse, PlanRequest, PlanResponse
 
 from neurofield import core
@@ -18,7 +18,7 @@ _PARAM_KEYS = frozenset(planning.DEFAULT_PARAMS) & frozenset(PlanRequest.model_f
 
 def _problem(body, settings, starts: list, world_in=None) -> tuple:
     """What a plan request's body asks, checked: ``(free, starts, goal, core.PlanOptions,
-    cost, work)``; ``starts``: ``(field name, cell)`` pairs; ``work``: :func:`_check_work`.
+    cost, work)``; ``starts``: ``(field name, cell)`` pairs; ``work``: ``planning.check_work``.
     ``world_in``: the ``(free, goal, cost)`` already resolved (a stored map, metres), else
     the body's."""
     if world_in is None:
@@ -38,29 +38,9 @@ def _problem(body, settings, starts: list, world_in=None) -> tuple:
         **body.model_dump(include=_PARAM_KEYS),
     }
     options = planning.plan_options(params, periodic=periodic, need_lta=body.include_lta)
-    work = _check_work(free.size, len(cells), params, settings)
+    work = planning.check_work(free.size, len(cells), params, settings)
     goal = goals[0] if len(goals) == 1 else list(goals)
     return free, cells, goal, options, cost, work
-
-
-def _check_work(cells: int, starts: int, params: dict, settings) -> int:
-    """The plan's work, cells x starts x engine runs (1 + max_replans when replanning),
-    within ``settings.max_plan_work`` (``TooLarge`` naming the biggest factor)."""
-    runs = 1 + params["max_replans"] if params["replan"] else 1
-    work = cells * starts * runs
-    if work > settings.max_plan_work:
-        field = "starts" if starts > 1 else "max_replans" if runs > 1 else "grid"
-        raise TooLarge(
-            f"{field}: {cells} cells x {starts} starts x {runs} engine runs (1 + max_replans) "
-            f"= {work} is over the plan work limit of {settings.max_plan_work} "
-            "(NEUROFIELD_MAX_PLAN_WORK): fewer starts, fewer max_replans or a smaller grid"
-        )
-    return work
-
-
-def _in_its_lane(work: int, settings, run):
-    """``run()`` here (the small lane), or handed to the big lane past big_plan_work."""
-    return BigWork(run) if work > settings.big_plan_work else run()
 
 
 class NeedsLibrary(LookupError):
@@ -153,7 +133,7 @@ def _plan_json(raw: bytes, settings, library=None) -> bytes | list[bytes]:
         head = json_bytes(data)
         return wire.with_lta(head, result.lta) if pieced else head
 
-    return _in_its_lane(work, settings, run)
+    return in_its_lane(work, settings, run)
 
 
 @router.post(
@@ -186,7 +166,7 @@ def _plan_many_json(raw: bytes, settings) -> bytes:
     body = parse(PlanManyRequest, raw)
     named = [(f"starts[{i}]", cell) for i, cell in enumerate(body.starts)]
     free, starts, goal, options, cost, work = _problem(body, settings, named)
-    return _in_its_lane(
+    return in_its_lane(
         work, settings, lambda: _plan_many_run(body, free, starts, goal, options, cost)
     )
 

@@ -11,11 +11,17 @@ from typing import Annotated, Literal
 import anyio
 from fastapi import APIRouter, Body, Query, Request, Response, WebSocket
 from fastapi.responses import StreamingResponse
-from neurofield.server import memory, pieces, wire, world
+from neurofield.server import memory, pieces, planning, wire, world
 from neurofield.server.bodies import openapi_body, read_body
 from neurofield.server.deps import LibraryDep, SessionsDep, SettingsDep, grid_to_free
 from neurofield.server.errors import Conflict, NotFound, error_responses
-from neurofield.server.offload import heavy, json_bytes, json_response, until_done_or_gone
+from neurofield.server.offload import (
+    heavy,
+    in_big_lane,
+    json_bytes,
+    json_response,
+    until_done_or_gone,
+)
 from neurofield.server.schemas import (
     DemoRequest,
     FleetPut,
@@ -413,23 +419,42 @@ class ClosingStream(StreamingResponse):
     "/{session_id}/path",
     response_model=PlanResponse,
     response_model_exclude_unset=True,
-    responses=E404_422,
+    responses=error_responses(404, 413, 422),
 )
-def path(
-    session_id: str, sessions: SessionsDep, body: Annotated[PathRequest | None, Body()] = None
+async def path(
+    session_id: str,
+    request: Request,
+    sessions: SessionsDep,
+    settings: SettingsDep,
+    body: Annotated[PathRequest | None, Body()] = None,
 ) -> Response:
     """Plan on the session: with engine auto or field (and the chebyshev metric its wave
     runs) by climbing the session's own field at the tick it has reached, running it on
     until the start fires (``"engine": "field"``); else like ``/api/plan`` on the session's
     grid/start/goal/params.  ``check`` compares the cost with the exact distance.  Viewers
-    get a ``path`` event with the same body."""
+    get a ``path`` event with the same body.
+
+    The work budget is ``/api/plan``'s: cells x (1 + max_replans when replanning) over
+    NEUROFIELD_MAX_PLAN_WORK is a 413; over NEUROFIELD_BIG_PLAN_WORK the plan waits for its
+    turn in the big plans' lane and stops once its client goes."""
     include_lta = False if body is None else body.include_lta
     check = False if body is None else body.check
-    data, lta = sessions.get(session_id).plan_parts(check=check)
-    # encoded here, in a worker thread (a JSON LTA in pieces), not by FastAPI on the
-    # event loop (PlanResponse takes extra keys: an arm session's angles and tip)
-    head = json_bytes(data)
-    return json_response(wire.with_lta(head, lta) if include_lta else head)
+    session = sessions.get(session_id)
+    world_now = session.world  # an immutable value
+    work = planning.check_work(world_now.free.size, 1, world_now.params, settings)
+
+    def run() -> bytes | list[bytes]:
+        data, lta = session.plan_parts(check=check)
+        # encoded here, in a worker thread (a JSON LTA in pieces), not by FastAPI on the
+        # event loop (PlanResponse takes extra keys: an arm session's angles and tip)
+        head = json_bytes(data)
+        return wire.with_lta(head, lta) if include_lta else head
+
+    if work > settings.big_plan_work:
+        data = await in_big_lane(request.app, run, gone=request.is_disconnected)
+    else:
+        data = await run_in_threadpool(run)
+    return json_response(data)
 
 
 @router.post(

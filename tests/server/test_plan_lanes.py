@@ -112,3 +112,90 @@ def test_a_plan_over_the_work_limit_is_a_413_naming_what_to_cut(tmp_path):
             "/api/plan", json={**_one_start(body), "grid": {"rows": ["." * 4096] * 4096}}
         )
         assert r.status_code == 413 and r.json()["detail"].startswith("max_replans: 16777216")
+
+
+ARM = {"links": [1.0, 0.8], "circles": [[0.0, 1.3, 0.25]]}
+
+
+def _post_status(server, path: str, body: dict) -> tuple[int, dict]:
+    req = urllib.request.Request(
+        f"{server.url}{path}",
+        data=json.dumps(body).encode(),
+        headers={"content-type": "application/json"},
+    )
+    try:
+        with urllib.request.urlopen(req, timeout=300) as r:
+            return r.status, json.load(r)
+    except urllib.error.HTTPError as e:
+        with e:
+            return e.code, json.load(e)
+
+
+def _session(server, rows: list[str], params: dict | None = None) -> str:
+    side = len(rows)
+    body = {"grid": {"rows": rows}, "start": [0, 0], "goal": [side - 1, side - 1]}
+    status, out = _post_status(server, "/api/sessions", body | {"params": params or {}})
+    assert status == 201, out
+    return out["id"]
+
+
+def test_a_session_path_and_an_arm_plan_over_the_work_limit_are_413s(server_factory):
+    # issue 25: only /api/plan and /api/plan/many counted their work
+    server = server_factory(extra_env={"NEUROFIELD_MAX_PLAN_WORK": "10000"})
+    replans = _session(server, ["." * 64] * 64, {"replan": True, "max_replans": 3})
+    status, out = _post_status(server, f"/api/sessions/{replans}/path", {})
+    assert status == 413
+    assert out["detail"] == (
+        "max_replans: 4096 cells x 1 starts x 4 engine runs (1 + max_replans) = 16384 is "
+        "over the plan work limit of 10000 (NEUROFIELD_MAX_PLAN_WORK): fewer starts, fewer "
+        "max_replans or a smaller grid"
+    )
+    big = _session(server, ["." * 128] * 128)
+    status, out = _post_status(server, f"/api/sessions/{big}/path", {"include_lta": True})
+    assert status == 413 and out["detail"].startswith("grid: 16384 cells x 1 starts x 1 ")
+    status, out = _post_status(
+        server, "/api/arm/plan", ARM | {"resolution": 120, "start": [0, 0], "goal": [3, 0]}
+    )
+    assert status == 413
+    assert out["detail"] == (
+        "resolution: 14400 cells x 1 starts x 1 engine runs (1 + max_replans) = 14400 is "
+        "over the plan work limit of 10000 (NEUROFIELD_MAX_PLAN_WORK): fewer starts, fewer "
+        "max_replans or a smaller resolution"
+    )
+    # within it, each answers as before
+    small = _session(server, ["." * 64] * 64, {"replan": True, "max_replans": 1})
+    status, out = _post_status(server, f"/api/sessions/{small}/path", {})
+    assert status == 200 and out["reached"] is True and out["path"][-1] == [63, 63]
+    status, out = _post_status(
+        server, "/api/arm/plan", ARM | {"resolution": 36, "start": [0, 0], "goal": [3, 0]}
+    )
+    assert status == 200 and out["reached"] is True
+    assert "Traceback" not in server.log()
+
+
+def test_big_session_paths_and_arm_plans_take_the_big_lane_and_stop_when_abandoned(
+    server_factory,
+):
+    # Over the big-plan work (2000 here) a session's /path and /api/arm/plan wait in the
+    # big lane like /api/plan's, and stop once their client goes.
+    server = server_factory(extra_env={"NEUROFIELD_BIG_PLAN_WORK": "2000"})
+    # 256 x 256 cells, 1001 runs with noise that stops every run early: many minutes of a
+    # core unless cancelled
+    sid = _session(server, ROWS, {"noise": NOISE, "replan": True, "max_replans": 1000})
+    first = send_and_leave_open(server, f"/api/sessions/{sid}/path", {})
+    wait_for(server, lambda p: p["big"]["running"] == 1, "the session's plan running")
+    arm = ARM | {"resolution": 72, "start": [0, 0], "goal": [3, 0]}  # 5184 cells: big
+    second = send_and_leave_open(server, "/api/arm/plan", arm)
+    wait_for(server, lambda p: p["big"]["queued"] == 1, "the arm plan queued")
+    second.close()  # abandoned while it waits: it never starts
+    wait_for(server, lambda p: p["big"]["queued"] == 0, "the abandoned arm plan dropped")
+    assert post(server, "/api/plan", SMALL)["reached"] is True  # the small lane goes on
+    first.close()  # abandoned while it runs: it stops at its next replan
+    wait_for(server, lambda p: p["big"] == {"running": 0, "queued": 0}, "the big lane empty")
+    # a big arm plan with its client there answers from the big lane
+    status, out = _post_status(server, "/api/arm/plan", arm)
+    assert status == 200 and out["reached"] is True
+    small = _session(server, ["...", "...", "..."])  # 9 cells: the small lane
+    status, out = _post_status(server, f"/api/sessions/{small}/path", {})
+    assert status == 200 and out["path"] == [[0, 0], [1, 1], [2, 2]]
+    assert "Traceback" not in server.log()
