@@ -32,7 +32,9 @@ _SCEN_BODY = {
     "requestBody": {
         "required": True,
         "description": "a MovingAI MAPF .scen file (version 1, one agent a line)",
-        "content": {"text/plain": {"schema": {"type": "string"}}},
+        "content": {
+            "text/plain": {"schema": {"type": "string", "minLength": 1, "pattern": "^version 1"}}
+        },
     }
 }
 

@@ -9,7 +9,7 @@ from __future__ import annotations
 
 from typing import Annotated, Literal
 
-from neurofield.server.schemas.common import OnMap, _Body
+from neurofield.server.schemas.common import OnMap, _Body, whole
 from pydantic import BaseModel, ConfigDict, Field
 
 Metres = Annotated[float, Field(allow_inf_nan=False)]
@@ -52,7 +52,9 @@ class CarVehicle(_Body):
     )
     turning_radius: Positive
     reverse: bool = False
-    headings: int = Field(72, ge=8, le=360, description="heading bins, a multiple of 4")
+    headings: whole(ge=8, le=360, multiple_of=4) = Field(
+        72, description="heading bins, a multiple of 4"
+    )
     reverse_penalty: float = Field(1.0, ge=1.0, le=100.0, allow_inf_nan=False)
     direction_change_penalty: float = Field(0.0, ge=0.0, le=1e6, allow_inf_nan=False)
 

@@ -115,6 +115,21 @@ class _Body(BaseModel):
     model_config = ConfigDict(extra="forbid", strict=True)
 
 
+# A grid's two forms (text rows, or shape and packed), the fields of the one given not null.
+GRID_FORMS = [
+    {
+        "required": ["rows"],
+        "properties": {"rows": {"type": "array"}},
+        "not": {"anyOf": [{"required": ["shape"]}, {"required": ["packed"]}]},
+    },
+    {
+        "required": ["shape", "packed"],
+        "properties": {"shape": {"type": "array"}, "packed": {"type": "string"}},
+        "not": {"required": ["rows"]},
+    },
+]
+
+
 class Grid(_Body):
     """A grid as text rows (2-D: ``.`` free, ``#`` or ``@`` obstacle, all rows equally
     long), or packed (any ndim, docs/design.md §10.2): ``shape`` and ``packed``, the base64 of
@@ -127,7 +142,7 @@ class Grid(_Body):
         min_length=1,
         description="one string per grid row, top row first, equally long (2-D grids)",
     )
-    shape: list[Int] | None = Field(
+    shape: list[whole(ge=1, le=65535)] | None = Field(
         None,
         min_length=1,
         description="packed grids: the length of every axis (at most NEUROFIELD_MAX_NDIM)",
@@ -161,13 +176,7 @@ class Grid(_Body):
         extra="forbid",
         json_schema_extra={
             "examples": [{"rows": EXAMPLE_ROWS}, {"shape": [2, 2, 2], "packed": "/w=="}],
-            "oneOf": [
-                {
-                    "required": ["rows"],
-                    "not": {"anyOf": [{"required": ["shape"]}, {"required": ["packed"]}]},
-                },
-                {"required": ["shape", "packed"], "not": {"required": ["rows"]}},
-            ],
+            "oneOf": GRID_FORMS,
         },
     )
 
@@ -180,8 +189,9 @@ class Grid2D(_Body):
     rows: (
         list[Annotated[str, Field(min_length=1, json_schema_extra={"pattern": ROW_PATTERN})]] | None
     ) = Field(None, min_length=1)
-    shape: list[int] | None = Field(None, min_length=2, max_length=2)
+    shape: list[whole(ge=1, le=65535)] | None = Field(None, min_length=2, max_length=2)
     packed: str | None = None
+    model_config = ConfigDict(extra="forbid", json_schema_extra={"oneOf": GRID_FORMS})
 
     @model_validator(mode="after")
     def _one_form(self):
@@ -243,8 +253,9 @@ class Noise(_Body):
         description="STA (circuit) noise inside Eq. 4, gated: only on neurons carrying a "
         "current, so from 0 bits up the wave is intact by construction",
     )
-    # lt 2**63, not le 2**63 - 1: the document's bounds are floats, and 2**63 is one exactly
-    seed: whole(ge=0, lt=2**63) | None = Field(None, description="seed of every noise source")
+    # at most 1e18: the document writes bounds as floats in 17 digits, so only a round
+    # decimal is the same number for a client that reads it exactly
+    seed: whole(ge=0, le=10**18) | None = Field(None, description="seed of every noise source")
     model_config = ConfigDict(
         extra="forbid",
         json_schema_extra={"examples": [{"selection_bits": 2, "lta_bits": None, "seed": 7}]},

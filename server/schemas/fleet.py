@@ -5,6 +5,7 @@ from __future__ import annotations
 
 from typing import Literal
 
+from neurofield.server.schemas.common import whole
 from neurofield.server.schemas.mapf import MapfAgent, MapfSolver
 from pydantic import BaseModel, ConfigDict, Field
 
@@ -23,7 +24,7 @@ class FleetPut(BaseModel):
         allow_inf_nan=False,
         description="seconds a (re)plan may take (default 1; at most the server's MAPF limit)",
     )
-    seed: int = Field(0, ge=0, le=2**32 - 1, description="tie-breaking of random choices")
+    seed: whole(ge=0, le=2**32 - 1) = Field(0, description="tie-breaking of random choices")
     model_config = ConfigDict(
         extra="forbid",
         strict=True,

@@ -8,7 +8,7 @@ from __future__ import annotations
 
 from typing import Annotated, Literal
 
-from neurofield.server.schemas.common import OnMap, _Body
+from neurofield.server.schemas.common import OnMap, _Body, whole
 from pydantic import BaseModel, ConfigDict, Field
 
 #: ``core.mapf.SOLVERS`` (tests/server/test_mapf_live.py checks they agree).
@@ -17,7 +17,7 @@ MapfSolver = Literal["lacam", "lacam*", "pibt"]
 MAX_AGENTS = 4096
 
 Cell2 = Annotated[
-    list[Annotated[int, Field(ge=-(2**31), le=2**31 - 1)]],
+    list[whole(ge=-(2**31), le=2**31 - 1)],
     Field(min_length=2, max_length=2, description="[row, col], (0, 0) top-left", examples=[[0, 0]]),
 ]
 
@@ -38,10 +38,8 @@ class MapfRequest(OnMap):
         max_length=64,
         description="a stored scenario (PUT /api/scenarios/{name}) instead of agents",
     )
-    agents_count: int | None = Field(
+    agents_count: whole(ge=1, le=MAX_AGENTS) | None = Field(
         None,
-        ge=1,
-        le=MAX_AGENTS,
         description="with scenario: its first agents_count agents (default: all of them)",
     )
     solver: MapfSolver = Field(
@@ -52,7 +50,7 @@ class MapfRequest(OnMap):
     time_limit: float | None = Field(
         None, gt=0, allow_inf_nan=False, description="seconds (default and most: the server's)"
     )
-    seed: int = Field(0, ge=0, le=2**32 - 1, description="tie-breaking of random choices")
+    seed: whole(ge=0, le=2**32 - 1) = Field(0, description="tie-breaking of random choices")
     model_config = ConfigDict(
         extra="forbid",
         strict=True,

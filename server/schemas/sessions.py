@@ -253,7 +253,7 @@ class RandomRequest(_Body):
     """
 
     density: float = Field(ge=0, le=0.95, allow_inf_nan=False, description="obstacle fraction")
-    seed: whole(ge=0, lt=2**63) | None = None
+    seed: whole(ge=0, le=10**18) | None = None  # (a round decimal: see common.NoiseParams)
     height: whole(ge=1, le=65535) | None = None
     width: whole(ge=1, le=65535) | None = None
     model_config = ConfigDict(

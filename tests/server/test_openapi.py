@@ -15,6 +15,7 @@ from schemathesis.checks import not_a_server_error
 from schemathesis.specs.openapi.checks import (
     allow_header_conformance,
     content_type_conformance,
+    positive_data_acceptance,
     response_headers_conformance,
     response_schema_conformance,
     status_code_conformance,
@@ -38,12 +39,72 @@ schema = (
 )
 
 
+# What a body valid by the schema may still be refused for: rules between fields, which
+# JSON Schema cannot state (or FastAPI does not write), each a 422 naming the field. Any
+# other 422 (or 400) for a schema-valid request fails the check below.
+CROSS_FIELD_RULES = [
+    r"^grid: give exactly one of `grid` and `map`",  # one of two optional fields
+    r"^agents: give exactly one of `agents` and `scenario`",
+    r"^agents_count: only with `scenario`",
+    r"^start: required",  # start, or start_xy, or a map that has one
+    r"^goal: required",
+    r"^resolution: required",  # metres need a resolution, from the body or the map
+    # one index per axis of the grid, on it, in a free cell; cells or metres, not both
+    r"^(start|goal)s?(\[\d+\])?: expected (\[row, col\]|a list of \d+ indices)",
+    r"^(start|goal)s?(\[\d+\])?(_xy)?\b.*(outside|off the map|obstacle|blocked)",
+    r"^(start|goal): give .* not both",
+    r"^periodic: expected .* one flag per axis",  # as many flags as the grid has axes
+    r"^cost(\.shape)?: .*shape",  # the cost layer has the grid's shape
+    r"^joint_limits: one \[lo, hi\] or null per link",  # as many limits as links
+    r"^joint_limits\[\d+\]: must be finite with lo < hi",  # lo below hi
+    r"^circles: \d+ circles and polygons is over the limit",  # two lists share one limit
+    r"^grid\.packed: a .* grid packs into",  # as many characters as the shape needs
+    r"^(start|goal): must be \d+ finite joint angles",  # one angle per link
+    r"^grid\.rows: row \d+ has \d+ cells",  # rows equally long
+    r"needs engine=",  # an option that only one engine has
+    r"use engine=",  # a metric or cost the chosen engine cannot run
+    r"ask for grid=packed",  # text rows only for a 2-D map
+    r"an arm session",  # what a session of that kind takes (docs/arm.md: its one rule)
+    # the server's own limits (its settings, docs/rest.md)
+    r"on this server, got",
+    r"more than the limit of \d+",
+]
+#: A body no JSON schema describes: a .scen file's lines (the document says its grammar).
+TEXT_BODY_RULES = {"/api/scenarios/{name}": r"."}
+
+
+def _detail(response) -> str:
+    try:
+        detail = response.json().get("detail")
+    except ValueError:
+        return ""
+    return detail if isinstance(detail, str) else json.dumps(detail)
+
+
+@schemathesis.check
+def schema_valid_requests_are_accepted(ctx, response, case):
+    """schemathesis's positive-data check ("valid by the schema, so not rejected"), except a
+    422 for one of the CROSS_FIELD_RULES, and except the multipart import (schemathesis
+    encodes an array of files unlike browsers and curl; tests/server/test_map_files.py
+    uploads real files)."""
+    if case.operation.path.endswith("/import"):
+        return None
+    if response.status_code == 413:
+        return None  # over one of the server's limits (its settings), not the schema's
+    if response.status_code == 422:
+        detail = _detail(response)
+        rules = [*CROSS_FIELD_RULES, TEXT_BODY_RULES.get(case.operation.path, "(?!)")]
+        if any(re.search(rule, part) for part in detail.split("; ") for rule in rules):
+            return None
+    return positive_data_acceptance(ctx, response, case)
+
+
 # No 5xx; every status, content type, header and body as the document says; a method the
-# path does not take is a 405 whose Allow names exactly the documented ones. (Not
-# "positive data accepted": a cost layer of another shape than the grid, a start outside
-# it, ... are valid by the schema's types and still a 422 naming the field.)
+# path does not take is a 405 whose Allow names exactly the documented ones; a request
+# valid by the schema is not refused (but for the rules between fields above).
 CHECKS = [
     not_a_server_error,
+    schema_valid_requests_are_accepted,
     status_code_conformance,
     content_type_conformance,
     response_headers_conformance,
