@@ -123,7 +123,11 @@ def test_an_unreachable_goal_is_an_answer_not_an_error(live_server):
         ({"start": {"x": 9.0, "y": 1.0, "theta": 0.0}}, 422, "start: (9, 1) is off the map"),
         ({"goal": {"x": 1.0, "y": -0.1, "theta": 0.0}}, 422, "goal: (1, -0.1) is off the map"),
         ({"vehicle": {**CAR, "length": 0}}, 422, "vehicle.length"),
-        ({"vehicle": {**CAR, "headings": 30}}, 422, "vehicle.headings: Input should be a multiple of 4"),
+        (
+            {"vehicle": {**CAR, "headings": 30}},
+            422,
+            "vehicle.headings: Input should be a multiple of 4",
+        ),
         ({"vehicle": {**CAR, "turning_radius": 50.0}}, 422, "turning_radius: 50 m is 1000 cells"),
         ({"map": "no-such-map"}, 422, "grid: give exactly one of `grid` and `map`"),
         ({"engine": "rrt"}, 422, "engine"),
