@@ -102,13 +102,18 @@ class RunningField:
     def follow(self, world: World, free: np.ndarray) -> bool:
         """Whether the running field follows ``world`` (with a goal) on ``free`` in place
         (``core.NeuralField.edit``: the tick goes on); False when it restarted itself from
-        tick 0 on the new map instead."""
+        tick 0 on the new map instead. A field left unsettled by the edit (an inflation,
+        flat ground, a wall across the wave) forgets the tick the start fired: the start
+        is reached again once the field is the new map's (:meth:`note_reached`)."""
         field = self.require()
         cost = world.cost
         if cost is None and field.cost is not None:  # the layer cleared: plain ground
             cost = np.ones(world.free.shape)
         self._edits += 1
-        return bool(field.edit(free=free, goal=world.core_goal(), cost=cost))
+        followed = bool(field.edit(free=free, goal=world.core_goal(), cost=cost))
+        if not field.settled:  # the wave that reached the start was the old map's
+            self.reached_tick = None
+        return followed
 
     def follow_free(self, world: World, free: np.ndarray) -> None:
         """The field runs on ``free`` now (movers moved); a field that cannot follow
@@ -207,9 +212,12 @@ class RunningField:
 
     # -- advancing -----------------------------------------------------------------------
     def note_reached(self, start, emit) -> None:
-        """The start fired for the first time: remember the tick, ``emit`` ``reached``."""
+        """The start fired for the first time in the field of the current map (after an
+        edit, once it is ``settled`` again): remember the tick, ``emit`` ``reached``."""
         field = self.field
-        if self.reached_tick is None and start is not None and field.is_active(start):
+        if self.reached_tick is not None or start is None or not field.settled:
+            return
+        if field.is_active(start):
             self.reached_tick = int(field.tick)
             emit(wire.reached_event(self.reached_tick))
 

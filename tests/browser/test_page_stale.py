@@ -121,3 +121,39 @@ def test_the_stats_forget_the_wave_when_a_cost_change_restarts_the_field(
     assert page.locator("#stat-tick").inner_text() == "0"
     assert page.errors == []
     page.context.close()
+
+
+@pytest.mark.parametrize("button", ["Inflate", "Flat ground"])
+def test_the_stats_forget_the_wave_when_the_field_follows_a_cost_change_in_place(
+    browser, live_server, button
+):
+    # The compiled field follows a new cost layer in place: the tick goes on, the cells the
+    # layer changed start again. The wave that reached the start was the old map's, so the
+    # Stats card says "not yet" until the field is the new map's and its start fires; then
+    # it shows the server's new tick (issue 24, defect 6).
+    rows = blank_rows(12, 20)
+    rows[6] = "....##########......"
+    sid = make_session(live_server, rows, start=[2, 2], goal=[10, 17])
+    url = f"{live_server.url}/api/sessions/{sid}"
+    if button == "Flat ground":  # a cost layer to clear
+        r = httpx.post(f"{url}/inflate", json={"inflation_radius": 2}, timeout=30)
+        assert r.status_code == 200, r.text
+    page = open_page(browser, live_server, session_id=sid, viewport=LAPTOP)
+    page.get_by_role("button", name="Run to start").click()
+    page.wait_for_function("window.neurofield.state().reachedTick !== null", timeout=20_000)
+    first = state(page)["reachedTick"]
+    assert start_stat(page) == f"yes, tick {first}"
+    page.get_by_role("button", name=button).click()
+    want_cost = "!== null" if button == "Inflate" else "=== null"
+    page.wait_for_function(f"window.neurofield.state().cost {want_cost}", timeout=20_000)
+    session = httpx.get(url, timeout=30).json()
+    assert session["tick"] == first  # followed in place: the tick went on, no restart
+    assert session["settled"] is False and session["reached_tick"] is None
+    page.wait_for_function("document.getElementById('stat-start-active').textContent === 'not yet'")
+    page.get_by_role("button", name="Run to start").click()
+    page.wait_for_function("window.neurofield.state().reachedTick !== null", timeout=20_000)
+    session = httpx.get(url, timeout=30).json()
+    assert session["settled"] is True and session["reached_tick"] > first
+    assert start_stat(page) == f"yes, tick {session['reached_tick']}"
+    assert page.errors == []
+    page.context.close()

@@ -153,3 +153,42 @@ def test_a_new_tab_shows_the_path_and_the_robot_of_a_plan_made_before(scene):
     session.paint([[r, c]], obstacle=True)
     client2, _ = connect(session.id)
     assert "/neurofield/robot" not in client2.nodes and "/neurofield/path" not in client2.nodes
+
+
+def test_after_an_inflation_the_panel_forgets_the_old_wave_and_plan_runs_the_new_one(scene):
+    # Inflate follows in place (the tick goes on) and re-initialises the cells it changed:
+    # the panel must not go on saying the start was reached at the old tick, and Plan &
+    # walk runs the field until it is the new map's, so the surface is the new LTA
+    # (not the goal's old column standing alone: issue 24, defect 6).
+    manager, _, connect = scene
+    free = np.ones((12, 20), dtype=bool)
+    free[6, 4:14] = False
+    session = manager.create(free, start=(2, 2), goal=(10, 17))
+    session.run()
+    first = session.reached_tick
+    client, view = connect(session.id)
+    wait_until(
+        lambda: f"wave reached the start at tick {first}" in view.controls.info.content,
+        what="the first wave in the panel",
+    )
+    session.inflate(inflation_radius=2)
+    assert session.tick == first and not session.settled and session.reached_tick is None
+    wait_until(
+        lambda: "wave reached the start" not in view.controls.info.content,
+        what="the panel forgetting the old wave",
+    )
+    client.click_button("plan & walk")
+    result = wait_until(lambda: session.last_plan, what="the plan")
+    assert session.settled and session.reached_tick > first and result.reached
+    want = core.exact_distance(free, (10, 17), cost=session.cost)
+    lta = session.lta
+    assert np.array_equal(lta[free], np.maximum(0, session.tick - want[free]))
+    wait_until(
+        lambda: (
+            f"wave reached the start at tick {session.reached_tick}" in view.controls.info.content
+        ),
+        what="the new wave in the panel",
+    )
+    wait_until(
+        lambda: np.array_equal(view.field._lta, session.lta), what="the surface of the new LTA"
+    )

@@ -52,6 +52,7 @@ export class EventFollower {
   onReached(e) {
     const m = this.model;
     if (m.state.reachedTick == null) m.state.reachedTick = e.tick;
+    m.state.settled = true; // the server notes the start only in a settled field
     if (m.state.playing && m.stopAtStart) m.pause();
     m.emit("status");
     m.scheduleLta(0);

@@ -271,7 +271,11 @@ export class SessionState {
     this.activeCount = frame.count;
     if (k !== null) {
       this.startActive = ((frame.bits[k >> 3] >> (k & 7)) & 1) === 1;
-      if (this.startActive && this.reachedTick == null) this.reachedTick = frame.tick;
+      // after an edit the start counts once the field is the new map's again (the
+      // server's `reached` event says when): an old wave passing it is not the new one
+      if (this.startActive && this.reachedTick == null && this.settled !== false) {
+        this.reachedTick = frame.tick;
+      }
     }
     return ["sta", "status"];
   }
