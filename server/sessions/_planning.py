@@ -12,6 +12,8 @@ event) only while the world is the one planned in, and an edit forgets it
 
 from __future__ import annotations
 
+import time
+
 import numpy as np
 from neurofield.server import planning, wire
 from neurofield.server.errors import Interrupted
@@ -35,12 +37,14 @@ class Planner:
         self.last = None
 
     def plan_on(self, host):
-        """``(result, engine_reason)`` of a plan on ``host``'s world, kept (:meth:`keep`):
-        the host's own field climbed when it is the plan's field, else :meth:`plan`."""
+        """``(result, engine_reason, figures)`` of a plan on ``host``'s world, kept
+        (:meth:`keep`): the host's own field climbed when it is the plan's field, else
+        :meth:`plan`; ``figures`` as :func:`plan_figures` gives them."""
         host.check_open()
+        started = time.perf_counter()
         world = host.world  # an immutable value: plan without holding the lock
         if world.start is not None and world.goal is not None and field_plans(world, host.field):
-            return self._plan_on_field(host)
+            return self._plan_on_field(host, started)
         result = self.plan(world)
         reason = result.engine_reason
         if world.params["engine"] == "auto" and host.field is not None:
@@ -50,10 +54,10 @@ class Planner:
                 f"the session's field runs the chebyshev metric, not {name!r}, so its LTA "
                 f"is not this metric's; {reason}"
             )
-        self._keep_why(host, world, result, reason)
-        return result, reason
+        figures = self._keep_why(host, world, result, reason, started)
+        return result, reason, figures
 
-    def _plan_on_field(self, host):
+    def _plan_on_field(self, host, started: float):
         """Run the host's field on until the start fires, then climb it (the run hands the
         lock over between chunks like ``run``; the climb holds it)."""
         for _ in range(RUN_TRIES):
@@ -79,13 +83,16 @@ class Planner:
                 if field.tick != tick:  # it ran on under the lock (edits kept interrupting)
                     host.field_advanced()
                 reason = field_reason(result, world.params)
-                self._keep_why(host, world, result, reason)
-        return self.plan_on(host) if changed else (result, reason)
+                figures = self._keep_why(host, world, result, reason, started)
+        return self.plan_on(host) if changed else (result, reason, figures)
 
-    def _keep_why(self, host, world, result, reason: str) -> None:
+    def _keep_why(self, host, world, result, reason: str, started: float) -> dict:
         body = planning.result_json(result)
         body["engine_reason"] = reason
+        figures = plan_figures(world, result, time.perf_counter() - started)
+        body.update(figures)
         self.keep(host, world, result, body)
+        return figures
 
     def keep(self, host, world, result, body: dict, kept=None) -> None:
         """Keep ``result`` as ``last`` and send the ``path`` event ``body`` when ``world``
@@ -156,3 +163,35 @@ def compared(cost, exact) -> str:
     if abs(cost - exact) <= 1e-9 * max(1.0, abs(exact)):
         return "equal to the exact distance"
     return f"{cost - exact:g} above the exact distance {exact:g}"
+
+
+def path_length(path, periodic) -> float:
+    """The length of ``path`` (cells, one index per axis) in cells: the sum of its steps'
+    straight-line lengths (a diagonal step is sqrt 2; a step across a wrapped axis is the
+    short way round, one cell)."""
+    cells = np.asarray(path, dtype=np.float64)
+    if len(cells) < 2:
+        return 0.0
+    steps = np.abs(np.diff(cells, axis=0))
+    steps = np.minimum(steps, 1.0)  # a wrapped axis' step (n - 1 apart) is one cell
+    return float(np.sqrt((steps**2).sum(axis=1)).sum())
+
+
+def plan_figures(world, result, seconds: float) -> dict:
+    """What the page's Stats show of a session's plan besides its cost: ``length`` [cells]
+    and, with a world frame, ``length_m`` [m] and ``path_xy``; ``seconds`` the plan took
+    (the field's run on included); ``work``: the field's ticks (``unit`` "ticks"), or the
+    cells an exact engine labelled with their distance (``unit`` "cells"; none for A*,
+    which keeps no distance map)."""
+    length = path_length(result.path, world.periodic)
+    out = {"length": length, "seconds": float(seconds)}
+    frame = world.frame
+    if frame is not None:
+        out["length_m"] = length * frame.resolution
+        out["path_xy"] = frame.to_xy(result.path)
+    if result.engine == "field" and result.ticks is not None:
+        out["work"] = {"unit": "ticks", "count": int(result.ticks)}
+    elif result.lta is not None:
+        labelled = np.isfinite(result.lta) & world.free  # (walls hold no distance)
+        out["work"] = {"unit": "cells", "count": int(labelled.sum())}
+    return out

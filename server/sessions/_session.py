@@ -393,12 +393,10 @@ class Session:
         return body, result.lta
 
     def _plan_body(self, check: bool) -> tuple[dict, object]:
-        result, reason = self._planner.plan_on(self)
+        result, reason, figures = self._planner.plan_on(self)
         body = planning.result_json(result)
         body["engine_reason"] = reason
-        frame = self._world.frame
-        if frame is not None:
-            body["path_xy"] = frame.to_xy(body["path"])
+        body.update(figures)  # length (and length_m, path_xy on a map in metres), seconds, work
         if check:
             world = self._world
             exact = exact_cost(world, self.movers.field_free(world))

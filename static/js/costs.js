@@ -43,14 +43,18 @@ export class CostsCard {
     showCost();
     $("btn-inflate").addEventListener("click", guard(() => this.inflate()));
     $("btn-clear-cost").addEventListener("click", guard(() => model.clearCost()));
+    this.unit = "cells"; // what the card's distances are in: "m" on a map with a resolution
+    this.unitRes = null;
     onNumber($("goal-tolerance"), () => {
       const v = $("goal-tolerance").value.trim();
-      const tol = v === "" ? null : Math.max(0, Number(v));
+      // params.goal_tolerance is in cells; the field speaks the card's unit
+      const tol = v === "" ? null : Math.max(0, Number(v)) / (this.unitRes || 1);
       if (tol !== (model.params.goal_tolerance ?? null)) model.setParams({ goal_tolerance: tol });
     });
     $("nearest-reachable").addEventListener("change", () =>
       model.setParams({ nearest_reachable: $("nearest-reachable").checked }));
     model.addEventListener("change", (e) => {
+      if (["params", "grid", "session"].includes(e.detail)) this.showUnits();
       if (e.detail === "params") this.showParams(model.params);
     });
   }
@@ -73,11 +77,12 @@ export class CostsCard {
         return;
       }
     }
+    this.showUnits();
     const radius = Math.max(0, Number($("inflate-radius").value) || 0);
     const inscribed = Math.max(0, Number($("inflate-inscribed").value) || 0);
-    // The fields say cells; the server takes nav2's metres (1 m a cell without a frame).
-    const metres = m.resolution || 1;
-    await m.inflate({ inflation_radius: radius * metres, inscribed_radius: inscribed * metres });
+    // The server takes nav2's metres, 1 m a cell on a map without a resolution: the fields
+    // say metres on a map with one, cells elsewhere, so their values go as they are.
+    await m.inflate({ inflation_radius: radius, inscribed_radius: inscribed });
     if (own) {
       this.notify(`inflated: the cost layer was replaced (its ${cells} with their own costs included)`,
         "info", { timeout: 3000 });
@@ -87,6 +92,29 @@ export class CostsCard {
   showParams(p) {
     $("nearest-reachable").checked = !!p.nearest_reachable;
     const tol = $("goal-tolerance");
-    if (!tol.dataset.editing) tol.value = p.goal_tolerance == null ? "" : String(p.goal_tolerance);
+    const shown = p.goal_tolerance == null ? "" : String(+(p.goal_tolerance * (this.unitRes || 1)).toFixed(6));
+    if (!tol.dataset.editing) tol.value = shown;
+  }
+
+  // The card's distances (inflation radii, goal tolerance) speak metres on a map with a
+  // resolution (an imported ROS map), cells elsewhere; a change of map converts the radii
+  // typed so far (the tolerance is the session's, shown anew by showParams).
+  showUnits() {
+    const res = this.model.resolution || null;
+    const unit = res ? "m" : "cells";
+    if (unit === this.unit && res === this.unitRes) return;
+    for (const [id, step] of [["inflate-radius", 1], ["inflate-inscribed", 0.5]]) {
+      const input = $(id);
+      const cells = Number(input.value) / (this.unitRes || 1);
+      if (input.value.trim() !== "") input.value = String(+(cells * (res || 1)).toFixed(4));
+      input.step = String(step * (res || 1));
+      input.max = String(256 * (res || 1));
+      $(`${id}-unit`).textContent = unit;
+    }
+    $("goal-tolerance").step = String(0.5 * (res || 1));
+    $("goal-tolerance-unit").textContent = unit;
+    this.unit = unit;
+    this.unitRes = res;
+    this.showParams(this.model.params);
   }
 }

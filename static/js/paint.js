@@ -10,6 +10,18 @@ const moverAt = (movers, [r, c]) =>
     (m) => m.cells[0][0] <= r && r <= m.cells[1][0] && m.cells[0][1] <= c && c <= m.cells[1][1],
   );
 
+const mm = (v) => String(+v.toFixed(3));
+
+// The centre of ``cell`` in metres on a map with a world frame (ROS map_server convention:
+// x = ox + (col + 0.5) res, y = oy + (H - row - 0.5) res), to the millimetre; null on a
+// map in cells.
+export function cellXY(model, [r, c]) {
+  const res = model.resolution;
+  if (!res || !model.grid) return null;
+  const [ox, oy] = model.origin || [0, 0];
+  return [mm(ox + (c + 0.5) * res), mm(oy + (model.grid.height - r - 0.5) * res)];
+}
+
 export class Painter {
   constructor(canvas, renderer, model, { hover, onError }) {
     this.canvas = canvas;
@@ -213,7 +225,11 @@ export class Painter {
     }
     const [r, c] = cell;
     const k = r * m.grid.width + c;
-    let text = `(${r}, ${c}) ${m.grid.free[k] ? "free" : "obstacle"}`;
+    let text = `(${r}, ${c})`;
+    const xy = cellXY(m, cell);
+    if (xy) text += ` x ${xy[0]} m, y ${xy[1]} m`;
+    text += m.unknown?.[k] ? " unknown" : "";
+    text += ` ${m.grid.free[k] ? "free" : "obstacle"}`;
     if (m.cost && m.grid.free[k]) {
       text += Number.isFinite(m.cost[k]) ? ` · cost ${+m.cost[k].toFixed(2)}` : " · blocked (cost)";
     }

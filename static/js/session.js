@@ -21,7 +21,7 @@ const STATE_FIELDS = [
   "reachedTick", "settled", "playing", "fps", "viewers", "sta", "lta", "ltaMin", "ltaMax", "ltaTick",
   "plan", "warnings", "planCount", "movers", "robot", "volume", "z", "start3", "goal3",
   "goals3", "frame3", "lta3", "plan3", "closedReason", "startCell", "goalCell", "goalCells",
-  "resolution",
+  "resolution", "origin",
 ];
 
 export class SessionModel extends EventTarget {

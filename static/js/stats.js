@@ -20,6 +20,23 @@ export function formatNumber(x, digits = 3) {
   return String(+Number(x).toFixed(digits));
 }
 
+// A plan's length: metres on a map with a resolution (the server's `length_m`), else cells.
+export function pathLength(plan) {
+  if (typeof plan.length_m === "number") return `${formatNumber(plan.length_m)} m`;
+  if (typeof plan.length === "number") return `${formatNumber(plan.length)} cells`;
+  return "–";
+}
+
+function seconds(s) {
+  return s < 1 ? `${formatNumber(s * 1000, 1)} ms` : `${formatNumber(s, 2)} s`;
+}
+
+// The planner's work: the field's ticks, or the cells an exact search labelled.
+export function workDone(work) {
+  if (!work || typeof work.count !== "number") return "–";
+  return work.unit === "ticks" ? `${work.count} ticks of the field` : `${work.count} cells labelled`;
+}
+
 export class Stats {
   constructor(model) {
     this.model = model;
@@ -48,6 +65,7 @@ export class Stats {
       setText(cost, "–");
       if (cost.dataset.cost !== "") cost.dataset.cost = "";
       setText($("stat-steps"), "–");
+      for (const id of ["stat-length", "stat-time", "stat-work"]) setText($(id), "–");
       setText(outcome, "–");
       setText($("stat-replans"), "–");
       setText($("stat-engine"), "–");
@@ -59,6 +77,9 @@ export class Stats {
     if (cost.dataset.cost !== shown) cost.dataset.cost = shown;
     const steps = Array.isArray(plan.path) ? Math.max(0, plan.path.length - 1) : null;
     setText($("stat-steps"), steps == null ? "–" : String(steps));
+    setText($("stat-length"), pathLength(plan));
+    setText($("stat-time"), typeof plan.seconds === "number" ? seconds(plan.seconds) : "–");
+    setText($("stat-work"), workDone(plan.work));
     if (plan.reached) {
       setText(outcome, "reached the goal");
       setClass(outcome, "ok");

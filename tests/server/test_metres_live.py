@@ -169,3 +169,43 @@ def test_a_session_on_a_ros_map_speaks_metres_and_inflates_with_nav2_parameters(
         422,
         "inflation_radius: the map has no obstacles to inflate; paint some first",
     )
+
+
+def test_a_session_plan_gives_its_length_time_and_work_in_metres_where_the_map_has_them(
+    http, tmp_path
+):
+    # The page's Stats show each plan's length (metres on a map with a resolution), how
+    # long it took and the work done (the field's ticks, or the cells an exact engine
+    # labelled); the path event the viewers get carries the same figures (issue 24).
+    free = np.ones((6, 9), dtype=bool)
+    free[0:4, 4] = False
+    write_ros_map(tmp_path / "lab.yaml", free, resolution=RES, origin=(OX, OY, 0.0))
+    files = [
+        ("files", ("lab.yaml", (tmp_path / "lab.yaml").read_bytes(), "text/yaml")),
+        ("files", ("lab.pgm", (tmp_path / "lab.pgm").read_bytes(), "image/x-portable-graymap")),
+    ]
+    assert http.post("/api/maps/figures-lab/import", files=files).status_code == 201
+    rows = format_rows(free)
+    ends = {"start": [0, 0], "goal": [0, 8]}
+    plain = http.post("/api/sessions", json={"grid": {"rows": rows}, **ends})
+    ros = http.post("/api/sessions", json={"map": "figures-lab", **ends})
+    assert plain.status_code == ros.status_code == 201
+    for session, metres in ((plain.json(), None), (ros.json(), RES)):
+        url = f"/api/sessions/{session['id']}"
+        out = http.post(f"{url}/path", json={}).json()
+        steps = np.abs(np.diff(np.array(out["path"]), axis=0))
+        length = float(np.sqrt((steps**2).sum(axis=1)).sum())
+        assert out["reached"] and out["engine"] == "field"
+        assert out["length"] == pytest.approx(length, abs=1e-12)
+        assert length >= 2 * 4 + 2 * 2**0.5  # down the wall, round its foot, back up
+        assert out["work"] == {"unit": "ticks", "count": out["ticks"]}
+        assert isinstance(out["seconds"], float) and out["seconds"] >= 0
+        if metres is None:
+            assert "length_m" not in out and "path_xy" not in out
+        else:
+            assert out["length_m"] == pytest.approx(length * metres, abs=1e-12)
+        r = http.patch(url, json={"params": {"engine": "exact"}})
+        assert r.status_code == 200, r.text
+        out = http.post(f"{url}/path", json={}).json()
+        assert out["engine"] == "exact" and out["length"] == pytest.approx(length, abs=1e-12)
+        assert out["work"] == {"unit": "cells", "count": int(free.sum())}  # every free cell

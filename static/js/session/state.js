@@ -158,6 +158,7 @@ export class SessionState {
     }
     // metres a cell on a map with a frame (a ROS map), else null (the page speaks cells)
     if ("resolution" in s) this.resolution = s.resolution ?? null;
+    if ("origin" in s) this.origin = s.origin ?? null; // [x, y] of the lower-left corner [m]
     if (typeof s.tick === "number") this.tick = s.tick;
     if (typeof s.active_count === "number") this.activeCount = s.active_count;
     if ("start_active" in s) this.startActive = !!s.start_active;
