@@ -90,14 +90,17 @@ CREATE TABLE IF NOT EXISTS maps (
     updated REAL NOT NULL,
     shape   TEXT,               -- JSON [d0, d1, ...] (NULL only before the migration)
     goals   TEXT,               -- JSON list of cells when there are several goals, else NULL
-    cost    BLOB                -- the cost layer as little-endian float32, C order (inf =
+    cost    BLOB,               -- the cost layer as little-endian float32, C order (inf =
                                 -- blocked), or NULL: every cost 1
+    unknown BLOB                -- the cells an imported map left unknown (ROS -1, PGM grey),
+                                -- packed like free (bit 1 = unknown), or NULL: none
 )
 """
 _ADD_SHAPE = "ALTER TABLE maps ADD COLUMN shape TEXT"
 _ADD_LATER = {
     "goals": "ALTER TABLE maps ADD COLUMN goals TEXT",
     "cost": "ALTER TABLE maps ADD COLUMN cost BLOB",
+    "unknown": "ALTER TABLE maps ADD COLUMN unknown BLOB",
 }
 _FILL_SHAPE = "UPDATE maps SET shape = json_array(height, width) WHERE shape IS NULL"
 
@@ -150,7 +153,7 @@ class MapLibrary:
             columns = {row[1] for row in conn.execute("PRAGMA table_info(maps)")}
             if "shape" not in columns:  # a library from before N-D maps
                 conn.execute(_ADD_SHAPE)
-            for column, add in _ADD_LATER.items():  # ... from before cost layers
+            for column, add in _ADD_LATER.items():  # ... from before cost layers, unknowns
                 if column not in columns:
                     conn.execute(add)
             conn.execute(_FILL_SHAPE)
@@ -217,6 +220,7 @@ class MapLibrary:
             "goal": tuple(goal),
             "goals": (tuple(goal),),
             "cost": None,
+            "unknown": None,
             "meta": copy.deepcopy(meta),
             "created": 0.0,
             "updated": 0.0,
@@ -248,10 +252,13 @@ class MapLibrary:
         overwrite: bool = True,
         goals=(),
         cost=None,
+        unknown=None,
     ) -> dict:
         """Store ``free`` (bool, any ndim, True = free) under ``name``, with its ``start``,
-        ``goal`` (the first goal) and further ``goals`` (cells), and its ``cost`` layer (an
-        array of ``free``'s shape, or None).
+        ``goal`` (the first goal) and further ``goals`` (cells), its ``cost`` layer (an
+        array of ``free``'s shape, or None) and the cells its file left ``unknown`` (bool,
+        ``free``'s shape; None or none set: every cell known). Unknown cells are free or
+        obstacles as the import chose; the mask says only that the map did not know.
 
         An existing user map is replaced when ``overwrite`` (else ``Conflict``); a built-in
         map is never replaced (``Conflict``).
@@ -266,6 +273,14 @@ class MapLibrary:
             if cost.shape != free.shape:
                 raise ValueError(f"cost: expected the grid's shape {free.shape}, got {cost.shape}")
             cost = np.ascontiguousarray(cost, dtype="<f4").tobytes()
+        if unknown is not None:
+            unknown = np.asarray(unknown, dtype=bool)
+            if unknown.shape != free.shape:
+                raise ValueError(
+                    f"unknown: expected the grid's shape {free.shape}, got {unknown.shape}"
+                )
+            packed = np.packbits(unknown.ravel(), bitorder="little").tobytes()
+            unknown = packed if unknown.any() else None
         every = list(
             dict.fromkeys(tuple(int(v) for v in g) for g in ([goal] if goal else []) + list(goals))
         )
@@ -286,10 +301,11 @@ class MapLibrary:
             now,
             json.dumps([list(g) for g in every]) if len(every) > 1 else None,
             cost,
+            unknown,
         )
         insert = (
             "INSERT INTO maps (name, height, width, shape, free, start, goal, meta, created,"
-            " updated, goals, cost) VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?)"
+            " updated, goals, cost, unknown) VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?)"
         )
         with self.db.connection() as conn:
             if overwrite:
@@ -298,7 +314,7 @@ class MapLibrary:
                     " width=excluded.width, shape=excluded.shape, free=excluded.free,"
                     " start=excluded.start,"
                     " goal=excluded.goal, meta=excluded.meta, updated=excluded.updated,"
-                    " goals=excluded.goals, cost=excluded.cost",
+                    " goals=excluded.goals, cost=excluded.cost, unknown=excluded.unknown",
                     values,
                 )
             elif conn.execute(insert + " ON CONFLICT(name) DO NOTHING", values).rowcount == 0:
@@ -327,8 +343,8 @@ class MapLibrary:
         return _info(*self._row(name, "name, shape, updated"))
 
     def _stored(self, name: str) -> dict[str, Any]:
-        n, shape, blob, start, goal, meta, created, updated, goals, cost = self._row(
-            name, "name, shape, free, start, goal, meta, created, updated, goals, cost"
+        n, shape, blob, start, goal, meta, created, updated, goals, cost, unknown = self._row(
+            name, "name, shape, free, start, goal, meta, created, updated, goals, cost, unknown"
         )
         shape = tuple(json.loads(shape))
         cells = int(np.prod(shape))
@@ -341,6 +357,10 @@ class MapLibrary:
             goals = () if goal is None else (goal,)
         if cost is not None:
             cost = np.frombuffer(cost, dtype="<f4").astype(np.float64).reshape(shape)
+        if unknown is not None:
+            packed = np.frombuffer(unknown, dtype=np.uint8)
+            unknown = np.unpackbits(packed, count=cells, bitorder="little").astype(bool)
+            unknown = unknown.reshape(shape)
         return {
             "name": n,
             "shape": list(shape),
@@ -351,6 +371,7 @@ class MapLibrary:
             "goal": goal,
             "goals": goals,
             "cost": cost,
+            "unknown": unknown,
             "meta": json.loads(meta),
             "created": created,
             "updated": updated,
@@ -358,9 +379,10 @@ class MapLibrary:
         }
 
     def get(self, name: str) -> dict[str, Any]:
-        """``{"name", "free", "start", "goal", "goals", "cost", "meta", "shape", "height",
-        "width", "created", "updated", "builtin"}`` (KeyError if unknown): ``goals`` every
-        goal (the first is ``goal``), ``cost`` the float64 cost layer or None."""
+        """``{"name", "free", "start", "goal", "goals", "cost", "unknown", "meta", "shape",
+        "height", "width", "created", "updated", "builtin"}`` (KeyError if unknown):
+        ``goals`` every goal (the first is ``goal``), ``cost`` the float64 cost layer or
+        None, ``unknown`` the cells the imported file left unknown (bool) or None."""
         check_name(name)
         if name in BUILTIN_MAPS:
             return self._builtin(name)

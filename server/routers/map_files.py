@@ -168,7 +168,9 @@ def _store(library, name, paths, directory, settings, options, overwrite) -> dic
     # a map opens ready to plan: start and goal on free cells, far apart in its largest
     # connected part (a file has neither)
     start, goal = core.far_apart_pair(data.free) if data.free.any() else (None, None)
-    info = library.save(name, data.free, start, goal, meta=meta, overwrite=overwrite)
+    info = library.save(
+        name, data.free, start, goal, meta=meta, overwrite=overwrite, unknown=data.unknown
+    )
     return {**info, "meta": meta}
 
 

@@ -102,8 +102,16 @@ def _create_session(body: SessionCreate, sessions, library, settings) -> Respons
     start = _in_metres("start", start, body.start_xy, frame, given=body.start is not None)
     goal = _in_metres("goal", goal, body.goal_xy, frame, given=body.goal is not None)
     params = None if body.params is None else body.params.model_dump(exclude_unset=True)
+    unknown = None if body.map is None else stored.get("unknown")
     session = sessions.create(
-        free, start=start, goal=goal, params=params, periodic=periodic, cost=cost, frame=frame
+        free,
+        start=start,
+        goal=goal,
+        params=params,
+        periodic=periodic,
+        cost=cost,
+        frame=frame,
+        unknown=unknown,
     )
     return session_answer(session, status=201)
 
@@ -176,19 +184,26 @@ async def patch_session(
     """
     session = sessions.get(session_id)
     body = await read_body(request, SessionPatch)
-    return await run_in_threadpool(_patch, session, body, settings)
+    library = request.app.state.library
+    return await run_in_threadpool(_patch, session, body, settings, library)
 
 
-def _patch(session: Session, body: SessionPatch, settings) -> Response:
+def _patch(session: Session, body: SessionPatch, settings, library) -> Response:
     given = body.model_fields_set
     kwargs: dict = {}
+    if "grid" in given and "map" in given:
+        raise ValueError("grid: give one of `grid` and `map`, not both")
     if "grid" in given:
         if body.grid is None:
             raise ValueError("grid: must be a grid, not null")
         kwargs["free"] = grid_to_free(body.grid, settings)
+    frame = session.world_frame
+    if "map" in given:
+        kwargs.update(_stored_map(body, library))
+        frame = kwargs["frame"]  # metres beside a map are in the map's frame
     for name, cell, xy in (("start", body.start, body.start_xy), ("goal", body.goal, body.goal_xy)):
         if xy is not None:
-            kwargs[name] = _in_metres(name, cell, xy, session.world_frame, given=name in given)
+            kwargs[name] = _in_metres(name, cell, xy, frame, given=name in given)
         elif name in given:
             kwargs[name] = cell
     if "cost" in given:
@@ -201,6 +216,34 @@ def _patch(session: Session, body: SessionPatch, settings) -> Response:
         kwargs["params"] = body.params.model_dump(exclude_unset=True)
     session.update(**kwargs)
     return session_answer(session)
+
+
+def _stored_map(body: SessionPatch, library) -> dict:
+    """``Session.update`` arguments for PATCH ``map``: the stored map's grid, start, goal(s),
+    cost layer, wrapped axes, frame and unknown cells (start, goal, cost and periodic only
+    where the body does not give them)."""
+    if body.map is None:
+        raise ValueError("map: must be a map name, not null")
+    try:
+        stored = library.get(body.map)
+    except KeyError:
+        raise NotFound(f"map: no map named {body.map!r}") from None
+    free = stored["free"]
+    given = body.model_fields_set
+    goals = stored["goals"]
+    out = {
+        "free": free,
+        "frame": world.frame_of_meta(stored.get("meta") or {}, free.shape),
+        "unknown": stored.get("unknown"),
+        "start": stored["start"],
+        "goal": [list(g) for g in goals] if len(goals) > 1 else stored["goal"],
+        "cost": stored["cost"],
+        "periodic": stored["meta"].get("periodic", False),
+    }
+    for name in ("start", "goal", "cost", "periodic"):
+        if name in given:
+            del out[name]
+    return out
 
 
 @router.delete("/{session_id}", status_code=204, responses=E404)

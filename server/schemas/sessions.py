@@ -80,6 +80,11 @@ class SessionPatch(_Body):
     """
 
     grid: Grid | None = None
+    map: MapName | None = Field(
+        None,
+        description="a library map in place of the grid: its grid, start, goal(s), cost "
+        "layer, wrapped axes, world frame and unknown cells (keys given beside it win)",
+    )
     start: Cell | None = None
     goal: Goal | None = None
     start_xy: WorldPoint | None = Field(None, description="the start in metres (its frame)")
@@ -312,12 +317,24 @@ class SessionSummary(BaseModel):
     origin: list[float] | None = Field(None, description="[m] the grid's lower-left corner")
 
 
+class UnknownPacked(BaseModel):
+    """The cells an imported map left unknown, packed like a grid (bit 1 = unknown)."""
+
+    shape: list[int]
+    packed: str = Field(description='base64 of np.packbits(unknown.ravel(), bitorder="little")')
+
+
 class SessionOut(SessionSummary):
     """A session with its grid and its cost layer."""
 
     grid: Grid
     cost: CostPacked | None = Field(
         None, description="the cost layer as float32 (inf = blocked); null: every cost 1"
+    )
+    unknown: UnknownPacked | None = Field(
+        None,
+        description="the cells the imported map left unknown (ROS -1, map_server grey), "
+        "free or blocked as the import chose; null: every cell known",
     )
 
 

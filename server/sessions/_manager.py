@@ -51,11 +51,13 @@ class SessionManager:
         periodic=False,
         cost=None,
         frame=None,
+        unknown=None,
     ) -> Session:
         """A new session on a 2-D or 3-D grid, ``periodic`` wrapping all axes (True) or
         those flagged, ``goal`` one cell or a list of cells, ``cost`` a cost layer
         (``server.costs``) or None, ``frame`` its world frame (``server.world.Frame``, 2-D)
-        or None (ValueError naming the field, TooLarge, LimitReached)."""
+        or None, ``unknown`` the cells the map's file left unknown (bool) or None
+        (ValueError naming the field, TooLarge, LimitReached)."""
         world = new_world(
             free,
             start,
@@ -65,6 +67,7 @@ class SessionManager:
             cost=cost,
             max_cells=self.max_cells,
             frame=frame,
+            unknown=unknown,
         )
         return self._add(Session, world)
 

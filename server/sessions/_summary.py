@@ -44,6 +44,8 @@ def summary_json(session, *, rows: bool, grid_form: str | None, later: list | No
     }
     if rows:
         out.update(grid_and_cost(world, grid_form, later))
+        # the cells the imported map left unknown, packed like a grid (bit 1 = unknown)
+        out["unknown"] = None if world.unknown is None else grids.packed_grid(world.unknown)
     return out
 
 

@@ -35,6 +35,9 @@ class World:
     extra_goals: tuple = ()  # goals after ``goal`` (docs/design.md §10.4; the cheapest wins)
     cost: np.ndarray | None = None  # per-cell costs (read-only); None: every cost is 1
     frame: Any = None  # a 2-D grid's world frame (server.world.Frame): metres; None: cells
+    # the cells the imported map left unknown (ROS -1, map_server grey; read-only bool of
+    # free's shape), drawn apart from obstacles; free or blocked as the import chose
+    unknown: np.ndarray | None = None
 
     @property
     def goals(self) -> tuple:
@@ -83,6 +86,8 @@ def changed(
     free=None,
     periodic=UNSET,
     cost=UNSET,
+    frame=UNSET,
+    unknown=None,
 ) -> Change:
     """``old`` with a new grid, start, goal (a cell or a list of cells), params (a partial
     merge), wrapped axes and/or cost layer (None clears it); ValueError (or TooLarge) naming
@@ -90,7 +95,9 @@ def changed(
 
     A new grid of the same ndim keeps the wrapped axes (unless ``periodic`` is given); one
     of another ndim wraps none. A new grid of the same shape keeps the cost layer (unless
-    ``cost`` is given); one of another shape drops it."""
+    ``cost`` is given); one of another shape drops it. A new grid keeps the world frame
+    when of the same shape (unless ``frame`` is given: a stored map's, or None) and has the
+    ``unknown`` cells given with it (default none: a grid the user made knows every cell)."""
     if free is None:
         new_free = old.free
     else:
@@ -111,9 +118,16 @@ def changed(
         params = planning.ndim_defaults(params, new_free.ndim, old=old.params)
     new_params = planning.merge_params(old.params, params)
     planning.check_params(new_params, ndim=new_free.ndim)
+    if frame is UNSET:
+        frame = old.frame if new_free.shape == old.free.shape else None
+    if free is None:
+        unknown = old.unknown
+    elif unknown is not None:
+        unknown = check_unknown(unknown, new_free.shape)
     world = dataclasses.replace(
         old,
-        frame=old.frame if new_free.shape == old.free.shape else None,
+        frame=frame,
+        unknown=unknown,
         free=new_free,
         start=new_start,
         goal=new_goals[0] if new_goals else None,
@@ -156,7 +170,26 @@ def painted(world: World, cells, *, obstacle: bool, cost: float | None, robot) -
     free = world.free.copy()
     free[tuple(arr.T)] = not obstacle
     free.flags.writeable = False
-    return dataclasses.replace(world, free=free), arr
+    unknown = world.unknown
+    if unknown is not None:  # painted cells are known now: the user said what they are
+        unknown = unknown.copy()
+        unknown[tuple(arr.T)] = False
+        unknown = _readonly(unknown) if unknown.any() else None
+    return dataclasses.replace(world, free=free, unknown=unknown), arr
+
+
+def _readonly(a: np.ndarray) -> np.ndarray:
+    a.flags.writeable = False
+    return a
+
+
+def check_unknown(unknown, shape) -> np.ndarray | None:
+    """The unknown mask as a read-only bool array of ``shape`` (None when no cell is
+    unknown); ValueError naming ``unknown`` on another shape."""
+    mask = np.array(unknown, dtype=bool)
+    if mask.shape != tuple(shape):
+        raise ValueError(f"unknown: expected the grid's shape {tuple(shape)}, got {mask.shape}")
+    return _readonly(mask) if mask.any() else None
 
 
 def randomized(world: World, density: float, *, seed, shape, max_cells: int) -> dict:
@@ -217,7 +250,9 @@ def _inflation_unchanged(world: World, res: float, inflation_radius: float, fact
     )
 
 
-def new_world(free, start, goal, params, *, periodic, cost, max_cells: int, frame=None) -> World:
+def new_world(
+    free, start, goal, params, *, periodic, cost, max_cells: int, frame=None, unknown=None
+) -> World:
     """A checked first world on a 2-D or 3-D grid (ValueError naming the field, TooLarge)."""
     free = grids.check_grid(free, max_cells=max_cells, ndim=SESSION_NDIMS)
     free.flags.writeable = False
@@ -236,4 +271,5 @@ def new_world(free, start, goal, params, *, periodic, cost, max_cells: int, fram
         extra_goals=goals[1:],
         cost=cost,
         frame=frame,
+        unknown=None if unknown is None else check_unknown(unknown, free.shape),
     )

@@ -13,8 +13,18 @@ export function presetKernel(name) {
   return config().kernels[name];
 }
 
-// Where a preset comes from, shown next to its name.
-const METRIC_HINTS = { chebyshev: "paper", diagonal: "fig 6" };
+// What each preset does, in the picker (the values stay the API's names). The "diagonal"
+// preset makes straight moves dear: its paths zig-zag, and the name says so.
+const METRIC_NAMES = {
+  chebyshev: "every move 1 (chebyshev, the paper's)",
+  octile: "diagonal √2, straight 1 (octile)",
+  manhattan: "4 moves only, no diagonals (manhattan)",
+  diagonal: "zig-zag: diagonal 1, straight 3 (fig 6's \"diagonal\")",
+};
+
+// Whether a kernel (3 x 3, null = forbidden) allows a diagonal move.
+export const hasDiagonal = (kernel) =>
+  [kernel[0][0], kernel[0][2], kernel[2][0], kernel[2][2]].some((v) => v != null && Number.isFinite(v));
 
 const NOISE = [
   // checkbox, slider, readout, params.noise key
@@ -39,7 +49,7 @@ export class Controls {
   // The lists, ranges and starting values the server serves (GET /api/config).
   configure(cfg) {
     this.showKernel(cfg.kernels[cfg.defaults.metric]);
-    fillSelect($("metric"), cfg.metrics, (n) => (METRIC_HINTS[n] ? `${n} (${METRIC_HINTS[n]})` : n));
+    fillSelect($("metric"), cfg.metrics, (n) => METRIC_NAMES[n] ?? n);
     fillSelect($("engine"), cfg.engines);
     fillSelect($("selection"), cfg.selections);
     fillSelect($("lta-model"), cfg.lta_noise_models);
@@ -100,8 +110,16 @@ export class Controls {
         m.setParams({ metric: name });
       }
     });
-    $("corner-cutting").addEventListener("change", () =>
-      m.setParams({ corner_cutting: $("corner-cutting").checked }));
+    // the plain controls over the metric and corner options
+    $("no-corner-cutting").addEventListener("change", () =>
+      m.setParams({ corner_cutting: !$("no-corner-cutting").checked }));
+    $("allow-diagonal").addEventListener("change", () => {
+      // off: 4 neighbours (manhattan); on again: the field's own metric, every move 1
+      const name = $("allow-diagonal").checked ? "chebyshev" : "manhattan";
+      $("metric").value = name;
+      this.showKernel(presetKernel(name));
+      m.setParams({ metric: name });
+    });
     const inh = $("inhibition");
     inh.addEventListener("input", () => {
       $("inhibition-out").textContent = inh.value;
@@ -265,7 +283,8 @@ export class Controls {
       $("metric").value = "custom";
       this.showKernel(p.metric.kernel.map((row) => row.map((v) => (v == null ? null : Number(v)))));
     }
-    $("corner-cutting").checked = !!p.corner_cutting;
+    $("no-corner-cutting").checked = !p.corner_cutting;
+    $("allow-diagonal").checked = hasDiagonal(this.readKernel());
     if (typeof p.inhibition === "number") {
       applyRange($("inhibition"), inhibitionRange(this.ndim())); // before the value: it clamps
       $("inhibition").value = String(p.inhibition);

@@ -19,14 +19,18 @@ export function installShortcuts(actions) {
     r: actions.reset,
     w: actions.runToStart,
     p: actions.plan,
+    b: actions.robotWalk,
+    c: actions.clearPath,
     f: actions.fit,
     "?": toggleHelp,
+    // the tools in the toolbar's order
     1: () => actions.tool("wall"),
     2: () => actions.tool("erase"),
-    3: () => actions.tool("start"),
-    4: () => actions.tool("goal"),
-    5: () => actions.tool("pan"),
-    6: () => actions.tool("cost"),
+    3: () => actions.tool("cost"),
+    4: () => actions.tool("start"),
+    5: () => actions.tool("goal"),
+    6: () => actions.tool("movers"),
+    7: () => actions.tool("pan"),
     "[": () => actions.brush(-1),
     "]": () => actions.brush(+1),
   };
@@ -35,6 +39,7 @@ export function installShortcuts(actions) {
     if (e.ctrlKey || e.metaKey || e.altKey) return;
     if (typingInto(e.target)) return;
     if (help.open && e.key !== "?") return; // the dialog handles Esc itself
+    if (document.getElementById("glossary").open) return; // (as the glossary does)
     const fn = keyMap[e.key.length === 1 ? e.key.toLowerCase() : e.key] || keyMap[e.key];
     if (!fn) return;
     e.preventDefault();

@@ -89,6 +89,29 @@ export class Library {
     this.notify(text, "info", { timeout: 4000 });
   }
 
+  // Clear walls: every wall gone on the map as it is (size, start, goals and the cost
+  // layer stay); asks first, saying how many walls go.
+  async clearWalls() {
+    const m = this.model;
+    if (m.volume) throw new Error("Clear walls is for 2-D maps; use Clear for a blank one");
+    const g = m.grid;
+    if (!g) return;
+    let walls = 0;
+    for (let k = 0; k < g.free.length; k++) if (!g.free[k]) walls++;
+    if (!walls) {
+      this.notify("there are no walls to clear", "info", { timeout: 2500 });
+      return;
+    }
+    const n = `${walls} wall${walls === 1 ? "" : "s"}`;
+    if (!(await askConfirm(`Clear walls removes ${n} (the start, goals and costs stay). Clear them?`,
+      { ok: "Clear walls", cancel: "Cancel" }))) {
+      this.notify("kept the walls", "info", { timeout: 2500 });
+      return;
+    }
+    await m.setGrid(new Grid(g.height, g.width), {});
+    this.notify(`cleared ${n}`, "info", { timeout: 3000 });
+  }
+
   async random() {
     const [h, w] = this.size();
     const density = Number($("rand-density").value);
@@ -250,10 +273,9 @@ export class Library {
     if (!map.grid.rows) {
       throw new Error(`"${name}" is a ${map.shape.length}-D map; the page shows 2-D and 3-D maps`);
     }
-    // a map may say how it wraps (the torus demo does); a map that does not, wraps nowhere
-    const periodic = map.meta?.periodic ?? false;
-    const goal = map.goals?.length > 1 ? map.goals : map.goal;
-    await this.model.setGrid(Grid.fromRows(map.grid.rows), { start: map.start, goal, cost: map.cost ?? null, periodic });
+    // the session takes the stored map whole (PATCH map): its grid, start, goal(s), cost
+    // layer, how it wraps, its resolution and origin (metres) and its unknown cells
+    await this.model.loadMap(name);
     $("map-name").value = name;
   }
 

@@ -6,6 +6,7 @@ import { loadConfig } from "./config.js";
 import { Controls } from "./controls.js";
 import { CostsCard } from "./costs.js";
 import { Grid } from "./grid.js";
+import { installGlossary } from "./glossary.js";
 import { installShortcuts } from "./keys.js";
 import { Library } from "./library.js";
 import { notify } from "./messages.js";
@@ -44,6 +45,7 @@ function syncRenderer() {
   renderer.setModel({
     grid: model.grid,
     cost: model.cost,
+    unknown: model.unknown,
     sta: model.sta,
     lta: model.lta,
     ltaMin: model.ltaMin,
@@ -85,7 +87,10 @@ model.addEventListener("change", (e) => {
   else if (e.detail === "status" && renderer.model && renderer.model.mode !== effectiveMode()) {
     syncRenderer();
   }
-  if (e.detail === "grid") setData(document.body, "size", `${model.grid.height}x${model.grid.width}`);
+  if (e.detail === "grid") {
+    setData(document.body, "size", `${model.grid.height}x${model.grid.width}`);
+    $("legend-unknown").hidden = !model.unknown; // a map with cells it did not know
+  }
   if (e.detail === "volume") {
     showSlice();
     if (model.robot) model.emit("robot"); // the robot on the new slice (or off it)
@@ -139,7 +144,7 @@ $("view-mode").addEventListener("change", () => {
 async function planAndWalk() {
   const missing = [!model.startCell && "a start", !model.goalCells.length && "a goal"].filter(Boolean);
   if (missing.length) {
-    notify(`place ${missing.join(" and ")} first: pick the Start (3) or Goal (4) tool and ` +
+    notify(`place ${missing.join(" and ")} first: pick the Start (4) or Goal (5) tool and ` +
       "click a free cell");
     return;
   }
@@ -180,6 +185,8 @@ installShortcuts({
   runToStart: () => controls.runToStart().catch((e) => notify(e.message)),
   plan: planAndWalk,
   fit: () => renderer.fit(),
+  robotWalk: () => $("btn-robot").click(),
+  clearPath: () => clearPath(),
   tool: (t) => controls.setTool(t),
   brush: (d) => {
     const b = $("brush-size");
@@ -188,6 +195,14 @@ installShortcuts({
   },
 });
 $("btn-fit").addEventListener("click", () => renderer.fit());
+installGlossary();
+// Clear path: the plan and the walking robot off the map (the walls, the field stay).
+function clearPath() {
+  model.clearPlan();
+  renderer.startWalk(null);
+}
+$("btn-clear-path").addEventListener("click", clearPath);
+$("btn-clear-walls").addEventListener("click", () => library.clearWalls().catch((e) => notify(e.message)));
 $("btn-robot").addEventListener("click", async () => {
   if (!model.id) return;
   const robot = model.robot;

@@ -13,10 +13,15 @@ const around = (r, cell, half) => {
   return [x - half, y - half, x + half, y + half];
 };
 
+// The side of the start's circle and of a goal's square [px] at `scale` px a cell: never
+// under 14 px, so they stay visible and easy to grab when zoomed out (paint.js grabs a
+// marker anywhere it is drawn).
+export const markerSize = (scale) => Math.max(14, scale * 0.9);
+
 const marker = (ctx, r, cell, color, shape) => {
   if (!cell) return;
   const [x, y] = r.center(cell);
-  const s = Math.max(14, r.view.scale * 0.9);
+  const s = markerSize(r.view.scale);
   ctx.fillStyle = color;
   ctx.strokeStyle = "#0b0d12";
   ctx.lineWidth = 2;
@@ -118,7 +123,7 @@ export const markersLayer = {
   name: "markers",
   boxes(r) {
     const m = r.model;
-    const half = Math.max(14, r.view.scale * 0.9) / 2 + 2;
+    const half = markerSize(r.view.scale) / 2 + 2;
     const cells = [m.start, m.goal, ...(m.goals || []), r.preview?.cell].filter(Boolean);
     return cells.map((cell) => around(r, cell, half));
   },

@@ -4,6 +4,7 @@
 // wheel zoom and drag panning, and the hover read-out.
 
 import { lineCells, sameCell } from "./grid.js";
+import { markerSize } from "./overlays.js";
 
 const moverAt = (movers, [r, c]) =>
   (movers || []).findIndex(
@@ -75,9 +76,12 @@ export class Painter {
       this.canvas.classList.add("panning");
     } else if (e.button === 0) {
       const cell = this.renderer.cellAt(x, y);
-      if (!m.grid.inside(cell[0], cell[1])) return;
-      const onStart = sameCell(cell, m.start);
-      const goalAt = m.goals.findIndex((g) => sameCell(cell, g));
+      const hit = this.markerAt(x, y); // anywhere a marker is drawn, also off its cell
+      if (!m.grid.inside(cell[0], cell[1]) && !hit) return;
+      const onStart = hit?.which === "start";
+      const goalAt = hit?.which === "goal" ? hit.index : -1;
+      const inside = m.grid.inside(cell[0], cell[1]);
+      if (!inside && (this.tool === "movers" || this.tool === "start" || e.shiftKey)) return;
       if (this.tool === "movers") {
         const index = moverAt(m.movers, cell);
         if (index >= 0 && e.shiftKey) {
@@ -91,16 +95,19 @@ export class Painter {
         }
       } else if (this.tool === "goal" && e.shiftKey) {
         m.toggleGoal(cell); // the session answers with the new goals
-      } else if (this.tool === "start" || this.tool === "goal") {
-        // a plain click with the Goal tool moves the goal under it, or makes one goal
-        const index = this.tool === "goal" && goalAt >= 0 ? goalAt : null;
-        this.drag = { kind: "marker", which: this.tool, index };
-        this.renderer.preview = { which: this.tool, cell, index };
+      } else if (this.tool === "start" || (this.tool === "goal" && goalAt < 0)) {
+        // the Start tool places the start where clicked; a plain click with the Goal tool
+        // off every goal makes one goal there
+        if (!inside) return;
+        this.drag = { kind: "marker", which: this.tool, index: null };
+        this.renderer.preview = { which: this.tool, cell, index: null };
       } else if (onStart || goalAt >= 0) {
+        // a marker grabbed where it is drawn (its circle or square may cover neighbours):
+        // it stays on its cell until dragged, so a near miss never paints a wall
         const which = onStart ? "start" : "goal";
         const index = onStart ? null : goalAt;
         this.drag = { kind: "marker", which, index };
-        this.renderer.preview = { which, cell, index };
+        this.renderer.preview = { which, cell: onStart ? m.start : m.goals[goalAt], index };
       } else if (this.tool === "cost") {
         this.drag = { kind: "cost", last: cell };
         m.paintCost(m.grid.brush(cell[0], cell[1], this.brushSize), this.costValue);
@@ -209,6 +216,23 @@ export class Painter {
     m.setMovers(movers).catch((err) => this.onError(err.message));
   }
 
+  // The marker drawn under canvas point (x, y): the start's circle (drawn on top) or a
+  // goal's square, as large as overlays.js draws them; null when none is there.
+  markerAt(x, y) {
+    const m = this.model;
+    const half = markerSize(this.renderer.view.scale) / 2 + 1; // (its outline included)
+    if (m.start) {
+      const [sx, sy] = this.renderer.center(m.start);
+      if (Math.hypot(x - sx, y - sy) <= half) return { which: "start", index: null };
+    }
+    const goals = m.goals || [];
+    for (let i = goals.length - 1; i >= 0; i--) { // the last drawn is on top
+      const [gx, gy] = this.renderer.center(goals[i]);
+      if (Math.abs(x - gx) <= half && Math.abs(y - gy) <= half) return { which: "goal", index: i };
+    }
+    return null;
+  }
+
   wheel(e) {
     e.preventDefault();
     const [x, y] = this.point(e);
@@ -228,8 +252,10 @@ export class Painter {
     let text = `(${r}, ${c})`;
     const xy = cellXY(m, cell);
     if (xy) text += ` x ${xy[0]} m, y ${xy[1]} m`;
-    text += m.unknown?.[k] ? " unknown" : "";
-    text += ` ${m.grid.free[k] ? "free" : "obstacle"}`;
+    const free = m.grid.free[k];
+    // a cell the imported map left unknown is free or blocked as the import chose
+    if (m.unknown?.[k]) text += free ? " unknown, free" : " unknown, blocked";
+    else text += free ? " free" : " obstacle";
     if (m.cost && m.grid.free[k]) {
       text += Number.isFinite(m.cost[k]) ? ` · cost ${+m.cost[k].toFixed(2)}` : " · blocked (cost)";
     }

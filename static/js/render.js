@@ -23,7 +23,9 @@ const sameCells = (a, b) =>
 // Whether two models draw the same map and overlays (the surfaces' pixels aside).
 function sameLook(a, b) {
   if (!a) return false;
-  for (const k of ["grid", "cost", "lta", "ltaMin", "ltaMax", "mode", "path"]) if (a[k] !== b[k]) return false;
+  for (const k of ["grid", "cost", "unknown", "lta", "ltaMin", "ltaMax", "mode", "path"]) {
+    if (a[k] !== b[k]) return false;
+  }
   return sameCell(a.start, b.start) && sameCell(a.goal, b.goal) && sameCells(a.goals, b.goals) &&
     sameCells(a.stops, b.stops);
 }
@@ -96,7 +98,7 @@ export class Renderer {
     const before = this.surface;
     const surface = (this.surface = this.surfaceFor(sta, g));
     const live = [...new Set(this.surfaces.filter(Boolean))];
-    const keep = old && ["grid", "cost", "lta", "ltaMin", "ltaMax", "mode"].every((k) => old[k] === model[k]);
+    const keep = old && ["grid", "cost", "unknown", "lta", "ltaMin", "ltaMax", "mode"].every((k) => old[k] === model[k]);
     if (!keep) {
       for (const s of live) s.invalidate();
     } else if (cells) {

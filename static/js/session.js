@@ -21,7 +21,7 @@ const STATE_FIELDS = [
   "reachedTick", "settled", "playing", "fps", "viewers", "sta", "lta", "ltaMin", "ltaMax", "ltaTick",
   "plan", "warnings", "planCount", "movers", "robot", "volume", "z", "start3", "goal3",
   "goals3", "frame3", "lta3", "plan3", "closedReason", "startCell", "goalCell", "goalCells",
-  "resolution", "origin",
+  "resolution", "origin", "unknown",
 ];
 
 export class SessionModel extends EventTarget {
@@ -234,8 +234,21 @@ export class SessionModel extends EventTarget {
     return this.patch({ params: partial });
   }
 
+  // A library map in place of the session's (PATCH map: grid, markers, costs, frame and
+  // unknown cells all come from the library).
+  async loadMap(name) {
+    this.state.plan = null;
+    this.gridPatches++;
+    try {
+      return await this.patch({ map: name });
+    } finally {
+      this.gridPatches--;
+    }
+  }
+
   async setGrid(grid, extra = {}) {
     this.state.grid = grid;
+    this.state.unknown = null; // a grid the user made knows every cell
     this.publish(this.state.clearDerived());
     this.emit("grid");
     this.gridPatches++;
@@ -293,6 +306,13 @@ export class SessionModel extends EventTarget {
     } finally {
       this.planInFlight = false;
     }
+  }
+
+  // The page forgets the plan it shows (Clear path); the session's own stays.
+  clearPlan() {
+    this.state.plan = null;
+    this.state.plan3 = null;
+    this.emit("plan");
   }
 
   setPlan(result) {

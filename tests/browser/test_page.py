@@ -427,7 +427,7 @@ def test_metric_presets_and_kernel_editor_send_the_metric(browser, live_server):
     body = patch_body(lambda: page.get_by_label("Cost of moving up-left").fill("2.5"))
     assert body["params"]["metric"] == {"kernel": [[2.5, 1, None], [1, None, 1], [None, 1, None]]}
     assert page.get_by_label("Metric").input_value() == "custom"
-    body = patch_body(lambda: page.get_by_label("Corner cutting").uncheck())
+    body = patch_body(lambda: page.get_by_label("Don't cut corners").check())
     assert body["params"]["corner_cutting"] is False
     body = patch_body(lambda: page.get_by_label("Inhibition A").fill("20"))
     assert body["params"]["inhibition"] == 20

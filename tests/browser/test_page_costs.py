@@ -76,6 +76,9 @@ def test_painting_costs_bends_the_path_as_the_exact_planner_says(browser, live_s
     assert state(page)["cost"] == want.ravel().tolist()  # the page's layer is the server's
     assert parse_rows(session["grid"]["rows"]).all()  # walls untouched
     # the layer is drawn: a cost 9, a cost 2 and a plain cell get three different colours
+    # (on the LTA landscape: the field follows the paints, so "auto" shows its waves again
+    # until it is settled and the start has fired, and a firing cell hides its terrain)
+    page.select_option("#view-mode", "lta")
     pixels = page.evaluate(
         """([a, b, c]) => {
           const r = window.neurofield.renderer;

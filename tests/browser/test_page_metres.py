@@ -105,3 +105,49 @@ def test_a_map_in_cells_speaks_cells(browser, live_server):
     assert text(page, "#stat-length") == f"{round(length, 3):g} cells"
     assert page.errors == []
     page.context.close()
+
+
+def test_an_imported_ros_map_opens_in_metres_with_its_unknown_cells_drawn_apart(
+    browser, live_server, tmp_path
+):
+    # Import on the page (the .yaml with its .pgm): the session takes the map whole, in
+    # metres, its start and goal on free cells; the cells the scan never saw (ROS -1,
+    # map_server's grey) are drawn in their own colour with a legend entry, not as walls,
+    # and are blocked to plan on (the import's default).
+    free = np.ones((12, 16), dtype=bool)
+    free[0:8, 8] = False
+    unknown = np.zeros_like(free)
+    unknown[9:12, 11:16] = True
+    write_ros_map(
+        tmp_path / "scan.yaml", free, resolution=RES, origin=(OX, OY, 0.0), unknown=unknown
+    )
+    page = open_page(browser, live_server, viewport=LAPTOP)
+    assert page.locator("#legend-unknown").is_hidden()
+    page.get_by_label("Import").set_input_files(
+        [str(tmp_path / "scan.yaml"), str(tmp_path / "scan.pgm")]
+    )
+    page.get_by_label("Name").fill("page-scan")
+    page.get_by_role("button", name="Import file").click()
+    page.wait_for_function("document.body.dataset.size === '12x16'", timeout=20_000)
+    page.wait_for_function("window.neurofield.model.resolution === 0.05")
+    s = state(page)
+    blocked = free & ~unknown
+    assert s["rows"] == ["".join("." if v else "#" for v in row) for row in blocked]
+    assert blocked[tuple(s["start"])] and blocked[tuple(s["goal"])]  # on free cells
+    assert page.locator("#legend-unknown").is_visible()
+    assert text(page, "#legend-unknown") == "unknown (not mapped)"
+    assert hover(page, 10, 12).endswith("unknown, blocked")
+    assert hover(page, 3, 8).endswith("obstacle")
+    colours = page.evaluate(
+        "() => import('/static/js/render/palette.js')"
+        ".then((p) => [p.COLORS.unknown, p.COLORS.wall])"
+    )
+    pixels = page.evaluate(
+        "() => { const r = window.neurofield.renderer; r.compose(); return Array.from(r.pixels); }"
+    )
+    px = np.array(pixels, dtype=np.int64).reshape(free.shape)
+    assert colours[0] != colours[1]
+    assert (px[unknown] == colours[0]).all() and (px[~free] == colours[1]).all()
+    assert text(page, "#inflate-radius-unit") == "m"
+    assert page.errors == []
+    page.context.close()

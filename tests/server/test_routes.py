@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import base64
 import importlib.metadata
+import itertools
 import re
 
 import numpy as np
@@ -480,6 +481,13 @@ def test_session_path_matches_the_stateless_plan(client):
         json={"grid": {"rows": ROWS}, "start": [0, 0], "goal": [3, 3], "engine": "field"},
     ).json()
     assert a.pop("engine_reason").startswith(f"field, tick {b['ticks']}: the session's own")
+    # the session's answer adds what the page's Stats show: length, time and work
+    figures = {k: a.pop(k) for k in ("length", "seconds", "work")}
+    moves = [(abs(p[0] - q[0]), abs(p[1] - q[1])) for p, q in itertools.pairwise(b["path"])]
+    assert moves and all(max(m) == 1 for m in moves)
+    want = sum(2**0.5 if m == (1, 1) else 1.0 for m in moves)
+    assert figures["length"] == pytest.approx(want) and figures["seconds"] >= 0
+    assert figures["work"] == {"unit": "ticks", "count": b["ticks"]}
     assert b.pop("engine_reason") == "engine 'field' was asked for" and a == b
 
 

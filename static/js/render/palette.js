@@ -9,6 +9,9 @@ export const COLORS = {
   wall: rgba(91, 101, 120),
   wave: rgba(124, 242, 255),
   unreached: rgba(12, 14, 20),
+  // cells the imported map left unknown (ROS -1): blocked ones, and ones imported as free
+  unknown: rgba(70, 52, 92),
+  unknownFree: rgba(38, 31, 52),
 };
 
 // inferno, sampled at 9 stops; the LUT interpolates 256 entries (dark = small LTA).

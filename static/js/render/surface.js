@@ -35,10 +35,11 @@ export function composeCells(px, m, bits, { r0, c0, r1, c1 }) {
   const lo = m.ltaMin ?? 0;
   const inv = lta && m.ltaMax > lo ? 1 / (m.ltaMax - lo) : 0;
   const cost = m.cost && m.cost.length === n ? m.cost : null;
+  const unknown = m.unknown && m.unknown.length === n ? m.unknown : null;
   for (let r = r0; r < r1; r++) {
     for (let k = r * W + c0, end = r * W + c1; k < end; k++) {
       if (!free[k]) {
-        px[k] = COLORS.wall;
+        px[k] = unknown && unknown[k] ? COLORS.unknown : COLORS.wall;
         continue;
       }
       const active = bits !== null && isActive(bits, k) === 1;
@@ -51,6 +52,8 @@ export function composeCells(px, m, bits, { r0, c0, r1, c1 }) {
         px[k] = COLORS.wave;
       } else if (terrain) {
         px[k] = terrain;
+      } else if (unknown && unknown[k]) {
+        px[k] = COLORS.unknownFree;
       } else {
         px[k] = lta && m.mode === "lta" ? COLORS.unreached : COLORS.free;
       }

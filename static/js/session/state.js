@@ -200,6 +200,10 @@ export class SessionState {
     if (s.grid && s.grid.rows) {
       this.volume = null;
       this.grid = Grid.fromRows(s.grid.rows);
+      // the cells the imported map left unknown (1 = unknown), drawn apart from walls
+      const u = s.unknown;
+      const n = this.grid.height * this.grid.width;
+      this.unknown = u && typeof u.packed === "string" ? unpackBits(u.packed, n) : null;
       return ["volume", "grid"];
     }
     return [];
@@ -336,6 +340,7 @@ export class SessionState {
       return ["cost"];
     }
     for (const [r, c] of cells) this.grid.set(r, c, !kind);
+    if (this.unknown) for (const [r, c] of cells) this.unknown[r * this.grid.width + c] = 0; // known now
     this.cells.mark(cells);
     return ["grid"];
   }
