@@ -202,7 +202,7 @@ def test_saved_map_loads_back_identical_after_reload(browser, live_server):
     page.reload()
     page.wait_for_function("document.body.dataset.ready === 'true'")
     assert state(page)["id"] == session_id
-    page.get_by_role("button", name="Clear").click()
+    page.get_by_role("button", name="Clear", exact=True).click()
     page.wait_for_function("window.neurofield.state().rows.every(r => !r.includes('#'))")
     page.get_by_label("Saved", exact=True).select_option("walls-1")
     page.get_by_role("button", name="Load map").click()
