@@ -199,7 +199,7 @@ def _patch(session: Session, body: SessionPatch, settings, library) -> Response:
         kwargs["free"] = grid_to_free(body.grid, settings)
     frame = session.world_frame
     if "map" in given:
-        kwargs.update(_stored_map(body, library))
+        kwargs.update(_stored_map(session, body, library))
         frame = kwargs["frame"]  # metres beside a map are in the map's frame
     for name, cell, xy in (("start", body.start, body.start_xy), ("goal", body.goal, body.goal_xy)):
         if xy is not None:
@@ -218,12 +218,17 @@ def _patch(session: Session, body: SessionPatch, settings, library) -> Response:
     return session_answer(session)
 
 
-def _stored_map(body: SessionPatch, library) -> dict:
+def _stored_map(session: Session, body: SessionPatch, library) -> dict:
     """``Session.update`` arguments for PATCH ``map``: the stored map's grid, start, goal(s),
     cost layer, wrapped axes, frame and unknown cells (start, goal, cost and periodic only
     where the body does not give them)."""
     if body.map is None:
         raise ValueError("map: must be a map name, not null")
+    if session.world.arm is not None:
+        raise ValueError(
+            "map: an arm session's grid is its C-space, it cannot take a map; move the "
+            "obstacles instead (PATCH /api/arm/sessions/{id})"
+        )
     try:
         stored = library.get(body.map)
     except KeyError:

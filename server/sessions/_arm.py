@@ -112,9 +112,18 @@ class ArmSession(Session):
         _refuse("density", "randomised")
 
     def update(
-        self, *, start=UNSET, goal=UNSET, params=None, free=None, periodic=UNSET, cost=UNSET
+        self,
+        *,
+        start=UNSET,
+        goal=UNSET,
+        params=None,
+        free=None,
+        periodic=UNSET,
+        cost=UNSET,
+        frame=UNSET,
+        unknown=None,
     ) -> None:
-        if free is not None:
+        if free is not None or frame is not UNSET or unknown is not None:  # (PATCH map too)
             _refuse("grid", "replaced")
         if cost is not UNSET:
             _refuse("cost", "given a cost layer (every free pose costs the same)")

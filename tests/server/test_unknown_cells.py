@@ -130,3 +130,12 @@ def test_patch_map_takes_a_stored_map_whole_into_a_session(client, tmp_path):
     )
     r = client.patch(f"/api/sessions/{sid}", json={"map": "no-such-map"})
     assert (r.status_code, r.json()) == (404, {"detail": "map: no map named 'no-such-map'"})
+
+
+def test_patch_map_on_an_arm_session_is_a_422_naming_map(client, tmp_path):
+    import_ros(client, tmp_path, "room")
+    r = client.post("/api/arm/sessions", json={"links": [1.0, 0.8], "resolution": 60})
+    assert r.status_code == 201, r.text
+    r = client.patch(f"/api/sessions/{r.json()['id']}", json={"map": "room"})
+    assert r.status_code == 422
+    assert r.json()["detail"].startswith("map: an arm session's grid is its C-space")

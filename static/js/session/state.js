@@ -192,6 +192,7 @@ export class SessionState {
     const volume = volumeOf(s.grid, unpackBits);
     if (volume) {
       this.volume = volume;
+      this.unknown = null; // (imported unknown cells are 2-D maps')
       if (this.z == null) this.z = Array.isArray(s.start) ? s.start[0] : 0;
       this.z = Math.max(0, Math.min(volume.depth - 1, this.z));
       this.grid = sliceGrid(volume, this.z);
