@@ -18,6 +18,11 @@ def info_text(session, layout, voxels, message: str, engine: str) -> str:
             + (f", wave reached the start at tick {reached}" if reached is not None else "")
             + (" (playing)" if s["playing"] else "")
         )
+        if not s.get("settled", True):  # an edit followed in place: the old LTA in part
+            text += (
+                "  \nfollowing an edit: the surface is the old field where the edit left it; "
+                "play, run or plan to let the wave refill it"
+            )
         if layout is not None and layout.factor > 1:
             text += f"  \nshown in blocks of {layout.factor}x{layout.factor}"
         volume = voxels.layout

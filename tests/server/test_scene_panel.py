@@ -174,8 +174,11 @@ def test_after_an_inflation_the_panel_forgets_the_old_wave_and_plan_runs_the_new
     session.inflate(inflation_radius=2)
     assert session.tick == first and not session.settled and session.reached_tick is None
     wait_until(
-        lambda: "wave reached the start" not in view.controls.info.content,
-        what="the panel forgetting the old wave",
+        lambda: (
+            "wave reached the start" not in view.controls.info.content
+            and "following an edit" in view.controls.info.content
+        ),
+        what="the panel forgetting the old wave and saying the field follows the edit",
     )
     client.click_button("plan & walk")
     result = wait_until(lambda: session.last_plan, what="the plan")
@@ -186,6 +189,7 @@ def test_after_an_inflation_the_panel_forgets_the_old_wave_and_plan_runs_the_new
     wait_until(
         lambda: (
             f"wave reached the start at tick {session.reached_tick}" in view.controls.info.content
+            and "following an edit" not in view.controls.info.content
         ),
         what="the new wave in the panel",
     )
