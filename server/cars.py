@@ -87,6 +87,19 @@ def space_for(body, settings, library) -> CarSpace:
         if hit is not None:
             _cache.move_to_end(key)
             return hit
+    space = vehicle_of(v).cspace(free, resolution=resolution, origin=origin)
+    with _lock:
+        _cache[key] = space
+        while len(_cache) > CACHE_SIZE:
+            _cache.popitem(last=False)
+    return space
+
+
+def vehicle_of(v) -> Vehicle:
+    """The ``core.vehicle.Vehicle`` of a request's ``vehicle`` (``CarVehicle``);
+    ``ValueError`` naming ``vehicle.<argument>``."""
+    if v.headings % 4:
+        raise ValueError(f"vehicle.headings: must be a multiple of 4, got {v.headings}")
     if v.footprint is not None and (v.length is not None or v.width is not None):
         raise ValueError("vehicle.footprint: give length and width or footprint, not both")
     if v.footprint is None:
@@ -94,7 +107,7 @@ def space_for(body, settings, library) -> CarSpace:
             if getattr(v, name) is None:
                 raise ValueError(f"vehicle.{name}: required (or a footprint polygon)")
     try:
-        car = Vehicle(
+        return Vehicle(
             v.length,
             v.width,
             v.turning_radius,
@@ -106,12 +119,25 @@ def space_for(body, settings, library) -> CarSpace:
         )
     except ValueError as exc:
         raise ValueError(f"vehicle.{exc}") from None
-    space = car.cspace(free, resolution=resolution, origin=origin)
-    with _lock:
-        _cache[key] = space
-        while len(_cache) > CACHE_SIZE:
-            _cache.popitem(last=False)
-    return space
+
+
+def put_car(session, body, settings) -> None:
+    """``PUT /api/sessions/{id}/car``: the request's car on ``session``."""
+    spec = {
+        "vehicle": body.vehicle.model_dump(),
+        "start": body.start.model_dump(),
+        "goal": body.goal.model_dump(),
+        "engine": body.engine,
+        "position_tolerance": body.position_tolerance,
+        "heading_tolerance": body.heading_tolerance,
+    }
+    session.set_car(
+        vehicle_of(body.vehicle),
+        spec,
+        resolution=body.resolution,
+        origin=body.origin,
+        max_states=settings.car_max_states,
+    )
 
 
 def plan_json(body, settings, library) -> dict:

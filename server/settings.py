@@ -123,6 +123,12 @@ class Settings(BaseSettings):
         2_097_152, ge=27, description="C-space cells of one arm (resolution ** links)"
     )
     arm_max_obstacles: int = Field(64, ge=1, description="circles plus polygons of one arm request")
+    car_max_states: int = Field(
+        4_000_000,
+        ge=1,
+        description="lattice states (cells x headings x gears) of a session's car; more is a "
+        "413 (PUT /api/sessions/{id}/car)",
+    )
     mapf_max_seconds: float = Field(
         10.0, gt=0, description="the longest time_limit of one POST /api/mapf [s] (its default)"
     )

@@ -19,8 +19,9 @@ Server -> client
     JSON text events (dicts built by the functions below): ``status``, ``reset``,
     ``edit`` (a paint or goal move the running field follows), ``robot``, ``movers``,
     ``fleet`` (a fleet set, replanned, dropped or cleared: the whole fleet; a tick's step:
-    its agents' cells), ``reached``, ``path``, ``error``, and ``closed`` (the session is
-    gone: its last event, after an ``error`` for older clients).
+    its agents' cells), ``car`` (a car set, planning, replanned, dropped or cleared: the
+    whole car; a tick's step: its pose), ``reached``, ``path``, ``error``, and ``closed``
+    (the session is gone: its last event, after an ``error`` for older clients).
 Client -> server
     JSON commands: ``{"type": "play", "fps": 1..120}``, ``{"type": "pause"}``,
     ``{"type": "step", "ticks": n}`` (ticks optional, default 1), ``{"type": "reset"}``.
@@ -274,6 +275,30 @@ def fleet_step_event(cells: list, step: int, state: str, steps: int, tick: int) 
         "step": int(step),
         "steps": int(steps),
         "state": state,
+        "tick": int(tick),
+    }
+
+
+def car_event(reason: str, car: dict | None, tick: int) -> dict:
+    """The session's whole car (its path included; null when it is gone) after it was set,
+    replanned, cleared or dropped, or while it plans (``reason``: set, planning, replan,
+    cleared, dropped: why)."""
+    return {"type": "car", "reason": reason, "car": car, "tick": int(tick)}
+
+
+def car_step_event(
+    pose: list, index: int, reverse: bool, state: str, steps: int, tick: int
+) -> dict:
+    """The car after one tick's step along its path (``reason`` step): its pose [m, m, rad]
+    and that pose's index in the path's poses."""
+    return {
+        "type": "car",
+        "reason": "step",
+        "pose": pose,
+        "index": int(index),
+        "reverse": bool(reverse),
+        "state": state,
+        "steps": int(steps),
         "tick": int(tick),
     }
 

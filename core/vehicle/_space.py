@@ -9,6 +9,7 @@ import threading
 import numpy as np
 
 from .._validate import check_choice, check_free_2d, check_int
+from ._geometry import shape_cells
 from ._path import CarPath
 from ._primitives import build_primitives, footprint_cells, pack_runs
 from ._search import INF, best_first, blocked_prefix, climb, field_wave, free_states
@@ -173,6 +174,19 @@ class CarSpace:
             )
         b = round(th / self.bin_width) % self.vehicle.headings
         return row, col, b
+
+    def footprint_cells(self, pose) -> np.ndarray:
+        """The cells ``(row, col)`` (``(k, 2)`` int64, on the map only) whose closed squares
+        the true footprint (not grown by ``margin``) touches at pose ``(x, y, theta)``."""
+        x, y, th = self._check_pose(pose, "pose")
+        h, w = self.grid.shape
+        ox, oy = self.origin
+        res = self.resolution
+        at = np.array([[(x - ox) / res - 0.5, (y - oy) / res - 0.5, th]])
+        cells = shape_cells(at, self.vehicle.footprint_shape(0.0, res))
+        rows, cols = h - 1 - cells[:, 1], cells[:, 0]
+        on = (rows >= 0) & (rows < h) & (cols >= 0) & (cols < w)
+        return np.stack([rows[on], cols[on]], axis=1).astype(np.int64)
 
     def _snap_report(self, pose, state) -> dict:
         x, y, th = (float(v) for v in pose)

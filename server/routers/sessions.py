@@ -11,7 +11,7 @@ from typing import Annotated, Literal
 import anyio
 from fastapi import APIRouter, Body, Query, Request, Response, WebSocket
 from fastapi.responses import StreamingResponse
-from neurofield.server import memory, pieces, planning, wire, world
+from neurofield.server import cars, memory, pieces, planning, wire, world
 from neurofield.server.bodies import openapi_body, read_body
 from neurofield.server.deps import LibraryDep, SessionsDep, SettingsDep, grid_to_free
 from neurofield.server.errors import Conflict, NotFound, error_responses
@@ -23,6 +23,7 @@ from neurofield.server.offload import (
     until_done_or_gone,
 )
 from neurofield.server.schemas import (
+    CarPut,
     DemoRequest,
     FleetPut,
     InflateRequest,
@@ -409,6 +410,31 @@ def clear_fleet(session_id: str, sessions: SessionsDep) -> dict:
     """Remove the session's fleet (viewers get a ``fleet`` event with ``fleet`` null)."""
     session = sessions.get(session_id)
     session.clear_fleet()
+    return session.summary(rows=False)
+
+
+@router.put(
+    "/{session_id}/car", response_model=SessionSummary, responses=error_responses(404, 413, 422)
+)
+def put_car(session_id: str, body: CarPut, sessions: SessionsDep, settings: SettingsDep) -> dict:
+    """Put a car on a 2-D session (replacing one there): a ``vehicle`` (as ``POST
+    /api/car/plan``'s) with ``start`` and ``goal`` poses [m, m, rad] in the session's world
+    frame (or at ``resolution`` and ``origin`` for a session without one), planned on the
+    heading lattice of the session's grid. While the session plays, every tick moves the car
+    one pose along its path; an edit of the map (a paint, a new grid) replans it from its
+    pose. Viewers get ``car`` events. A start or goal in collision or off the map and a
+    footprint that fits nowhere are 422s; a lattice over the server's ``car_max_states`` a
+    413; an unreachable goal is not an error (the car is ``blocked``, ``reason`` says why)."""
+    session = sessions.get(session_id)
+    cars.put_car(session, body, settings)
+    return session.summary(rows=False)
+
+
+@router.delete("/{session_id}/car", response_model=SessionSummary, responses=E404)
+def clear_car(session_id: str, sessions: SessionsDep) -> dict:
+    """Remove the session's car (viewers get a ``car`` event with ``car`` null)."""
+    session = sessions.get(session_id)
+    session.clear_car()
     return session.summary(rows=False)
 
 

@@ -32,8 +32,11 @@ from neurofield.server.schemas.arm import (
     Polygon,
 )
 from neurofield.server.schemas.car import (
+    CarOut,
+    CarPathOut,
     CarPlanRequest,
     CarPlanResponse,
+    CarPut,
     CarVehicle,
     Pose,
 )
@@ -147,8 +150,11 @@ __all__ = [
     "ArmSessionCreate",
     "ArmSessionPatch",
     "Bits",
+    "CarOut",
+    "CarPathOut",
     "CarPlanRequest",
     "CarPlanResponse",
+    "CarPut",
     "CarVehicle",
     "Cell",
     "Circle",

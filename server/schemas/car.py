@@ -125,7 +125,7 @@ class Move(BaseModel):
     length: float
 
 
-class CarPlanResponse(BaseModel):
+class CarPathOut(BaseModel):
     """A plan on the heading lattice (docs/design.md §11.3): ``poses`` densely sampled from the
     start's lattice state to the goal's, ``reverse`` per pose."""
 
@@ -144,6 +144,12 @@ class CarPlanResponse(BaseModel):
     goal: Snap
     reason: str | None
     warnings: list[str]
+
+
+class CarPlanResponse(CarPathOut):
+    """A plan on the heading lattice (docs/design.md §11.3): ``poses`` densely sampled from the
+    start's lattice state to the goal's, ``reverse`` per pose."""
+
     resolution: float
     origin: list[float]
     time: float = Field(
@@ -163,3 +169,73 @@ class CarPlanResponse(BaseModel):
     field_shape: list[int] | None = Field(None, description="with include_field: [H, W, headings]")
     field_encoding: Literal["base64"] | None = None
     field_dtype: Literal["<f4"] | None = None
+
+
+CAR_STATES = ("planning", "driving", "reached", "blocked")
+
+
+class CarPut(_Body):
+    """A car on a session: the vehicle, its start and goal poses [m, m, rad] in the
+    session's world frame, and how it plans (as ``POST /api/car/plan``'s)."""
+
+    vehicle: CarVehicle
+    start: Pose
+    goal: Pose
+    engine: Literal[CAR_ENGINES] = "auto"
+    position_tolerance: float = Field(0.0, ge=0.0, le=1e6, allow_inf_nan=False)
+    heading_tolerance: float = Field(0.0, ge=0.0, le=7.0, allow_inf_nan=False)
+    resolution: Positive | None = Field(
+        None,
+        description="metres per cell, for a session without a world frame (one with a "
+        "frame plans in its own)",
+    )
+    origin: list[Metres] | None = Field(
+        None,
+        min_length=2,
+        max_length=2,
+        description="with resolution: [x, y] of the grid's lower-left corner [m], default [0, 0]",
+    )
+
+    model_config = ConfigDict(
+        extra="forbid",
+        strict=True,
+        json_schema_extra={
+            "examples": [
+                {
+                    "vehicle": {"length": 0.5, "width": 0.3, "turning_radius": 1.0},
+                    "start": {"x": 0.4, "y": 0.4, "theta": 0.0},
+                    "goal": {"x": 1.6, "y": 1.1, "theta": 1.5708},
+                    "resolution": 0.05,
+                }
+            ]
+        },
+    )
+
+
+class CarOut(BaseModel):
+    """A session's car: where it is, what it drives and the plan it walks."""
+
+    state: Literal[CAR_STATES] = Field(
+        description="planning: a (re)plan is under way; driving: it walks its path a pose a "
+        "tick while the session plays; reached: at the path's end; blocked: no path (reason "
+        "says why), it replans on the next edit"
+    )
+    reason: str | None = Field(description="why it is blocked")
+    pose: list[float] = Field(description="[x, y, theta] [m, m, rad] now")
+    reverse: bool = Field(description="it drives backwards at this pose")
+    index: int = Field(description="the pose's index in path.poses")
+    steps: int = Field(description="ticks driven in all")
+    replans: int = Field(description="edits of the map it replanned for")
+    vehicle: CarVehicle
+    start: Pose = Field(description="where it was put")
+    goal: Pose
+    engine: Literal[CAR_ENGINES]
+    position_tolerance: float
+    heading_tolerance: float
+    resolution: float
+    origin: list[float]
+    states: int = Field(description="lattice states of its configuration space")
+    plan_time: float = Field(description="seconds the last (re)plan took, the C-space included")
+    path: CarPathOut | None = Field(
+        description="the current plan, from the lattice state it was made at (null: blocked)"
+    )

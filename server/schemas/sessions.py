@@ -7,6 +7,7 @@ from typing import Any, Literal
 
 from neurofield.server.constants import DEFAULT_MAX_STEP_TICKS
 from neurofield.server.schemas.arm import ArmOut
+from neurofield.server.schemas.car import CarOut
 from neurofield.server.schemas.common import (
     EXAMPLE_ROWS,
     Cell,
@@ -305,6 +306,7 @@ class SessionSummary(BaseModel):
     robot: RobotOut | None = Field(None, description="the session's robot")
     movers: list[MoverOut] = Field(default_factory=list, description="moving obstacles")
     fleet: FleetOut | None = Field(None, description="the session's fleet (PUT .../fleet)")
+    car: CarOut | None = Field(None, description="the session's car (PUT .../car)")
     inhibition_bound: InhibitionBound | None = Field(
         None, description="the period-2 bound on A for this session's ndim and disturbance"
     )

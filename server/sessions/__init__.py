@@ -11,6 +11,8 @@ session's edits through events (``_events.Hub``) rather than reading each other'
   obstacles it keeps out of the way of;
 - ``_fleet.Fleet``: many agents walking at once on ``core.mapf`` plans, replanned together
   when the map is edited;
+- ``_car.Car``: a car-like robot walking a ``core.vehicle`` plan pose by pose, replanned
+  from its pose when the map is edited;
 - ``_planning.Planner``: ``core.plan`` on the session's world;
 - ``_ticker.Player`` and ``_ticker.Ticker``: whether a session plays, and the thread that
   plays it (the event loop never ticks);
@@ -22,6 +24,7 @@ session's edits through events (``_events.Hub``) rather than reading each other'
 """
 
 from neurofield.server.sessions._arm import ARM_LINKS, ArmSession, ArmState, arm_state
+from neurofield.server.sessions._car import DEFAULT_MAX_STATES as CAR_MAX_STATES
 from neurofield.server.sessions._fleet import DEFAULT_TIME_LIMIT as FLEET_TIME_LIMIT
 from neurofield.server.sessions._fleet import MAX_FLEET_AGENTS
 from neurofield.server.sessions._manager import DEFAULT_MAX_STEP_TICKS, SessionManager
@@ -31,6 +34,7 @@ from neurofield.server.sessions._world import World
 
 __all__ = [
     "ARM_LINKS",
+    "CAR_MAX_STATES",
     "DEFAULT_MAX_STEP_TICKS",
     "FLEET_TIME_LIMIT",
     "MAX_FLEET_AGENTS",

@@ -5,7 +5,8 @@
 - the running field (``_running.RunningField``): the ``core.NeuralField``, what readers see
   of it, and its steps and runs;
 - the robot (``_robot.Robot``), the movers (``_movers.Movers``), the fleet
-  (``_fleet.Fleet``: many agents on ``core.mapf`` plans), the planner
+  (``_fleet.Fleet``: many agents on ``core.mapf`` plans), the car (``_car.Car``: a
+  car-like robot on ``core.vehicle`` plans), the planner
   (``_planning.Planner``) and the player (``_ticker.Player``: playing, fps, the ticker).
 
 A new world is published as an ``Edited`` event (``_events.Hub``): the robot, the movers
@@ -13,7 +14,8 @@ and the planner react to it (a robot whose cell is gone is dropped, movers off a
 another shape too, the last plan is forgotten); then the running field follows it in
 place (an ``edit`` event to the listeners, the tick goes on) or restarts (``reset``). A
 tick of the ticker steps the field, moves the movers, walks the robot and (while it
-plays) the fleet, in that order; the fleet replans on an edit of the free cells.
+plays) the fleet and the car, in that order; the fleet and the car replan on an edit of
+the free cells.
 
 Readers never wait behind the field: the world and a snapshot of the field (tick, active
 count, ...) are immutable values swapped under ``lock``, and :meth:`Session.summary` reads
@@ -30,6 +32,7 @@ from collections.abc import Iterable
 import numpy as np
 from neurofield.server import planning, wire
 from neurofield.server.errors import NotFound
+from neurofield.server.sessions._car import DEFAULT_MAX_STATES, Car
 from neurofield.server.sessions._events import Edited, Hub, Listener, Listeners, TurnLock
 from neurofield.server.sessions._fleet import Fleet
 from neurofield.server.sessions._movers import Movers
@@ -68,8 +71,9 @@ class Session:
         self.robot = Robot(self.movers, self._listeners.emit)
         self._planner = Planner()
         self.fleet = Fleet(self._listeners.emit)
+        self.car = Car(self._listeners.emit)
         self._hub = Hub()
-        for part in (self.robot, self.movers, self._planner, self.fleet):
+        for part in (self.robot, self.movers, self._planner, self.fleet, self.car):
             self._hub.subscribe(part.on_edit)
         field = RunningField.build(world, world.free)
         self._running = RunningField(
@@ -197,7 +201,7 @@ class Session:
         if field is UNSET:
             field = RunningField.build(world, self.movers.field_free(world))
         self._running.restart(field)
-        if field is None and self.playing and self.fleet.state is None:  # a fleet walks on
+        if field is None and self.playing and not self._walkers():  # a fleet or car walks on
             self.player.stop()
         self.touch()
         self.emit(wire.reset_event(reason, self.summary(rows=False), **extra))
@@ -214,6 +218,7 @@ class Session:
             new, arr = painted(self._world, cells, obstacle=obstacle, cost=cost, robot=robot)
             if obstacle and cost is None:
                 self._keep_fleet_free(arr)
+                self.car.keep_free(arr)
             what = {"obstacle": bool(obstacle)} if cost is None else {"cost": float(cost)}
             self._change("paint", new, follow=True, cells=arr, **what)
 
@@ -267,7 +272,7 @@ class Session:
         """Tick ``fps`` times a second (1..120) on the session's ticker thread."""
         with self.lock:
             self.check_open()
-            if self.fleet.state is None:  # a fleet walks without a goal (and a field)
+            if not self._walkers():  # a fleet or a car walks without a goal (and a field)
                 self._running.require()
             self.player.play(fps)
             self.emit(self.status())
@@ -283,8 +288,10 @@ class Session:
         move (the field follows them), the robot walks; then the frame."""
         with self.lock:
             running = self._running
-            if running.field is None and self.playing and self.fleet.walking and not self.closed:
-                self.fleet.tick(running.tick)  # no goal, no field: the fleet walks alone
+            walking = self.fleet.walking or self.car.driving
+            if running.field is None and self.playing and walking and not self.closed:
+                self.fleet.tick(running.tick)  # no goal, no field: they walk alone
+                self.car.tick(running.tick)
                 return
             if not (self.playing or self.robot.walking) or self.closed or running.field is None:
                 self.player.stop()
@@ -300,6 +307,7 @@ class Session:
                 self.robot.tick(world, running.field, self.fps)
                 if self.playing:
                     self.fleet.tick(running.tick)
+                    self.car.tick(running.tick)
                 self._running.publish(self._world, frame=True)
             except Exception as exc:  # never let the thread die silently
                 log.exception("session %s: tick failed", self.id)
@@ -369,6 +377,53 @@ class Session:
         with self.lock:
             self.check_open()
             self.fleet.clear(self._running.tick)
+            self.touch()
+
+    def _walkers(self) -> bool:
+        """A fleet or a car is on the session (they walk while it plays, goal or not)."""
+        return self.fleet.state is not None or self.car.state is not None
+
+    # -- the car ---------------------------------------------------------------------
+    def set_car(
+        self, vehicle, spec: dict, *, resolution=None, origin=None, max_states=DEFAULT_MAX_STATES
+    ) -> None:
+        """Put a car on the session (``_car.Car.set``: ``vehicle`` a ``core.vehicle.Vehicle``,
+        ``spec`` its JSON, start and goal poses, engine and tolerances), in the session's
+        world frame or, without one, at ``resolution`` [m/cell] and ``origin`` [m]; it drives
+        a pose a tick while the session plays and replans when the map is edited."""
+        with self.lock:
+            self.check_open()
+            frame = self._world.frame
+            if frame is not None:
+                if resolution is not None or origin is not None:
+                    raise ValueError(
+                        f"resolution: the session has its own world frame ({frame.resolution:g}"
+                        " m a cell); leave resolution and origin out"
+                    )
+                resolution, origin = frame.resolution, frame.origin
+            elif resolution is None:
+                if origin is not None:
+                    raise ValueError("origin: give the resolution [m/cell] with it")
+                raise ValueError(
+                    "resolution: required (metres per cell): the session has no world frame "
+                    "(create it with resolution and origin, or give them here)"
+                )
+            origin = (0.0, 0.0) if origin is None else tuple(float(v) for v in origin)
+            self.car.set(
+                vehicle,
+                spec,
+                world=self._world,
+                resolution=float(resolution),
+                origin=origin,
+                max_states=max_states,
+                tick=self._running.tick,
+            )
+            self.touch()
+
+    def clear_car(self) -> None:
+        with self.lock:
+            self.check_open()
+            self.car.clear(self._running.tick)
             self.touch()
 
     # -- planning --------------------------------------------------------------------

@@ -35,6 +35,7 @@ def summary_json(session, *, rows: bool, grid_form: str | None, later: list | No
         "robot": session.robot.json(),
         "movers": session.movers.json(),
         "fleet": session.fleet.json(),
+        "car": session.car.json(),
         "inhibition_bound": planning.inhibition_bound_json(
             len(shape), float(world.params["disturbance"])
         ),

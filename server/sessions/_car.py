@@ -1,0 +1,278 @@
+"""A car on a session: a car-like robot walking a ``core.vehicle`` plan pose by pose.
+
+A car is a ``core.vehicle.Vehicle`` with a start and a goal pose (metres and radians in the
+session's world frame, ROS map_server's) on a 2-D session's grid (not a wrapping one).
+Setting it builds the vehicle's heading lattice on the grid (``CarSpace``: at most the
+server's ``car_max_states`` states, else ``TooLarge``) and plans on it; while the session
+plays, every tick moves the car one pose along the plan's dense poses (``resolution / 4``
+of arc length apart at most). When the map is edited (a paint, a new grid: an edit that
+changes which cells are free) the lattice is built anew on the new grid and the car
+replans from its current pose, snapped to the lattice, to the same goal. Painting a wall
+under the car's footprint at its current pose is refused; a new grid that puts an obstacle
+there, or has another shape, drops the car. A plan that cannot be found (the goal walled
+off, the snapped pose too close to a wall) leaves the car standing, ``blocked`` with the
+reason, until an edit lets a replan find one.
+
+The lattice costs arc lengths, not the session's cost layer, and the movers are not its
+obstacles (they are the field's and the robot's); the neural field on the session does not
+steer the car: its plans are ``CarSpace.plan``'s on the lattice.
+
+Viewers get ``{"type": "car", "reason", "car", "tick"}``: the whole car (its path
+included) when it is set, starts a replan (``planning``), is replanned, dropped or cleared
+(``car`` null), and ``{"type": "car", "reason": "step", "pose", "index", "reverse",
+"state", "steps", "tick"}`` on every tick it drives.
+
+:class:`Car` is the session's part: it reacts to the session's edits (:meth:`Car.on_edit`)
+and drives on its ticks (:meth:`Car.tick`); every method runs with the session's lock held.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import time
+
+import numpy as np
+from neurofield.core.vehicle import CarSpace, Vehicle
+from neurofield.server import wire
+from neurofield.server.errors import TooLarge
+
+STATES = ("planning", "driving", "reached", "blocked")
+#: The default of the ``car_max_states`` setting: lattice states of one session's car.
+DEFAULT_MAX_STATES = 4_000_000
+
+
+@dataclasses.dataclass
+class CarState:
+    vehicle: Vehicle
+    spec: dict  # what was put: vehicle (JSON), start, goal, engine, tolerances
+    resolution: float
+    origin: tuple[float, float]
+    space: CarSpace
+    pose: tuple[float, float, float]
+    reverse: bool = False
+    path: object = None  # core.vehicle.CarPath (None: blocked)
+    path_json: dict | None = None
+    index: int = 0  # the pose's index in the path's poses
+    steps: int = 0
+    replans: int = 0
+    planning: bool = False
+    reason: str | None = None
+    plan_time: float = 0.0
+
+    @property
+    def state(self) -> str:
+        if self.planning:
+            return "planning"
+        if self.path is None:
+            return "blocked"
+        return "reached" if self.index >= len(self.path.poses) - 1 else "driving"
+
+    def json(self) -> dict:
+        spec = self.spec
+        return {
+            "state": self.state,
+            "reason": self.reason,
+            "pose": [float(v) for v in self.pose],
+            "reverse": bool(self.reverse),
+            "index": self.index,
+            "steps": self.steps,
+            "replans": self.replans,
+            "vehicle": spec["vehicle"],
+            "start": spec["start"],
+            "goal": spec["goal"],
+            "engine": spec["engine"],
+            "position_tolerance": spec["position_tolerance"],
+            "heading_tolerance": spec["heading_tolerance"],
+            "resolution": self.resolution,
+            "origin": list(self.origin),
+            "states": int(self.space.free.size * self.space.gears),
+            "plan_time": self.plan_time,
+            "path": self.path_json,
+        }
+
+
+def _pose(p: dict) -> tuple[float, float, float]:
+    return (float(p["x"]), float(p["y"]), float(p.get("theta", 0.0)))
+
+
+class Car:
+    """The session's car (None until set). Every method runs with the session's lock."""
+
+    def __init__(self, emit) -> None:
+        self._state: CarState | None = None
+        self._json: dict | None = None  # the car's JSON, a new dict after every change
+        self._emit = emit  # the session's listeners
+        self._tick = 0  # the field's tick, for the events
+
+    @property
+    def state(self) -> CarState | None:
+        return self._state
+
+    @state.setter
+    def state(self, state: CarState | None) -> None:
+        self._state = state
+        self._changed()
+
+    def _changed(self) -> None:
+        """Readers (the session's summary, without the lock) see whole values only."""
+        self._json = None if self._state is None else self._state.json()
+
+    def json(self) -> dict | None:
+        return self._json
+
+    @property
+    def driving(self) -> bool:
+        return self.state is not None and self.state.state == "driving"
+
+    # -- setting and clearing ---------------------------------------------------------
+    def set(
+        self, vehicle: Vehicle, spec: dict, *, world, resolution, origin, max_states: int, tick
+    ) -> None:
+        """Put the car ``vehicle`` on ``world`` (``spec``: its JSON ``vehicle``, ``start`` and
+        ``goal`` poses as ``{x, y, theta}``, ``engine`` and the tolerances) and plan it;
+        ``ValueError`` (core's words) for a start or goal in collision or off the map or a
+        footprint that fits nowhere, ``TooLarge`` over ``max_states`` lattice states."""
+        free = world.free
+        if free.ndim != 2:
+            raise ValueError("car: cars drive 2-D sessions only")
+        if any(world.flags):
+            raise ValueError("car: cars do not drive wrapping (periodic) sessions")
+        gears = 2 if vehicle.reverse and vehicle.direction_change_penalty > 0 else 1
+        states = free.size * vehicle.headings * gears
+        if states > max_states:
+            raise TooLarge(
+                f"vehicle: the session's {free.shape[0]} x {free.shape[1]} grid at "
+                f"{vehicle.headings} headings{' and 2 gears' if gears == 2 else ''} is "
+                f"{states} lattice states, over this server's car_max_states limit of "
+                f"{max_states} (NEUROFIELD_CAR_MAX_STATES); use fewer headings"
+            )
+        began = time.perf_counter()
+        space = _space(vehicle, free, resolution, origin)
+        start = _pose(spec["start"])
+        path = _plan(space, start, spec)  # ValueError: a 422 as core words it
+        state = CarState(vehicle, spec, float(resolution), tuple(origin), space, start)
+        self._take(state, path)
+        state.plan_time = time.perf_counter() - began
+        self.state = state
+        self._tick = tick
+        self._event("set")
+
+    def clear(self, tick: int) -> None:
+        if self.state is not None:
+            self.state = None
+            self._emit(wire.car_event("cleared", None, tick))
+
+    @staticmethod
+    def _take(state: CarState, path) -> None:
+        """``path`` (a ``CarPath``) becomes the one the car drives, from its first pose."""
+        state.index = 0
+        if path.reached:
+            state.path, state.path_json, state.reason = path, path.to_dict(), None
+            state.pose = tuple(float(v) for v in path.poses[0])
+            state.reverse = bool(path.reverse[0])
+        else:
+            state.path, state.path_json, state.reason = None, None, path.reason
+
+    # -- the map changes ---------------------------------------------------------------
+    def cells(self) -> np.ndarray:
+        """The cells ``(row, col)`` the car's footprint touches at its pose (none: no car)."""
+        if self.state is None:
+            return np.zeros((0, 2), dtype=np.int64)
+        return self.state.space.footprint_cells(self.state.pose)
+
+    def keep_free(self, cells: np.ndarray) -> None:
+        """A wall may not be painted under the car's footprint at its pose (``ValueError``
+        naming the first such cell)."""
+        state = self.state
+        if state is None or len(cells) == 0:
+            return
+        under = self.cells()
+        hit = (cells[:, None, :] == under[None, :, :]).all(axis=2).any(axis=1)
+        if hit.any():
+            cell = cells[int(np.argmax(hit))]
+            x, y, th = state.pose
+            raise ValueError(
+                f"cells: [{int(cell[0])}, {int(cell[1])}] is under the car's footprint at "
+                f"its pose ({x:.3f}, {y:.3f}, {th:.3f}); drop the car before painting an "
+                "obstacle there"
+            )
+
+    def on_edit(self, event) -> None:
+        """The world changed: build the lattice anew and replan from the car's pose when the
+        free cells changed; drop the car when the grid has another shape or puts an obstacle
+        under its footprint."""
+        state = self.state
+        old, new = event.old.free, event.new.free
+        if state is None or old is new or (old.shape == new.shape and np.array_equal(old, new)):
+            return
+        why = None
+        if old.shape != new.shape:
+            why = f"the grid is {new.shape[0]} x {new.shape[1]} now"
+        else:
+            blocked = [c for c in self.cells().tolist() if not new[tuple(c)]]
+            if blocked:
+                why = f"the car's footprint touches the obstacle {blocked[0]} now"
+        if why is not None:
+            self.state = None
+            self._emit(wire.car_event(f"dropped: {why}", None, self._tick))
+            return
+        state.planning = True
+        self._changed()
+        self._event("planning")
+        began = time.perf_counter()
+        try:
+            state.space = _space(state.vehicle, new, state.resolution, state.origin)
+            path = _plan(state.space, state.pose, state.spec)
+        except ValueError as exc:  # e.g. the snapped pose is in collision: it stands, blocked
+            state.path, state.path_json, state.reason = None, None, str(exc)
+            state.index = 0
+        else:
+            self._take(state, path)
+        state.planning = False
+        state.plan_time = time.perf_counter() - began
+        state.replans += 1
+        self._changed()
+        self._event("replan")
+
+    # -- driving ------------------------------------------------------------------------
+    def tick(self, tick: int) -> None:
+        """The car's part of one tick: one pose along its path."""
+        self._tick = tick
+        state = self.state
+        if state is None or state.state != "driving":
+            return
+        state.index += 1
+        state.steps += 1
+        state.pose = tuple(float(v) for v in state.path.poses[state.index])
+        state.reverse = bool(state.path.reverse[state.index])
+        self._changed()
+        self._emit(
+            wire.car_step_event(
+                list(state.pose), state.index, state.reverse, state.state, state.steps, tick
+            )
+        )
+
+    def _event(self, reason: str) -> None:
+        self._emit(wire.car_event(reason, self.json(), self._tick))
+
+
+def _space(vehicle: Vehicle, free, resolution, origin) -> CarSpace:
+    """The vehicle's lattice on ``free`` (core's ValueErrors, ``vehicle.`` in front of the
+    vehicle's own arguments)."""
+    try:
+        return vehicle.cspace(free, resolution=resolution, origin=origin)
+    except ValueError as exc:
+        text = str(exc)
+        if text.startswith("turning_radius"):
+            text = f"vehicle.{text}"
+        raise ValueError(text) from None
+
+
+def _plan(space: CarSpace, start, spec: dict):
+    return space.plan(
+        start,
+        _pose(spec["goal"]),
+        spec["engine"],
+        position_tolerance=spec["position_tolerance"],
+        heading_tolerance=spec["heading_tolerance"],
+    )
