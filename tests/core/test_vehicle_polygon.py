@@ -187,3 +187,26 @@ def test_the_astar_bound_holds_for_a_footprint_off_its_pose():
     assert a.reached and a.cost == d.cost
     for pose in a.poses:
         assert polygon_hits(free, place(TRAILER, pose), 0.05) == [], pose
+
+
+@pytest.mark.parametrize("footprint", [None, FORKLIFT])
+def test_footprint_cells_are_the_cells_the_true_footprint_touches(footprint):
+    """``CarSpace.footprint_cells`` (what a session keeps free under its car) against the
+    classic polygon-vs-square reference, at random poses off the lattice, near the edges."""
+    rng = np.random.default_rng(7)
+    h, w, res, origin = 12, 16, 0.05, (0.3, -0.2)
+    if footprint is None:
+        car = Vehicle(0.24, 0.13, 0.3, headings=16)
+    else:
+        car = Vehicle(turning_radius=0.3, headings=16, footprint=footprint)
+    space = car.cspace(np.ones((h, w), dtype=bool), resolution=res, origin=origin)
+    nowhere = np.zeros((h, w), dtype=bool)  # every cell "blocked": the reference lists all
+    for _ in range(60):
+        pose = (
+            origin[0] + rng.uniform(-0.05, w * res + 0.05),
+            origin[1] + rng.uniform(-0.05, h * res + 0.05),
+            rng.uniform(-7.0, 7.0),
+        )
+        want = polygon_hits(nowhere, car.footprint(pose), res, origin)
+        want = sorted((r, c) for r, c in want if 0 <= r < h and 0 <= c < w)
+        assert sorted(map(tuple, space.footprint_cells(pose).tolist())) == want, pose
