@@ -132,11 +132,8 @@ class Car:
         ``goal`` poses as ``{x, y, theta}``, ``engine`` and the tolerances) and plan it;
         ``ValueError`` (core's words) for a start or goal in collision or off the map or a
         footprint that fits nowhere, ``TooLarge`` over ``max_states`` lattice states."""
+        check_world(world)
         free = world.free
-        if free.ndim != 2:
-            raise ValueError("car: cars drive 2-D sessions only")
-        if any(world.flags):
-            raise ValueError("car: cars do not drive wrapping (periodic) sessions")
         gears = 2 if vehicle.reverse and vehicle.direction_change_penalty > 0 else 1
         states = free.size * vehicle.headings * gears
         if states > max_states:
@@ -254,6 +251,14 @@ class Car:
 
     def _event(self, reason: str) -> None:
         self._emit(wire.car_event(reason, self.json(), self._tick))
+
+
+def check_world(world) -> None:
+    """A car drives a 2-D session that does not wrap (``ValueError`` otherwise)."""
+    if world.free.ndim != 2:
+        raise ValueError(f"car: cars drive 2-D sessions only, this one has {world.free.ndim} axes")
+    if any(world.flags):
+        raise ValueError("car: cars do not drive wrapping (periodic) sessions")
 
 
 def _space(vehicle: Vehicle, free, resolution, origin) -> CarSpace:

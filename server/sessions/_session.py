@@ -32,7 +32,7 @@ from collections.abc import Iterable
 import numpy as np
 from neurofield.server import planning, wire
 from neurofield.server.errors import NotFound
-from neurofield.server.sessions._car import DEFAULT_MAX_STATES, Car
+from neurofield.server.sessions._car import DEFAULT_MAX_STATES, Car, check_world
 from neurofield.server.sessions._events import Edited, Hub, Listener, Listeners, TurnLock
 from neurofield.server.sessions._fleet import Fleet
 from neurofield.server.sessions._movers import Movers
@@ -288,7 +288,8 @@ class Session:
         move (the field follows them), the robot walks; then the frame."""
         with self.lock:
             running = self._running
-            walking = self.fleet.walking or self.car.driving
+            # a car on the session keeps it playing: blocked, it drives again after an edit
+            walking = self.fleet.walking or self.car.state is not None
             if running.field is None and self.playing and walking and not self.closed:
                 self.fleet.tick(running.tick)  # no goal, no field: they walk alone
                 self.car.tick(running.tick)
@@ -393,6 +394,7 @@ class Session:
         a pose a tick while the session plays and replans when the map is edited."""
         with self.lock:
             self.check_open()
+            check_world(self._world)
             frame = self._world.frame
             if frame is not None:
                 if resolution is not None or origin is not None:

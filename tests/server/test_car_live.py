@@ -238,11 +238,20 @@ def test_a_car_drives_a_session_without_a_goal_or_frame(live_server):
     )
     status, s = put_car(live_server, sid, start, goal, resolution=RES, origin=[0.0, 0.0])
     assert status == 200 and s["car"]["resolution"] == RES, s
-    path = s["car"]["path"]
+    wall = [[r, 20] for r in range(20)]
+    status, s = call(live_server, "POST", sid, "/paint", {"cells": wall, "obstacle": True})
+    assert status == 200 and s["car"]["state"] == "blocked", s
     with connect(f"{live_server.ws_url}/api/sessions/{sid}/stream") as ws:
         assert call(live_server, "POST", sid, "/play", {"fps": 120})[0] == 200
+        # blocked, it keeps the session playing (no goal, no field): an edit sets it off
+        door = [[r, 20] for r in range(5, 15)]
+        status, s = call(live_server, "POST", sid, "/paint", {"cells": door, "obstacle": False})
+        assert status == 200 and s["playing"] and s["car"]["state"] == "driving", s["car"]["reason"]
+        path = s["car"]["path"]
         events = car_events(ws, lambda e: e.get("state") == "reached")
-    assert drove_the_path(events, path)[-1]["pose"] == path["poses"][-1]
+    steps = drove_the_path(events, path)
+    assert steps[-1]["pose"] == path["poses"][-1]
+    assert call(live_server, "GET", sid, "")[1]["playing"]
 
 
 @pytest.mark.parametrize(
@@ -308,6 +317,26 @@ def test_bad_cars_name_what_is_wrong(live_server, start, goal, extra, detail):
     assert status == 422, out
     assert out["detail"].startswith(detail), out
     assert call(live_server, "GET", sid, "")[1]["car"] is None
+
+
+@pytest.mark.parametrize(
+    ("body", "detail"),
+    [
+        (
+            {"grid": {"rows": ["." * 20] * 10}, "resolution": RES, "periodic": True},
+            "car: cars do not drive wrapping (periodic) sessions",
+        ),
+        (
+            {"grid": packed(np.ones((3, 10, 20), dtype=bool))},
+            "car: cars drive 2-D sessions only, this one has 3 axes",
+        ),
+    ],
+)
+def test_cars_drive_flat_maps_only(live_server, body, detail):
+    status, s = http("POST", f"{live_server.url}/api/sessions", body)
+    assert status == 201, s
+    status, out = put_car(live_server, s["id"], (0.55, 0.55, 0.0), (1.55, 0.55, 0.0))
+    assert (status, out["detail"]) == (422, detail), out
 
 
 def test_a_lattice_over_the_limit_is_a_413_naming_it(live_server):
