@@ -43,12 +43,13 @@ schema = (
 # JSON Schema cannot state (or FastAPI does not write), each a 422 naming the field. Any
 # other 422 (or 400) for a schema-valid request fails the check below.
 CROSS_FIELD_RULES = [
-    r"^grid: give exactly one of `grid` and `map`",  # one of two optional fields
+    r"^grid: give (exactly )?one of `grid` and `map`",  # one of two optional fields
     r"^agents: give exactly one of `agents` and `scenario`",
     r"^agents_count: only with `scenario`",
     r"^start: required",  # start, or start_xy, or a map that has one
     r"^goal: required",
     r"^resolution: required",  # metres need a resolution, from the body or the map
+    r"metres need the map's world frame",
     # one index per axis of the grid, on it, in a free cell; cells or metres, not both
     r"^(start|goal)s?(\[\d+\])?: expected (\[row, col\]|a list of \d+ indices)",
     r"^(start|goal)s?(\[\d+\])?(_xy)?\b.*(outside|off the map|obstacle|blocked)",
