@@ -35,6 +35,7 @@ import numpy as np
 from neurofield.core.vehicle import CarSpace, Vehicle
 from neurofield.server import wire
 from neurofield.server.errors import TooLarge
+from neurofield.server.sessions._walker import Walker
 
 STATES = ("planning", "driving", "reached", "blocked")
 #: The default of the ``car_max_states`` setting: lattice states of one session's car.
@@ -95,30 +96,11 @@ def _pose(p: dict) -> tuple[float, float, float]:
     return (float(p["x"]), float(p["y"]), float(p.get("theta", 0.0)))
 
 
-class Car:
+class Car(Walker):
     """The session's car (None until set). Every method runs with the session's lock."""
 
-    def __init__(self, emit) -> None:
-        self._state: CarState | None = None
-        self._json: dict | None = None  # the car's JSON, a new dict after every change
-        self._emit = emit  # the session's listeners
-        self._tick = 0  # the field's tick, for the events
-
-    @property
-    def state(self) -> CarState | None:
-        return self._state
-
-    @state.setter
-    def state(self, state: CarState | None) -> None:
-        self._state = state
-        self._changed()
-
-    def _changed(self) -> None:
-        """Readers (the session's summary, without the lock) see whole values only."""
-        self._json = None if self._state is None else self._state.json()
-
-    def json(self) -> dict | None:
-        return self._json
+    event = staticmethod(wire.car_event)
+    _state: CarState | None
 
     @property
     def driving(self) -> bool:
@@ -153,11 +135,6 @@ class Car:
         self.state = state
         self._tick = tick
         self._event("set")
-
-    def clear(self, tick: int) -> None:
-        if self.state is not None:
-            self.state = None
-            self._emit(wire.car_event("cleared", None, tick))
 
     @staticmethod
     def _take(state: CarState, path) -> None:
@@ -248,9 +225,6 @@ class Car:
                 list(state.pose), state.index, state.reverse, state.state, state.steps, tick
             )
         )
-
-    def _event(self, reason: str) -> None:
-        self._emit(wire.car_event(reason, self.json(), self._tick))
 
 
 def check_world(world) -> None:

@@ -33,6 +33,7 @@ import re
 import numpy as np
 from neurofield.core.mapf import solve
 from neurofield.server import wire
+from neurofield.server.sessions._walker import Walker
 
 STATES = ("walking", "reached", "blocked")
 #: Agents of one fleet.
@@ -96,30 +97,11 @@ class FleetState:
         }
 
 
-class Fleet:
+class Fleet(Walker):
     """The session's fleet (None until set). Every method runs with the session's lock."""
 
-    def __init__(self, emit) -> None:
-        self._state: FleetState | None = None
-        self._json: dict | None = None  # the fleet's JSON, a new dict after every change
-        self._emit = emit  # the session's listeners
-        self._tick = 0  # the field's tick, for the events
-
-    @property
-    def state(self) -> FleetState | None:
-        return self._state
-
-    @state.setter
-    def state(self, state: FleetState | None) -> None:
-        self._state = state
-        self._changed()
-
-    def _changed(self) -> None:
-        """Readers (the session's summary, without the lock) see whole values only."""
-        self._json = None if self._state is None else self._state.json()
-
-    def json(self) -> dict | None:
-        return self._json
+    event = staticmethod(wire.fleet_event)
+    _state: FleetState | None
 
     @property
     def walking(self) -> bool:
@@ -150,11 +132,6 @@ class Fleet:
         self.state = state
         self._tick = tick
         self._event("set")
-
-    def clear(self, tick: int) -> None:
-        if self.state is not None:
-            self.state = None
-            self._emit(wire.fleet_event("cleared", None, tick))
 
     def _plan(self, state: FleetState, free: np.ndarray, *, names) -> None:
         """Plan ``state``'s agents from their cells on ``free`` (``ValueError`` as core
@@ -223,6 +200,3 @@ class Fleet:
                 [list(c) for c in state.cells], state.step, state.state, state.steps, tick
             )
         )
-
-    def _event(self, reason: str) -> None:
-        self._emit(wire.fleet_event(reason, self.json(), self._tick))

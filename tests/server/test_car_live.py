@@ -286,7 +286,7 @@ def test_a_car_drives_a_session_without_a_goal_or_frame(live_server):
             (0.55, 1.55, 0.0),
             (5.55, 1.55, 0.0),
             {"vehicle": {**CAR, "headings": 18}},
-            "vehicle.headings: must be a multiple of 4, got 18",
+            "vehicle.headings: Input should be a multiple of 4",
         ),
         (
             (0.55, 1.55, 0.0),
