@@ -48,17 +48,22 @@ class NeedsLibrary(LookupError):
     path hands it to the route)."""
 
 
+def _xy_cell(field: str, xy, frame) -> list:
+    """The cell of the point ``xy`` [m] in the world ``frame`` (``field`` names it)."""
+    if frame is None:
+        raise ValueError(
+            f"{field}: metres need the map's world frame: give resolution (and origin) "
+            "with the grid, or a stored map imported from ROS (map)"
+        )
+    return list(frame.to_cell(field, xy))
+
+
 def _pick(name: str, cell, xy, stored, frame):
     """A request's ``name`` (cells) or ``name_xy`` (metres), else the stored map's."""
     if cell is not None and xy is not None:
         raise ValueError(f"{name}: give {name} (cells) or {name}_xy (metres), not both")
     if xy is not None:
-        if frame is None:
-            raise ValueError(
-                f"{name}_xy: metres need the map's world frame: give resolution (and origin) "
-                "with the grid, or a stored map imported from ROS (map)"
-            )
-        return list(frame.to_cell(f"{name}_xy", xy))
+        return _xy_cell(f"{name}_xy", xy, frame)
     if cell is None and stored is None:
         raise ValueError(f"{name}: required: a cell (one index per axis), or {name}_xy in metres")
     return cell if cell is not None else stored
@@ -67,6 +72,16 @@ def _pick(name: str, cell, xy, stored, frame):
 def _plan_world(body, settings, library):
     """``(free, start, goal, cost, frame)`` of a plan request: its grid or the stored map
     ``map``, cells or metres (``server.world``)."""
+    free, stored, frame = _map_of(body, settings, library)
+    start = _pick("start", body.start, body.start_xy, stored.get("start"), frame)
+    goal = _pick("goal", body.goal, body.goal_xy, stored.get("goal"), frame)
+    cost = body.cost if "cost" in body.model_fields_set else stored.get("cost")
+    return free, start, goal, cost, frame
+
+
+def _map_of(body, settings, library):
+    """``(free, stored, frame)``: the request's grid or its stored map (``stored``: the map's
+    start, goal, cost, frame), and the world frame (the body's, else the map's)."""
     if (body.grid is None) == (body.map is None):
         raise ValueError("grid: give exactly one of `grid` and `map`")
     stored = {}
@@ -91,10 +106,7 @@ def _plan_world(body, settings, library):
         frame = world.frame_of(body.resolution, body.origin, free.shape)
     else:
         frame = stored.get("frame")
-    start = _pick("start", body.start, body.start_xy, stored.get("start"), frame)
-    goal = _pick("goal", body.goal, body.goal_xy, stored.get("goal"), frame)
-    cost = body.cost if "cost" in body.model_fields_set else stored.get("cost")
-    return free, start, goal, cost, frame
+    return free, stored, frame
 
 
 def _plan_json(raw: bytes, settings, library=None) -> bytes | list[bytes]:
@@ -162,19 +174,33 @@ async def plan(request: Request) -> Response:
     return json_response(data)
 
 
-def _plan_many_json(raw: bytes, settings) -> bytes:
+def _plan_many_json(raw: bytes, settings, library=None) -> bytes:
     body = parse(PlanManyRequest, raw)
-    named = [(f"starts[{i}]", cell) for i, cell in enumerate(body.starts)]
-    free, starts, goal, options, cost, work = _problem(body, settings, named)
+    if (body.starts is None) == (body.starts_xy is None):
+        raise ValueError("starts: give exactly one of `starts` (cells) and `starts_xy` (metres)")
+    free, stored, frame = _map_of(body, settings, library)
+    if body.starts_xy is not None:
+        starts_in = [_xy_cell(f"starts_xy[{i}]", xy, frame) for i, xy in enumerate(body.starts_xy)]
+    else:
+        starts_in = body.starts
+    goal_in = _pick("goal", body.goal, body.goal_xy, stored.get("goal"), frame)
+    cost_in = body.cost if "cost" in body.model_fields_set else stored.get("cost")
+    named = [(f"starts[{i}]", cell) for i, cell in enumerate(starts_in)]
+    free, starts, goal, options, cost, work = _problem(
+        body, settings, named, (free, goal_in, cost_in)
+    )
     return in_its_lane(
-        work, settings, lambda: _plan_many_run(body, free, starts, goal, options, cost)
+        work, settings, lambda: _plan_many_run(body, free, starts, goal, options, cost, frame)
     )
 
 
-def _plan_many_run(body, free, starts, goal, options, cost) -> bytes | list[bytes]:
+def _plan_many_run(body, free, starts, goal, options, cost, frame) -> bytes | list[bytes]:
     with planning.wire_errors():
         results = core.plan_many(free, starts, goal, options, cost=cost)
     each = [planning.result_json(r) for r in results]
+    if frame is not None:
+        for data in each:
+            data["path_xy"] = frame.to_xy(data["path"])
     out = {
         "results": each,
         "engine": each[0]["engine"],
@@ -194,13 +220,16 @@ def _plan_many_run(body, free, starts, goal, options, cost) -> bytes | list[byte
     "/plan/many",
     response_model=PlanManyResponse,
     response_model_exclude_unset=True,
-    responses=error_responses(413, 422),
+    responses=error_responses(404, 413, 422),
     openapi_extra=openapi_body(PlanManyRequest),
 )
 async def plan_many(request: Request) -> Response:
-    """Plan from each of ``starts`` to ``goal`` on one grid with one wave (many robots, one
-    goal): the paths and costs of separate ``/api/plan`` calls, the engine run once.
+    """Plan from each of ``starts`` to ``goal`` on one grid (or the stored map ``map``) with
+    one wave (many robots, one goal): the paths and costs of separate ``/api/plan`` calls, the
+    engine run once. ``starts_xy`` / ``goal_xy`` in metres with a world frame (the body's
+    ``resolution`` and ``origin``, or the map's); with a frame each result adds ``path_xy``.
     Its work is cells x starts x (1 + max_replans) engine runs (limits as ``/api/plan``)."""
     raw = await read_raw(request)
-    data = await planned(request, _plan_many_json, raw, request.app.state.settings)
+    state = request.app.state
+    data = await planned(request, _plan_many_json, raw, state.settings, state.library)
     return json_response(data)

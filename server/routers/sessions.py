@@ -357,11 +357,14 @@ def pause(session_id: str, sessions: SessionsDep) -> dict:
 @router.post("/{session_id}/robot", response_model=SessionSummary, responses=E404_422)
 def robot(session_id: str, body: RobotRequest, sessions: SessionsDep) -> dict:
     """Drive the session's robot (docs/design.md §10.5): ``walk`` at ``speed`` cells a second,
-    ``stop``, or ``place`` it on ``cell``.  It climbs the field one cell a step, waits for
+    ``stop``, or ``place`` it on ``cell`` (or ``cell_xy`` in metres, with the session's world
+    frame).  It climbs the field one cell a step, waits for
     the wave, never steps onto an obstacle, and is ``blocked`` while no way leads to the
     goal; every step is a ``robot`` event for every viewer."""
     session = sessions.get(session_id)
-    session.robot_action(body.action, cell=body.cell, speed=body.speed)
+    given = body.cell is not None
+    cell = _in_metres("cell", body.cell, body.cell_xy, session.world_frame, given=given)
+    session.robot_action(body.action, cell=cell, speed=body.speed)
     return session.summary(rows=False)
 
 

@@ -122,11 +122,24 @@ class PlanManyRequest(PlanOptions):
     """Many robots, one goal: a path from each of ``starts`` on one grid with one wave
     (``core.plan_many``: the engine runs once, every robot climbs the same LTA)."""
 
-    grid: Grid
-    starts: list[Cell] = Field(
-        min_length=1, max_length=MAX_STARTS, description="one cell per robot"
+    grid: Grid | None = Field(None, description="the map (or give a stored map's name as map)")
+    map: MapName | None = Field(
+        None, description="a stored map in place of grid: its grid, goal, cost and world frame"
     )
-    goal: Goal
+    starts: list[Cell] | None = Field(
+        None, min_length=1, max_length=MAX_STARTS, description="one cell per robot (or starts_xy)"
+    )
+    starts_xy: list[WorldPoint] | None = Field(
+        None, min_length=1, max_length=MAX_STARTS, description="the starts in metres (a frame)"
+    )
+    goal: Goal | None = Field(None, description="a cell or a list of cells (or goal_xy)")
+    goal_xy: WorldPoint | None = Field(None, description="the goal in metres (needs a frame)")
+    resolution: float | None = Field(
+        None, gt=0, le=1e6, allow_inf_nan=False, description="[m/cell] as /api/plan's"
+    )
+    origin: list[Metres] | None = Field(
+        None, min_length=2, max_length=3, description="[m] (ox, oy[, yaw]) as /api/plan's"
+    )
     cost: CostLayer | None = None
     periodic: Periodic = False
     include_lta: bool = Field(False, description="add the shared LTA map (as /api/plan does)")

@@ -178,11 +178,14 @@ class PlayRequest(_Body):
 class RobotRequest(_Body):
     """Drive the session's robot: ``walk`` at ``speed`` cells a second (from the start if
     it was never placed; the field ticks while it walks, even paused), ``stop``, or
-    ``place`` it on ``cell``."""
+    ``place`` it on ``cell`` (or ``cell_xy`` in metres)."""
 
     action: Literal["walk", "stop", "place"]
     speed: float | None = Field(None, gt=0, le=120, allow_inf_nan=False)
     cell: Cell | None = None
+    cell_xy: WorldPoint | None = Field(
+        None, description="place: the cell in metres, in the session's world frame (or cell)"
+    )
     model_config = ConfigDict(
         extra="forbid",
         json_schema_extra={

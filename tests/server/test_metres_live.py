@@ -132,6 +132,15 @@ def test_a_session_on_a_ros_map_speaks_metres_and_inflates_with_nav2_parameters(
     np.testing.assert_allclose(out["path_xy"], xy, rtol=0, atol=1e-12)
     r = http.patch(url, json={"goal_xy": [1.725, 2.525]})
     assert r.status_code == 200 and r.json()["goal"] == [1, 14]
+    # the robot placed in metres: cell (2, 3)'s centre
+    r = http.post(f"{url}/robot", json={"action": "place", "cell_xy": [1.175, 2.475]})
+    assert r.status_code == 200, r.text
+    assert r.json()["robot"]["cell"] == [2, 3]
+    r = http.post(f"{url}/robot", json={"action": "place", "cell": [2, 3], "cell_xy": [1.2, 2.5]})
+    assert (r.status_code, r.json()["detail"]) == (
+        422,
+        "cell: give cell (cells) or cell_xy (metres), not both",
+    )
     # nav2's parameters in metres: 0.2 m is 4 cells of 0.05 m
     r = http.post(f"{url}/inflate", json={"inflation_radius": 0.2, "cost_scaling_factor": 10})
     assert r.status_code == 200, r.text
@@ -209,3 +218,63 @@ def test_a_session_plan_gives_its_length_time_and_work_in_metres_where_the_map_h
         out = http.post(f"{url}/path", json={}).json()
         assert out["engine"] == "exact" and out["length"] == pytest.approx(length, abs=1e-12)
         assert out["work"] == {"unit": "cells", "count": int(free.sum())}  # every free cell
+
+
+def test_plan_many_takes_metres_and_stored_maps_and_answers_metres(http):
+    free = np.ones((5, 6), dtype=bool)
+    free[1:4, 3] = False
+    rows = format_rows(free)
+    frame = {"resolution": RES, "origin": [OX, OY, 0.0]}
+    starts = [(2, 2), (0, 0)]
+    body = {
+        "grid": {"rows": rows},
+        **frame,
+        "starts_xy": [centre(c, 5) for c in starts],
+        "goal_xy": centre((4, 5), 5),
+    }
+    r = http.post("/api/plan/many", json=body)
+    assert r.status_code == 200, r.text
+    results = r.json()["results"]
+    for s, out in zip(starts, results, strict=True):
+        assert out["path"] == core.plan(free, s, (4, 5)).path.tolist()
+        assert out["path_xy"] == [centre(c, 5) for c in out["path"]]
+    cells = {"grid": {"rows": rows}, "starts": [list(s) for s in starts], "goal": [4, 5]}
+    plain = http.post("/api/plan/many", json=cells).json()["results"]
+    assert [p["path"] for p in plain] == [p["path"] for p in results]
+    assert all("path_xy" not in p for p in plain)  # no frame, no metres
+    # a stored map by name: its grid and goal (paper-demo's: no frame, cells)
+    demo, _start, demo_goal = core.paper_setup()
+    named = http.post("/api/plan/many", json={"map": "paper-demo", "starts": [[10, 90]]})
+    assert named.status_code == 200, named.text
+    want = core.plan(demo, (10, 90), demo_goal).path.tolist()
+    assert named.json()["results"][0]["path"] == want
+
+
+@pytest.mark.parametrize(
+    ("change", "detail"),
+    [
+        (
+            {"starts": [[0, 0]]},
+            "starts: give exactly one of `starts` (cells) and `starts_xy` (metres)",
+        ),
+        (
+            {"resolution": None, "origin": None},
+            "starts_xy[0]: metres need the map's world frame: give resolution (and origin) with "
+            "the grid, or a stored map imported from ROS (map)",
+        ),
+        (
+            {"starts_xy": [[11.2, -1.8], [9.0, 0.0]]},
+            "starts_xy[1]: (9, 0) m is outside the map (x from 10 to 13, y from -3 to -0.5)",
+        ),
+    ],
+)
+def test_bad_plan_many_metres_are_a_422_naming_the_field(http, change, detail):
+    body = {
+        "grid": {"rows": ["......"] * 5},
+        "resolution": RES,
+        "origin": [OX, OY],
+        "starts_xy": [[11.2, -1.8]],
+        "goal_xy": [12.9, -2.9],
+    }
+    r = http.post("/api/plan/many", json={**body, **change})
+    assert (r.status_code, r.json()["detail"]) == (422, detail)

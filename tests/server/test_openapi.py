@@ -46,6 +46,7 @@ CROSS_FIELD_RULES = [
     r"^grid: give (exactly )?one of `grid` and `map`",  # one of two optional fields
     r"^agents: give exactly one of `agents` and `scenario`",
     r"^agents_count: only with `scenario`",
+    r"^starts: give exactly one of `starts`",
     r"^start: required",  # start, or start_xy, or a map that has one
     r"^goal: required",
     r"^resolution: required",  # metres need a resolution, from the body or the map
@@ -53,7 +54,7 @@ CROSS_FIELD_RULES = [
     # one index per axis of the grid, on it, in a free cell; cells or metres, not both
     r"^(start|goal)s?(\[\d+\])?: expected (\[row, col\]|a list of \d+ indices)",
     r"^(start|goal)s?(\[\d+\])?(_xy)?\b.*(outside|off the map|obstacle|blocked)",
-    r"^(start|goal): give .* not both",
+    r"^(start|goal|cell): give .* not both",
     r"^periodic: expected .* one flag per axis",  # as many flags as the grid has axes
     r"^cost(\.shape)?: .*shape",  # the cost layer has the grid's shape
     r"^joint_limits: one \[lo, hi\] or null per link",  # as many limits as links

@@ -125,7 +125,7 @@ def test_octile_without_corner_cutting_in_3d_costs_sqrt_of_the_axes_changed(clie
         (
             {"grid": {"shape": [3, 0, 3], "packed": ""}},
             422,
-            "grid.shape: must have at least one cell",
+            "grid.shape[1]: Input should be greater than or equal to 1",  # the schema says so
         ),
         (
             {"grid": {"shape": [2] * 5, "packed": "AAAA"}},
