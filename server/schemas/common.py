@@ -208,7 +208,7 @@ class OnMap(_Body):
     exactly one (the routers say so: ``grid: give exactly one of `grid` and `map```)."""
 
     grid: Grid2D | None = None
-    map: str | None = Field(None, min_length=1, max_length=64, description="a stored map's name")
+    map: MapName | None = Field(None, description="a stored map's name")
 
 
 class MetricKernel(_Body):

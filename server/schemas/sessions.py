@@ -27,6 +27,7 @@ from neurofield.server.schemas.common import (
 from neurofield.server.schemas.fleet import FleetOut
 from neurofield.server.schemas.health import InhibitionBound
 from pydantic import BaseModel, ConfigDict, Field, PrivateAttr
+from pydantic.json_schema import SkipJsonSchema
 
 
 class SessionCreate(_Body):
@@ -80,7 +81,7 @@ class SessionPatch(_Body):
     Any change restarts the wave at tick 0 and sends a ``reset`` event to every viewer.
     """
 
-    grid: Grid | None = None
+    grid: Grid | SkipJsonSchema[None] = None  # (a null grid is refused: not in the schema)
     map: MapName | None = Field(
         None,
         description="a library map in place of the grid: its grid, start, goal(s), cost "

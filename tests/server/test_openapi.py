@@ -67,6 +67,8 @@ CROSS_FIELD_RULES = [
     r"use engine=",  # a metric or cost the chosen engine cannot run
     r"ask for grid=packed",  # text rows only for a 2-D map
     r"an arm session",  # what a session of that kind takes (docs/arm.md: its one rule)
+    r"holds (a grid, not an arm|an arm, not a grid)",  # an arm route on a grid session
+    r"holds 2-D maps, this one is",  # an export format for the map's dimension
     # the server's own limits (its settings, docs/rest.md)
     r"on this server, got",
     r"more than the limit of \d+",
@@ -114,6 +116,12 @@ CHECKS = [
     unsupported_method,
     allow_header_conformance,
 ]
+# The call sequences check all but "schema-valid requests are accepted": what they send
+# follows the answers (ids, names, the state a session reached), which vary from run to run
+# with the machine's timing, so a rule between a resource and a request (a 3-D map's export
+# format, an arm route on a grid session) turns up in one run and not the next; every
+# operation's own bodies are checked against it above.
+SEQUENCE_CHECKS = [c for c in CHECKS if c is not schema_valid_requests_are_accepted]
 # Bounded: the examples, the coverage phase's edge values and 12 generated cases per
 # operation, then 12 stateful scenarios of up to 6 calls (about 2 minutes on 2 cores).
 BOUNDED = settings(
@@ -153,7 +161,7 @@ def test_call_sequences_answer_within_the_schema_and_never_5xx(live_server):
 
         def validate_response(self, response, case, additional_checks=None, **kwargs):
             calls.append((case.method, case.operation.path, response.status_code))
-            case.validate_response(response, checks=CHECKS, transport_kwargs=kwargs)
+            case.validate_response(response, checks=SEQUENCE_CHECKS, transport_kwargs=kwargs)
 
     Workflow.run(settings=BOUNDED)
     # the sequences ran, and reached operations on things made earlier in them (a 2xx
