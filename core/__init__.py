@@ -42,6 +42,7 @@ _EXPORTS = {
     "plan_on_field": "_field_plan",
     "plan_many": "_many",
     "cancel_when": "_cancel",
+    "cancel_event": "_cancel",
     "PlanCancelled": "_cancel",
     "relaxation_fixpoint": "_relax",
     "count_spurious_maxima": "_spurious",
@@ -72,6 +73,7 @@ __all__ = [
     "PlanResult",
     "SearchTrace",
     "WaveTrace",
+    "cancel_event",
     "cancel_when",
     "check_cell",
     "check_free",
@@ -115,7 +117,7 @@ def __dir__():
 
 
 if TYPE_CHECKING:  # pragma: no cover - for type checkers and IDEs only
-    from ._cancel import PlanCancelled, cancel_when
+    from ._cancel import PlanCancelled, cancel_event, cancel_when
     from ._constants import (
         ENGINES,
         LTA_NOISE_MODELS,

@@ -42,6 +42,21 @@ def cancel_when(event):
         _local.event = previous
 
 
+def cancel_event():
+    """This thread's cancel event of the innermost :func:`cancel_when` (None outside one),
+    for work that checks its own event between chunks (a session's field run).
+
+    >>> import threading
+    >>> cancel_event() is None
+    True
+    >>> gone = threading.Event()
+    >>> with cancel_when(gone):
+    ...     cancel_event() is gone
+    True
+    """
+    return getattr(_local, "event", None)
+
+
 def checkpoint(where: str) -> None:
     """Raise :class:`PlanCancelled` if this thread's cancel event is set."""
     event = getattr(_local, "event", None)

@@ -59,10 +59,13 @@ class Planner:
 
     def _plan_on_field(self, host, started: float):
         """Run the host's field on until the start fires, then climb it (the run hands the
-        lock over between chunks like ``run``; the climb holds it)."""
+        lock over between chunks like ``run``; the climb holds it). The run stops at its
+        next chunk once this thread's plan is cancelled (``core.cancel_when``: a big plan
+        whose client went away) and raises ``Cancelled``."""
+        cancel = core.cancel_event()
         for _ in range(RUN_TRIES):
             try:
-                host.run()
+                host.run(cancel=cancel)
             except Interrupted:  # an edit meanwhile: run on in the new world
                 continue
             with host.lock:

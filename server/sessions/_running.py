@@ -262,11 +262,13 @@ class RunningField:
                     if (not host.playing) if status is None else status:
                         host.emit(host.status())
                     return
+                if cancel is not None and cancel.is_set():  # viewers see where it stopped
+                    host.touch()
+                    self.publish(host.world, frame=True)
+                    raise Cancelled(f"{what}: cancelled")
                 if time.monotonic() - published > PUBLISH_SECONDS:
                     self.take_snapshot(host.world.start)
                     published = time.monotonic()
-            if cancel is not None and cancel.is_set():
-                raise Cancelled(f"{what}: cancelled")
             self.lock.handover()
 
     def step(self, host: Host, n: int = 1, *, cancel: threading.Event | None = None) -> int:

@@ -199,3 +199,36 @@ def test_big_session_paths_and_arm_plans_take_the_big_lane_and_stop_when_abandon
     status, out = _post_status(server, f"/api/sessions/{small}/path", {})
     assert status == 200 and out["path"] == [[0, 0], [1, 1], [2, 2]]
     assert "Traceback" not in server.log()
+
+
+def test_an_abandoned_session_plan_stops_its_field_while_the_wave_runs(server_factory):
+    # issue 25: a session's plan on its own field ran the wave on until the start fired,
+    # whatever its client did. Below the period-2 bound (inhibition 1) the field runs on the
+    # reference engine, tick by tick: the start of a free 1024 x 1024 grid is 1023 ticks of
+    # ~0.07 s away (over a minute of a quiet core). Abandoned while it runs, the plan stops
+    # at the field's next chunk, far from the start.
+    server = server_factory(extra_env={"NEUROFIELD_BIG_PLAN_WORK": "2000"})
+    side = 1024
+    body = {
+        "grid": {"rows": ["." * side] * side},
+        "start": [side - 1, side - 1],
+        "goal": [0, 0],
+        "params": {"inhibition": 1.0},
+    }
+    status, out = _post_status(server, "/api/sessions", body)
+    assert status == 201, out
+    sid = out["id"]
+    first = send_and_leave_open(server, f"/api/sessions/{sid}/path", {})
+    wait_for(server, lambda p: p["big"]["running"] == 1, "the session's plan running")
+    first.close()
+    wait_for(server, lambda p: p["big"] == {"running": 0, "queued": 0}, "the big lane empty")
+    with urllib.request.urlopen(f"{server.url}/api/sessions/{sid}", timeout=60) as r:
+        summary = json.load(r)
+    assert summary["reached_tick"] is None  # stopped on its way ...
+    assert summary["tick"] < side - 1  # ... short of the start
+    # the lane goes on: a plan with its client there answers from its session's field
+    small = {"grid": {"rows": ["." * 8] * 8}, "start": [7, 7], "goal": [0, 0]}
+    status, out = _post_status(server, "/api/sessions", small)
+    status, plan = _post_status(server, f"/api/sessions/{out['id']}/path", {})
+    assert status == 200 and plan["engine"] == "field" and plan["path"][-1] == [0, 0], plan
+    assert "Traceback" not in server.log()
