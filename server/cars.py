@@ -1,7 +1,7 @@
 """The thin layer between car requests and ``core.vehicle``: the map, the lattice, JSON.
 
-Lattices are cached (two, least recently used first out) by map content, frame and
-vehicle, so repeated plans on one map skip the configuration space and reuse the A*
+Lattices are cached (two, least recently used first out) by map content, cost layer,
+frame and vehicle, so repeated plans on one map skip the configuration space and reuse the A*
 heuristic's 2-D distance fields, which ``CarSpace`` caches per goal.  Errors are
 ``ValueError("<field>: <problem>")`` (422) or ``TooLarge`` (413), named as on the wire.
 """
@@ -16,7 +16,7 @@ from collections import OrderedDict
 
 import numpy as np
 from neurofield.core.vehicle import CarSpace, Vehicle
-from neurofield.server import grids, wire
+from neurofield.server import costs, grids, wire
 from neurofield.server.errors import NotFound, TooLarge
 from neurofield.server.schemas.car import MAX_FIELD_STATES
 
@@ -31,10 +31,11 @@ _cache: OrderedDict[tuple, CarSpace] = OrderedDict()
 _lock = threading.Lock()
 
 
-def _map(body, settings, library) -> tuple[np.ndarray, float, tuple]:
-    """The grid, resolution and origin a request names (a stored map's own frame by
-    default)."""
+def _map(body, settings, library) -> tuple[np.ndarray, float, tuple, np.ndarray | None]:
+    """The grid, resolution, origin and cost layer a request names (a stored map's own
+    frame and cost layer by default)."""
     meta = {}
+    stored_cost = None
     if (body.grid is None) == (body.map is None):
         raise ValueError("grid: give exactly one of `grid` and `map`")
     if body.map is not None:
@@ -44,6 +45,7 @@ def _map(body, settings, library) -> tuple[np.ndarray, float, tuple]:
             raise NotFound(f"map: no map named {body.map!r}") from None
         free = np.asarray(stored["free"], dtype=bool)
         meta = stored.get("meta") or {}
+        stored_cost = stored.get("cost")
         field = "map"
     else:
         free = grids.free_from_grid(body.grid, max_cells=settings.max_cells, field="grid")
@@ -54,12 +56,17 @@ def _map(body, settings, library) -> tuple[np.ndarray, float, tuple]:
     if resolution is None:
         raise ValueError("resolution: required (metres per cell) for this map")
     origin = body.origin if body.origin is not None else meta.get("origin") or [0.0, 0.0]
-    return free, float(resolution), tuple(float(v) for v in origin)
+    cost = getattr(body, "cost", None)
+    if cost is not None:
+        cost = costs.cost_from_json(cost, free.shape)
+    elif stored_cost is not None:
+        cost = np.asarray(stored_cost, dtype=np.float64)
+    return free, float(resolution), tuple(float(v) for v in origin), cost
 
 
 def space_for(body, settings, library) -> CarSpace:
-    """The (cached) lattice of the request's vehicle on its map."""
-    free, resolution, origin = _map(body, settings, library)
+    """The (cached) lattice of the request's vehicle on its map (and cost layer)."""
+    free, resolution, origin, cost = _map(body, settings, library)
     v = body.vehicle
     if v.headings % 4:
         raise ValueError(f"vehicle.headings: must be a multiple of 4, got {v.headings}")
@@ -81,13 +88,14 @@ def space_for(body, settings, library) -> CarSpace:
         resolution,
         origin,
         json.dumps(v.model_dump(), sort_keys=True),
+        None if cost is None else hashlib.blake2b(cost.tobytes(), digest_size=16).hexdigest(),
     )
     with _lock:
         hit = _cache.get(key)
         if hit is not None:
             _cache.move_to_end(key)
             return hit
-    space = vehicle_of(v).cspace(free, resolution=resolution, origin=origin)
+    space = vehicle_of(v).cspace(free, resolution=resolution, origin=origin, cost=cost)
     with _lock:
         _cache[key] = space
         while len(_cache) > CACHE_SIZE:

@@ -1,6 +1,9 @@
 """The neural field on the heading lattice, written literally: Eq. 4 and 5 with conduction
 delays (``docs/cost_field.md``) over the lattice's explicit graph.  It is the reference the
-fast path (:func:`._search.field_wave`) is tested against, on small maps.
+fast path (:func:`._search.field_wave`) is tested against, on small maps.  With a cost grid
+a link's delay is the move's cost-weighted ticks from where it starts
+(:func:`._search.move_ticks`), so delays differ from state to state; the theorem needs no
+more than whole delays >= 1 per link.
 
 Neuron ``k`` (a free lattice state) hears neuron ``m`` through each primitive usable from
 ``k`` that ends on ``m``; the link's delay is the move's cost in ticks.  Then
@@ -20,12 +23,32 @@ from __future__ import annotations
 import numba
 import numpy as np
 
-from ._search import _clear
+from ._search import _clear, move_ticks
 
 
 @numba.njit(cache=True, nogil=True)
 def _edges(
-    h, w, bins, gears, prefix, pad, free, by_start, drow, dcol, end, delay, rev, ptr, runs, change
+    h,
+    w,
+    bins,
+    gears,
+    prefix,
+    pad,
+    free,
+    by_start,
+    drow,
+    dcol,
+    end,
+    delay,
+    rev,
+    ptr,
+    runs,
+    change,
+    wcost,
+    cptr,
+    ccell,
+    cw,
+    qscale,
 ):
     layer = h * w * bins
     src = []
@@ -45,7 +68,8 @@ def _edges(
                         t = ((ng * h + row + drow[p]) * w + col + dcol[p]) * bins + end[p]
                         src.append(s)
                         dst.append(t)
-                        cost.append(delay[p] + (change if ng != gear else 0))
+                        step = move_ticks(p, row, col, delay, pad, wcost, cptr, ccell, cw, qscale)
+                        cost.append(step + (change if ng != gear else 0))
     n = len(src)
     out = np.empty((3, n), dtype=np.int64)
     for i in range(n):
@@ -58,7 +82,7 @@ def _edges(
 def lattice_edges(space) -> tuple[np.ndarray, np.ndarray, np.ndarray, int]:
     """Every usable move of ``space`` as ``(src, dst, delay, n_states)``: the robot may go
     from state ``src[i]`` to ``dst[i]`` at a cost of ``delay[i]`` ticks (flat state indices
-    of ``core.vehicle._search``)."""
+    of ``core.vehicle._search``), the space's cost grid included."""
     h, w, bins = space.free.shape
     out, n = _edges(
         h,
@@ -77,6 +101,7 @@ def lattice_edges(space) -> tuple[np.ndarray, np.ndarray, np.ndarray, int]:
         space._ptr,
         space._runs,
         space._change,
+        *space._costing,
     )
     return out[0], out[1], out[2], int(n)
 

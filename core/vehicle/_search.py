@@ -5,7 +5,8 @@ A state is ``s = ((gear * H + row) * W + col) * B + bin`` (``B`` heading bins). 
 the direction of the move that reached the state and exists only when a direction change
 costs something (``G = 2`` layers, 0 forward, 1 reverse; otherwise ``G = 1``).  Costs are
 whole ticks: a primitive's ``delay`` (its length, times the reverse penalty, in ticks rounded
-up), plus ``change`` ticks when the gear changes.
+up), plus ``change`` ticks when the gear changes.  With a cost grid a move's ticks depend on
+where it starts (:func:`move_ticks`): its centre's arc length weighted by the cells' costs.
 
 Blocked cells are read through ``prefix``, the row-wise prefix sums of the blocked grid
 padded by ``pad`` blocked cells on every side (off the map is blocked): a run ``(d_row, a,
@@ -36,6 +37,27 @@ def _clear(prefix, pad, ptr, runs, j, row, col):
         if prefix[i, col + runs[k, 2] + 1 + pad] - prefix[i, col + runs[k, 1] + pad] != 0:
             return False
     return True
+
+
+@numba.njit(cache=True, nogil=True)
+def move_ticks(p, row, col, delay, pad, wcost, cptr, ccell, cw, qscale):
+    """The ticks of primitive ``p`` from cell ``(row, col)`` (the gear change aside).
+
+    Without a cost grid (``wcost`` empty) that is ``delay[p]``.  With one, ``wcost`` is the
+    cost grid padded by ``pad`` cells of cost 1 (blocked cells hold 1 too: the centre of a
+    footprint that holds its pose never crosses one), and primitive ``p`` charges ``cw[k]``
+    cells of arc length at cell ``(row, col) + ccell[k]`` for ``k`` in ``cptr[p] ..
+    cptr[p + 1]`` (``core.vehicle._space``): the ticks are ``ceil(qscale[p] * sum_k cw[k] *
+    cost[cell_k] - 1e-9)``, at least 1, ``qscale[p]`` the ticks per cell times the reverse
+    penalty of a reverse move.  Every kernel prices a move here, in the same order of
+    sums, so every engine sees the same integer costs."""
+    if wcost.shape[0] == 0:
+        return delay[p]
+    total = 0.0
+    for k in range(cptr[p], cptr[p + 1]):
+        total += cw[k] * wcost[row + ccell[k, 0] + pad, col + ccell[k, 1] + pad]
+    t = math.ceil(total * qscale[p] - 1e-9)
+    return max(t, 1)
 
 
 def blocked_prefix(free: np.ndarray, pad: int) -> np.ndarray:
@@ -118,6 +140,11 @@ def best_first(
     ptr,
     runs,
     change,
+    wcost,
+    cptr,
+    ccell,
+    cw,
+    qscale,
     starts,
     goal_mask,
     mode,
@@ -176,7 +203,8 @@ def best_first(
             if nr < 0 or nr >= h or nc < 0 or nc >= w or not free[nr, nc, end[p]]:
                 continue  # the end state is blocked: no need to sweep
             ng = rev[p] if gears == 2 else 0
-            cost = g[s] + delay[p] + (change if ng != gear else 0)
+            step = move_ticks(p, row, col, delay, pad, wcost, cptr, ccell, cw, qscale)
+            cost = g[s] + step + (change if ng != gear else 0)
             t = ((ng * h + nr) * w + nc) * bins + end[p]
             if cost < g[t] and _clear(prefix, pad, ptr, runs, p, row, col):
                 if g[t] != INF:
@@ -238,6 +266,11 @@ def field_wave(
     ptr,
     runs,
     change,
+    wcost,
+    cptr,
+    ccell,
+    cw,
+    qscale,
     goals,
     targets,
     max_ticks,
@@ -249,7 +282,9 @@ def field_wave(
     within ``max_ticks``).
 
     Neuron ``k`` hears neuron ``m`` through each primitive ``p`` usable from ``k`` that ends
-    on ``m``, after ``delay[p]`` ticks (plus ``change`` when the move changes gear).  The
+    on ``m``, after the move's ticks from ``k`` (:func:`move_ticks`; plus ``change`` when the
+    move changes gear); with a cost grid ``delay[p]`` bounds them from above (the ring's
+    depth).  The
     goals fire at tick 1; a neuron that fires at ``t`` tells every neuron that hears it the
     latest tick it will fire, and the ring of buckets pops one tick at a time, so the
     state after each tick is the field's.  It stops once the bucket of the first target's
@@ -303,11 +338,12 @@ def field_wave(
                     continue
                 if not _clear(prefix, pad, ptr, runs, p, kr, kc):
                     continue
+                step = move_ticks(p, kr, kc, delay, pad, wcost, cptr, ccell, cw, qscale)
                 for kg in range(gears):
                     k = ((kg * h + kr) * w + kc) * bins + start[p]
                     if d[k] >= 0:
                         continue  # fired already
-                    t = tick + delay[p] + (change if kg != gear else 0)
+                    t = tick + step + (change if kg != gear else 0)
                     old = tent[k]
                     if t < old:
                         if old != none:
@@ -340,6 +376,11 @@ def climb(
     ptr,
     runs,
     change,
+    wcost,
+    cptr,
+    ccell,
+    cw,
+    qscale,
     d,
     s,
 ):
@@ -367,7 +408,8 @@ def climb(
             t = ((ng * h + row + drow[p]) * w + col + dcol[p]) * bins + end[p]
             if d[t] < 0:
                 continue
-            v = d[t] + delay[p] + (change if ng != gear else 0)
+            step = move_ticks(p, row, col, delay, pad, wcost, cptr, ccell, cw, qscale)
+            v = d[t] + step + (change if ng != gear else 0)
             if v < best:
                 best, bp, bt = v, p, t
         if bp < 0 or best != d[s]:

@@ -2,13 +2,17 @@
 
 from __future__ import annotations
 
+import functools
+import heapq
+import itertools
 import math
 import numbers
 import threading
 
 import numpy as np
 
-from .._validate import check_choice, check_free_2d, check_int
+from .._delays import MAX_DELAY
+from .._validate import check_choice, check_cost, check_free_2d, check_int
 from ._geometry import shape_cells
 from ._path import CarPath
 from ._primitives import build_primitives, footprint_cells, pack_runs
@@ -21,6 +25,8 @@ STEP = 0.25
 MAX_STATES = 60_000_000
 #: The largest turning radius in cells (the primitives' search window grows with it).
 MAX_RADIUS_CELLS = 200.0
+#: The largest cell cost a lattice takes (its ticks stay far inside int64).
+MAX_COST = 1_000_000.0
 
 
 def _finite(value, name: str) -> float:
@@ -34,6 +40,94 @@ def _finite(value, name: str) -> float:
 
 def _wrap(a: float) -> float:
     return math.remainder(a, 2.0 * math.pi)
+
+
+def _chord_cells(x0, y0, x1, y1) -> list[tuple[int, int, float]]:
+    """The cells ``(cx, cy)`` (centres on whole numbers) the segment from ``(x0, y0)`` to
+    ``(x1, y1)`` crosses, with the fraction of the segment inside each."""
+    cuts = [0.0, 1.0]
+    for a, b in ((x0, x1), (y0, y1)):
+        if a != b:
+            lo, hi = min(a, b), max(a, b)
+            k = math.ceil(lo - 0.5)
+            while k + 0.5 < hi:
+                if k + 0.5 > lo:
+                    cuts.append((k + 0.5 - a) / (b - a))
+                k += 1
+    cuts.sort()
+    out = []
+    for t0, t1 in itertools.pairwise(cuts):
+        if t1 - t0 <= 0.0:
+            continue
+        tm = 0.5 * (t0 + t1)
+        cx = math.floor(x0 + tm * (x1 - x0) + 0.5)
+        cy = math.floor(y0 + tm * (y1 - y0) + 0.5)
+        out.append((cx, cy, t1 - t0))
+    return out
+
+
+@functools.lru_cache(maxsize=32)
+def _profiles(key) -> tuple:
+    headings, radius, shape, step, reverse = key
+    return tuple(
+        centre_profile(p, radius) for p in build_primitives(headings, radius, shape, step, reverse)
+    )
+
+
+def centre_profile(prim, radius: float) -> tuple[np.ndarray, np.ndarray]:
+    """Where primitive ``prim``'s centre spends its arc length: ``(cells, weights)``, the
+    cells ``(d_row, d_col)`` relative to its start cell (int64 ``(k, 2)``, sorted) and the
+    arc length [cells] charged to each (float64 ``(k,)``, summing to ``prim.length``).
+
+    The sampled poses split the curve into pieces of one segment each (a straight or an arc
+    of ``radius`` cells): a piece is ``radius * |dtheta|`` long on an arc, its chord on a
+    straight (the lengths then scaled to sum to ``prim.length`` exactly), and each cell its
+    chord crosses is charged the piece's length times the share of the chord inside that
+    cell.  A move's cost with a cost grid is ``sum_k weights[k] * cost[start + cells[k]]``
+    cells (``CarSpace``): the line integral of the cost along the chords."""
+    poses = prim.poses
+    d = np.diff(poses, axis=0)
+    turn = np.abs(d[:, 2])
+    ds = np.where(turn > 1e-12, radius * turn, np.hypot(d[:, 0], d[:, 1]))
+    ds = ds * (prim.length / ds.sum())
+    acc: dict[tuple[int, int], float] = {}
+    for (x0, y0), (x1, y1), piece in zip(
+        poses[:-1, :2].tolist(), poses[1:, :2].tolist(), ds.tolist(), strict=True
+    ):
+        for cx, cy, share in _chord_cells(x0, y0, x1, y1):
+            acc[(-cy, cx)] = acc.get((-cy, cx), 0.0) + piece * share
+    keys = sorted(acc)
+    cells = np.array(keys, dtype=np.int64).reshape(-1, 2)
+    return cells, np.array([acc[k] for k in keys])
+
+
+def walk_ratio(cells: np.ndarray, weights: np.ndarray, end) -> float:
+    """The A* cost bound's ratio for one primitive (``CarSpace.flat_bound``): the largest
+    ``kappa`` such that some 8-connected walk of distinct cells among ``cells`` from ``(0,
+    0)`` to ``end`` has ``weights >= kappa / 2`` at both of its ends and ``>= kappa`` at every
+    cell between (a max-min path, grown from the start by the best ratio first)."""
+    ratio = {}
+    for (r, c), wgt in zip(cells.tolist(), weights.tolist(), strict=True):
+        ratio[(r, c)] = wgt / (0.5 if (r, c) in ((0, 0), tuple(end)) else 1.0)
+    start, end = (0, 0), tuple(int(v) for v in end)
+    best = {start: ratio[start]}
+    queue = [(-ratio[start], start)]
+    while queue:
+        neg, (r, c) = heapq.heappop(queue)
+        if -neg < best[(r, c)]:
+            continue
+        if (r, c) == end:
+            return -neg
+        for dr in (-1, 0, 1):
+            for dc in (-1, 0, 1):
+                n = (r + dr, c + dc)
+                if n == (r, c) or n not in ratio:
+                    continue
+                v = min(-neg, ratio[n])
+                if v > best.get(n, -1.0):
+                    best[n] = v
+                    heapq.heappush(queue, (-v, n))
+    raise AssertionError("the centre's cells do not chain")  # pieces are < 1 cell
 
 
 class CarSpace:
@@ -55,10 +149,32 @@ class CarSpace:
     margin : float [m] -- how much the footprint is grown (``core.vehicle`` docstring)
     primitives : tuple of Primitive -- the lattice's moves (cells), ordered by start bin
     ticks_per_cell : int -- costs are whole ticks of ``resolution / ticks_per_cell`` metres
+    cost : float64 (H, W) or None, read-only -- the cell costs moves are weighted by (1 on
+        blocked cells), None without a cost grid
+
+    ``cost`` (optional, the grid's shape): per-cell costs ``>= 1``, ``inf`` = blocked (the
+    2-D cost field's convention, ``core.check_cost``), at most ``MAX_COST``.  A move then
+    costs its centre's arc length weighted by the costs of the cells it passes (``centre_
+    profile``): ``ceil(ticks_per_cell * penalty * sum_k weight_k * cost[cell_k])`` ticks
+    (at least 1), so the same primitive costs more through dear cells.  Without it a move
+    costs its arc length, as with a cost grid of ones (up to 1e-9 tick of rounding).
     """
 
-    def __init__(self, vehicle, free, resolution, origin=(0.0, 0.0), *, ticks_per_cell=100):
+    def __init__(
+        self, vehicle, free, resolution, origin=(0.0, 0.0), *, cost=None, ticks_per_cell=100
+    ):
         grid = check_free_2d(free)
+        cost = check_cost(cost, grid, "cost")
+        if cost is not None:
+            finite = cost[grid & np.isfinite(cost)]
+            if finite.size and finite.max() > MAX_COST:
+                raise ValueError(
+                    f"cost must be <= {MAX_COST:.0f} on free cells (inf = blocked), got "
+                    f"{finite.max():g}"
+                )
+            grid = grid & np.isfinite(cost)  # a cell of infinite cost is an obstacle
+            cost = np.where(grid, cost, 1.0)
+            cost.flags.writeable = False
         res = _finite(resolution, "resolution")
         if res <= 0:
             raise ValueError(f"resolution must be > 0 [m per cell], got {resolution!r}")
@@ -92,7 +208,8 @@ class CarSpace:
         self.bin_width = 2.0 * math.pi / bins
         self.margin = STEP * res / 2.0 * (1.0 + vehicle.footprint_radius / vehicle.turning_radius)
         shape = vehicle.footprint_shape(self.margin, res)
-        self.primitives = build_primitives(bins, radius, shape, STEP, vehicle.reverse)
+        self._prim_key = (bins, radius, shape, STEP, vehicle.reverse)
+        self.primitives = build_primitives(*self._prim_key)
         prims = self.primitives
         self._foot_ptr, self._foot_runs = pack_runs(footprint_cells(bins, shape))
         self._ptr, self._runs = pack_runs([p.cells for p in prims])
@@ -120,6 +237,18 @@ class CarSpace:
         self._change = (
             math.ceil(vehicle.direction_change_penalty / res * q - 1e-9) if self.gears == 2 else 0
         )
+        self.cost = cost
+        self._costing = (  # move_ticks' arrays: empty without a cost grid
+            np.zeros((0, 0)),
+            np.zeros(1, dtype=np.int64),
+            np.zeros((0, 2), dtype=np.int64),
+            np.zeros(0),
+            np.zeros(0),
+        )
+        self._free_scale = 1.0  # the obstacle-free bounds' factor: the least cell cost
+        self.kappa_cost = 0.0  # the cost-distance bound's ratio (flat_bound); 0 = unused
+        if cost is not None:
+            self._weigh(cost, scale * q)
         # the 2-D bounds' scales: no primitive is shorter than this per hop (chebyshev) or
         # per octile cell its centre's walk takes
         self.kappa = min(1.0, min(p.length / p.hops for p in prims))
@@ -127,6 +256,35 @@ class CarSpace:
         self._flat_cache: dict[tuple, np.ndarray] = {}
         self._work = None  # the searches' per-state arrays, kept clean between queries
         self._lock = threading.Lock()  # one search at a time uses them
+
+    def _weigh(self, cost: np.ndarray, qscale: np.ndarray) -> None:
+        """The moves' cost-weighted ticks (``move_ticks``' arrays), their upper bounds in
+        ``_delay`` (the field's ring depth) and the A* cost bound's factors."""
+        profiles = _profiles(self._prim_key)
+        cptr = np.zeros(len(profiles) + 1, dtype=np.int64)
+        cptr[1:] = np.cumsum([len(c) for c, _w in profiles])
+        ccell = np.ascontiguousarray(np.concatenate([c for c, _w in profiles]), dtype=np.int64)
+        cw = np.concatenate([w for _c, w in profiles])
+        reach = int(np.abs(ccell).max(initial=0)) + 2
+        if reach > self._pad:  # a centre outside its footprint may be farther out
+            self._pad = reach
+            self._prefix = blocked_prefix(self.grid, reach)
+        h, w = self.grid.shape
+        pad = self._pad
+        wcost = np.ones((h + 2 * pad, w + 2 * pad))
+        wcost[pad : pad + h, pad : pad + w] = cost
+        qscale = np.ascontiguousarray(qscale, dtype=np.float64)
+        self._costing = (wcost, cptr, ccell, cw, qscale)
+        top = float(cost.max(initial=1.0))
+        sums = np.array([w.sum() for _c, w in profiles])
+        self._delay = (np.ceil(sums * qscale * top - 1e-9) + 1).astype(np.int64)
+        on = cost[self.grid]
+        if self.vehicle.covers_pose and on.size:
+            self._free_scale = float(on.min())
+            self.kappa_cost = min(
+                walk_ratio(c, wgt, (-p.dy, p.dx))
+                for (c, wgt), p in zip(profiles, self.primitives, strict=True)
+            )
 
     # ------------------------------------------------------------------ frames
     @property
@@ -254,7 +412,36 @@ class CarSpace:
         lower bound on the cost to go (``core.vehicle``), so their max is (over every cell
         for a polygon footprint that does not hold its pose).  Computed by
         ``neurofield.core.exact_distance`` and cached per goal (float64 (H, W), ``inf``
-        unreachable)."""
+        unreachable).
+
+        With a cost grid both are multiplied by ``m``, the least cost of a free cell, and
+        a third bound joins the max: ``kappa_cost * max(0, phi(c) + (cost[c] - cmax) / 2)``,
+        ``phi`` the cost-weighted hop distance to the goal cells (``exact_distance`` with
+        ``cost``: a step into cell ``m`` costs ``cost[m]``) and ``cmax`` the dearest goal
+        cell's cost.  Why each is consistent (``h(s) <= ticks(s -> t) / q + h(t)`` for every
+        move, ``q`` the ticks per cell, and 0 on the goal cells, so admissible):
+
+        * A move charges ``sum_k weight_k * cost_k >= m * length`` (weights sum to the
+          length), and ``kappa * hops`` and ``kappa_octile * octile`` of the move are at most
+          its length; the distances obey the triangle inequality, so ``m`` times either
+          bound falls by at most ``m * length`` over the move.
+        * The centre of a footprint that holds its pose only passes free cells (each piece's
+          chord midpoint is within ``STEP / 2 <= margin`` of a sample's pose, inside the
+          grown footprint, which touches free cells only).  Take the walk of distinct cells
+          ``a_0 .. a_n`` through the move's cells that ``walk_ratio`` found, from the start
+          cell to the end cell: ``phi(a_0) <= cost[a_1] + ... + cost[a_n] + phi(a_n)``, so
+          ``psi(c) = phi(c) + cost[c] / 2`` falls by at most ``cost[a_0] / 2 + cost[a_1] +
+          ... + cost[a_{n-1}] + cost[a_n] / 2``, which is at most ``charge / kappa_p``
+          because ``weight(a_0), weight(a_n) >= kappa_p / 2`` and ``weight(a_i) >= kappa_p``
+          in between (all weights positive, the cells distinct).  ``kappa_cost`` is the
+          least ``kappa_p``; subtracting the constant ``cmax / 2`` and taking the max with 0
+          keep it consistent and make it 0 on every goal cell.
+
+        The ticks are ``ceil(q * penalty * charge - 1e-9)``, so every bound holds up to 1e-9
+        tick; costs are whole ticks, so A* still pops the goal at the optimum.  For a
+        footprint that does not hold its pose the cost-distance bound is left out
+        (``kappa_cost = 0``) and ``m = 1``.
+        """
         from .._exact import exact_distance
 
         key = tuple(sorted({(int(r), int(c)) for r, c in goal_cells}))
@@ -266,6 +453,13 @@ class CarSpace:
             hops = exact_distance(cells, list(key), metric="chebyshev")
             octile = exact_distance(cells, list(key), metric="octile")
             hit = np.maximum(self.kappa * hops, self.kappa_octile * octile)
+            if self.cost is not None:
+                hit *= self._free_scale
+                if self.kappa_cost > 0:
+                    phi = exact_distance(self.grid, list(key), metric="chebyshev", cost=self.cost)
+                    top = max(float(self.cost[c]) for c in key)
+                    psi = np.maximum(0.0, phi + (self.cost - top) / 2.0)
+                    hit = np.maximum(hit, self.kappa_cost * psi * (1.0 - 1e-9))
             if len(self._flat_cache) >= 16:
                 self._flat_cache.pop(next(iter(self._flat_cache)))
             self._flat_cache[key] = hit
@@ -273,6 +467,13 @@ class CarSpace:
 
     # ------------------------------------------------------------------ planning
     def _wave(self, goals: np.ndarray, targets: np.ndarray):
+        longest = int(self._delay.max(initial=1)) + self._change
+        if self.cost is not None and longest > MAX_DELAY:
+            raise ValueError(
+                f"cost: the field's longest conduction delay would be about {longest} ticks, "
+                f"more than {MAX_DELAY}; use engine='exact' or 'astar', or fewer "
+                "ticks_per_cell"
+            )
         h, w, bins = self.free.shape
         layer = h * w * bins
         all_goals = np.concatenate([goals + g * layer for g in range(self.gears)])
@@ -294,6 +495,7 @@ class CarSpace:
             self._ptr,
             self._runs,
             self._change,
+            *self._costing,
             all_goals,
             targets,
             np.iinfo(np.int64).max // 4,
@@ -372,6 +574,7 @@ class CarSpace:
                 self._ptr,
                 self._runs,
                 self._change,
+                *self._costing,
                 d,
                 first,
             )
@@ -402,6 +605,7 @@ class CarSpace:
                     self._ptr,
                     self._runs,
                     self._change,
+                    *self._costing,
                     starts,
                     mask,
                     mode,
@@ -409,7 +613,7 @@ class CarSpace:
                     float(self.ticks_per_cell),  # flat_bound holds its kappas
                     np.array([gx, gy, g_state[2] * self.bin_width]),
                     self.vehicle.turning_radius / self.resolution,
-                    float(self.ticks_per_cell),
+                    float(self.ticks_per_cell) * self._free_scale,  # the Dubins bound's
                 )
             if found < 0:
                 return self._unreached(engine, expansions, ticks, start, goal, s_state, g_state)

@@ -225,9 +225,9 @@ class Vehicle:
         outline = tuple((float(x) / resolution, float(y) / resolution) for x, y in self.polygon)
         return ("polygon", outline, 0.5 + margin / resolution)
 
-    def cspace(self, free, resolution, origin=(0.0, 0.0), *, ticks_per_cell=100):
-        """The heading lattice of this vehicle on an occupancy grid: see
-        :class:`~neurofield.core.vehicle.CarSpace`."""
+    def cspace(self, free, resolution, origin=(0.0, 0.0), *, cost=None, ticks_per_cell=100):
+        """The heading lattice of this vehicle on an occupancy grid (and an optional cost
+        grid): see :class:`~neurofield.core.vehicle.CarSpace`."""
         from ._space import CarSpace
 
-        return CarSpace(self, free, resolution, origin, ticks_per_cell=ticks_per_cell)
+        return CarSpace(self, free, resolution, origin, cost=cost, ticks_per_cell=ticks_per_cell)

@@ -9,7 +9,7 @@ from __future__ import annotations
 
 from typing import Annotated, Literal
 
-from neurofield.server.schemas.common import OnMap, _Body, whole
+from neurofield.server.schemas.common import CostLayer, OnMap, _Body, whole
 from pydantic import BaseModel, ConfigDict, Field
 
 Metres = Annotated[float, Field(allow_inf_nan=False)]
@@ -72,6 +72,13 @@ class CarPlanRequest(OnMap):
         description="[x, y] (or [x, y, 0]) of the grid's lower-left corner [m]; default the "
         "stored map's own, else [0, 0]",
     )
+    cost: CostLayer | None = Field(
+        None,
+        description="per-cell costs of the grid's shape, every value >= 1 (null or inf = "
+        "blocked), at most 1000000: nested lists or packed {shape, dtype, data}; a move costs "
+        "its centre's arc length weighted by the costs of the cells it passes; default: the "
+        "stored map's cost layer, else none (a move costs its arc length)",
+    )
     vehicle: CarVehicle
     start: Pose
     goal: Pose
@@ -130,7 +137,10 @@ class CarPathOut(BaseModel):
     start's lattice state to the goal's, ``reverse`` per pose."""
 
     reached: bool
-    cost: float | None = Field(description="metres plus penalties; null when not reached")
+    cost: float | None = Field(
+        description="metres (weighted by the cell costs with a cost layer) plus penalties; "
+        "null when not reached"
+    )
     length: float
     poses: list[list[float]]
     reverse: list[bool]

@@ -13,9 +13,11 @@ there, or has another shape, drops the car. A plan that cannot be found (the goa
 off, the snapped pose too close to a wall) leaves the car standing, ``blocked`` with the
 reason, until an edit lets a replan find one.
 
-The lattice costs arc lengths, not the session's cost layer, and the movers are not its
-obstacles (they are the field's and the robot's); the neural field on the session does not
-steer the car: its plans are ``CarSpace.plan``'s on the lattice.
+The lattice is built on the session's cost layer too (a move costs its centre's arc length
+weighted by the costs of the cells it passes, ``CarSpace``), so an edit of the cost layer
+(a cost paint, a new layer, an inflation) replans the car as a wall does. The movers are
+not its obstacles (they are the field's and the robot's); the neural field on the session
+does not steer the car: its plans are ``CarSpace.plan``'s on the lattice.
 
 Viewers get ``{"type": "car", "reason", "car", "tick"}``: the whole car (its path
 included) when it is set, starts a replan (``planning``), is replanned, dropped or cleared
@@ -126,7 +128,7 @@ class Car(Walker):
                 f"{max_states} (NEUROFIELD_CAR_MAX_STATES); use fewer headings"
             )
         began = time.perf_counter()
-        space = _space(vehicle, free, resolution, origin)
+        space = _space(vehicle, free, resolution, origin, world.cost)
         start = _pose(spec["start"])
         path = _plan(space, start, spec)  # ValueError: a 422 as core words it
         state = CarState(vehicle, spec, float(resolution), tuple(origin), space, start)
@@ -173,11 +175,11 @@ class Car(Walker):
 
     def on_edit(self, event) -> None:
         """The world changed: build the lattice anew and replan from the car's pose when the
-        free cells changed; drop the car when the grid has another shape or puts an obstacle
-        under its footprint."""
+        free cells or the cost layer changed; drop the car when the grid has another shape or
+        puts an obstacle under its footprint."""
         state = self.state
         old, new = event.old.free, event.new.free
-        if state is None or old is new or (old.shape == new.shape and np.array_equal(old, new)):
+        if state is None or not (_changed(old, new) or _changed(event.old.cost, event.new.cost)):
             return
         why = None
         if old.shape != new.shape:
@@ -195,7 +197,7 @@ class Car(Walker):
         self._event("planning")
         began = time.perf_counter()
         try:
-            state.space = _space(state.vehicle, new, state.resolution, state.origin)
+            state.space = _space(state.vehicle, new, state.resolution, state.origin, event.new.cost)
             path = _plan(state.space, state.pose, state.spec)
         except ValueError as exc:  # e.g. the snapped pose is in collision: it stands, blocked
             state.path, state.path_json, state.reason = None, None, str(exc)
@@ -235,11 +237,20 @@ def check_world(world) -> None:
         raise ValueError("car: cars do not drive wrapping (periodic) sessions")
 
 
-def _space(vehicle: Vehicle, free, resolution, origin) -> CarSpace:
-    """The vehicle's lattice on ``free`` (core's ValueErrors, ``vehicle.`` in front of the
-    vehicle's own arguments)."""
+def _changed(old, new) -> bool:
+    """Two grids or cost layers (None: none) differ."""
+    if old is new:
+        return False
+    if old is None or new is None:
+        return True
+    return old.shape != new.shape or not np.array_equal(old, new)
+
+
+def _space(vehicle: Vehicle, free, resolution, origin, cost=None) -> CarSpace:
+    """The vehicle's lattice on ``free`` and the cost layer ``cost`` (core's ValueErrors,
+    ``vehicle.`` in front of the vehicle's own arguments)."""
     try:
-        return vehicle.cspace(free, resolution=resolution, origin=origin)
+        return vehicle.cspace(free, resolution=resolution, origin=origin, cost=cost)
     except ValueError as exc:
         text = str(exc)
         if text.startswith("turning_radius"):

@@ -6,6 +6,7 @@ list with heapq."""
 from __future__ import annotations
 
 import heapq
+import itertools
 import math
 
 import numpy as np
@@ -187,3 +188,37 @@ def place(outline, pose):
     c, s = math.cos(th), math.sin(th)
     pts = np.asarray(outline, dtype=float)
     return np.stack([x + c * pts[:, 0] - s * pts[:, 1], y + s * pts[:, 0] + c * pts[:, 1]], 1)
+
+
+def move_charge(prim, row, col, cost, radius):
+    """The cost-weighted arc length [cells] of primitive ``prim`` from cell ``(row, col)``,
+    written from the ``CarSpace`` docstring piece by piece: each piece between two sampled
+    poses is ``radius * |dtheta|`` long on an arc (its chord on a straight), the pieces
+    scaled to sum to the primitive's length, and a piece pays, per cell its chord crosses,
+    that cell's cost times its share of the chord (1 off the map)."""
+    poses = prim.poses
+    pieces = []
+    for a, b in itertools.pairwise(poses):
+        turn = abs(b[2] - a[2])
+        ds = radius * turn if turn > 1e-12 else math.hypot(b[0] - a[0], b[1] - a[1])
+        pieces.append((ds, a, b))
+    scale = prim.length / sum(ds for ds, _a, _b in pieces)
+    h, w = cost.shape
+    total = 0.0
+    for ds, a, b in pieces:
+        # where the chord crosses the cell borders (half-integers: centres are whole)
+        ts = {0.0, 1.0}
+        for axis in (0, 1):
+            lo, hi = sorted((a[axis], b[axis]))
+            for k in range(math.floor(lo) - 1, math.ceil(hi) + 2):
+                edge = k + 0.5
+                if lo < edge < hi:
+                    ts.add((edge - a[axis]) / (b[axis] - a[axis]))
+        ts = sorted(ts)
+        for t0, t1 in itertools.pairwise(ts):
+            tm = (t0 + t1) / 2
+            x, y = a[0] + tm * (b[0] - a[0]), a[1] + tm * (b[1] - a[1])
+            r, c = row - math.floor(y + 0.5), col + math.floor(x + 0.5)
+            inside = 0 <= r < h and 0 <= c < w
+            total += ds * scale * (t1 - t0) * (cost[r, c] if inside else 1.0)
+    return total
