@@ -41,7 +41,11 @@ default): a move costs its arc length (times ``reverse_penalty`` when reversing)
 up, plus ``direction_change_penalty`` (rounded up) when the gear changes; with a change
 penalty the state carries the gear of the move that reached it.  ``r.cost`` is that sum in
 metres and ``r.length`` the exact arc length.  Every engine minimises the same integer
-cost, so they agree on ``r.cost`` exactly.
+cost, so they agree on ``r.cost`` exactly.  With a cost grid (``cspace(..., cost=)``,
+values >= 1, ``inf`` blocked) a move's length is weighted by the costs of the cells its
+centre passes (the line integral along its sampled chords, per start state: ``CarSpace``);
+the A* bounds below are then scaled by the least cell cost, and a cost-weighted 2-D
+distance bound joins them (``CarSpace.flat_bound`` proves it consistent).
 
 **Engines.** ``"exact"`` is Dijkstra from the start.  ``"astar"`` is A* with the max of two
 lower bounds, both consistent: the obstacle-free one, the Dubins distance between the state
