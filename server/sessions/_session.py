@@ -15,7 +15,7 @@ another shape too, the last plan is forgotten); then the running field follows i
 place (an ``edit`` event to the listeners, the tick goes on) or restarts (``reset``). A
 tick of the ticker steps the field, moves the movers, walks the robot and (while it
 plays) the fleet and the car, in that order; the fleet and the car replan on an edit of
-the free cells.
+the free cells (the car on an edit of the cost layer too).
 
 Readers never wait behind the field: the world and a snapshot of the field (tick, active
 count, ...) are immutable values swapped under ``lock``, and :meth:`Session.summary` reads
