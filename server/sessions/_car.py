@@ -25,7 +25,12 @@ included) when it is set, starts a replan (``planning``), is replanned, dropped 
 "state", "steps", "tick"}`` on every tick it drives.
 
 :class:`Car` is the session's part: it reacts to the session's edits (:meth:`Car.on_edit`)
-and drives on its ticks (:meth:`Car.tick`); every method runs with the session's lock held.
+and drives on its ticks (:meth:`Car.tick`), with the session's lock held. The replan an edit
+asks for runs without it (:meth:`Car.replan`, called by the edit once it lets the lock go):
+building the lattice and planning a big car take seconds, in which the ticker, readers of
+the field and other edits go on. The car stands (``planning``) meanwhile; the replan's
+result is taken only when no newer edit asked for another (each edit counts a generation)
+and the car is still the one it was planned for.
 """
 
 from __future__ import annotations
@@ -59,6 +64,7 @@ class CarState:
     steps: int = 0
     replans: int = 0
     planning: bool = False
+    generation: int = 0  # edits that asked for a replan
     reason: str | None = None
     plan_time: float = 0.0
 
@@ -99,10 +105,15 @@ def _pose(p: dict) -> tuple[float, float, float]:
 
 
 class Car(Walker):
-    """The session's car (None until set). Every method runs with the session's lock."""
+    """The session's car (None until set). Every method but :meth:`replan` runs with the
+    session's lock."""
 
     event = staticmethod(wire.car_event)
     _state: CarState | None
+
+    def __init__(self, emit) -> None:
+        super().__init__(emit)
+        self._pending = None  # (state, generation, free, cost): the replan an edit asked for
 
     @property
     def driving(self) -> bool:
@@ -193,22 +204,45 @@ class Car(Walker):
             self._emit(wire.car_event(f"dropped: {why}", None, self._tick))
             return
         state.planning = True
+        state.generation += 1
+        self._pending = (state, state.generation, new, event.new.cost)
         self._changed()
         self._event("planning")
+
+    def replan(self, lock) -> None:
+        """The replan the last edit asked for (:meth:`on_edit`), if one is pending: the
+        lattice built on the edited grid and the car planned from its pose, without
+        ``lock`` (the session's, which the caller does not hold); the result is taken under
+        it only if no newer edit asked for another replan meanwhile and the car was not
+        replaced or cleared (the newer edit's own call plans then)."""
+        with lock:
+            job, self._pending = self._pending, None
+        if job is None:
+            return
+        state, generation, free, cost = job
         began = time.perf_counter()
-        try:
-            state.space = _space(state.vehicle, new, state.resolution, state.origin, event.new.cost)
-            path = _plan(state.space, state.pose, state.spec)
+        space = path = None
+        try:  # the car stands while planning: its pose and spec do not change
+            space = _space(state.vehicle, free, state.resolution, state.origin, cost)
+            path = _plan(space, state.pose, state.spec)
+            reason = None
         except ValueError as exc:  # e.g. the snapped pose is in collision: it stands, blocked
-            state.path, state.path_json, state.reason = None, None, str(exc)
-            state.index = 0
-        else:
-            self._take(state, path)
-        state.planning = False
-        state.plan_time = time.perf_counter() - began
-        state.replans += 1
-        self._changed()
-        self._event("replan")
+            reason = str(exc)
+        with lock:
+            if self.state is not state or state.generation != generation:
+                return
+            if space is not None:
+                state.space = space
+            if path is None:
+                state.path, state.path_json, state.reason = None, None, reason
+                state.index = 0
+            else:
+                self._take(state, path)
+            state.planning = False
+            state.plan_time = time.perf_counter() - began
+            state.replans += 1
+            self._changed()
+            self._event("replan")
 
     # -- driving ------------------------------------------------------------------------
     def tick(self, tick: int) -> None:

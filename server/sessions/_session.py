@@ -25,7 +25,9 @@ them without it. Writers (paint, update, reset, ticks) take ``lock``.
 from __future__ import annotations
 
 import dataclasses
+import functools
 import logging
+import threading
 import time
 from collections.abc import Iterable
 
@@ -53,6 +55,25 @@ from neurofield.server.sessions._world import (
 log = logging.getLogger("neurofield.server")
 
 
+def _edit(method):
+    """An edit of the world: once its outermost call has let the session's lock go, the
+    car's replan it asked for runs (``_car.Car.replan``, without the lock), so the edit
+    answers with the car replanned while the ticker and readers go on meanwhile."""
+
+    @functools.wraps(method)
+    def edit(self, *args, **kwargs):
+        depth = getattr(self._edits, "depth", 0)
+        self._edits.depth = depth + 1
+        try:
+            return method(self, *args, **kwargs)
+        finally:
+            self._edits.depth = depth
+            if depth == 0:
+                self.car.replan(self.lock)
+
+    return edit
+
+
 class Session:
     """One grid with its neural field, start, goal, parameters and listeners.
 
@@ -72,6 +93,7 @@ class Session:
         self._planner = Planner()
         self.fleet = Fleet(self._listeners.emit)
         self.car = Car(self._listeners.emit)
+        self._edits = threading.local()  # the depth of this thread's _edit calls
         self._hub = Hub()
         for part in (self.robot, self.movers, self._planner, self.fleet, self.car):
             self._hub.subscribe(part.on_edit)
@@ -207,6 +229,7 @@ class Session:
         self.emit(wire.reset_event(reason, self.summary(rows=False), **extra))
         self._running.publish(self._world, frame=True)
 
+    @_edit
     def paint(self, cells: Iterable, obstacle: bool = True, *, cost: float | None = None) -> None:
         """Make ``cells`` (one index per axis) obstacles (or free), or give them ``cost`` in
         the cost layer (walls stay walls; 1 is plain ground): ``_world.painted``. The field
@@ -222,6 +245,7 @@ class Session:
             what = {"obstacle": bool(obstacle)} if cost is None else {"cost": float(cost)}
             self._change("paint", new, follow=True, cells=arr, **what)
 
+    @_edit
     def update(self, **changes) -> None:
         """Change the grid (``free``), ``start``, ``goal`` (a cell or a list of cells),
         ``params`` (a partial merge), the wrapped axes (``periodic``) and/or the cost layer
@@ -236,12 +260,14 @@ class Session:
                 field = RunningField.build(change.world, self.movers.field_free(change.world))
             self._change(change.reason, change.world, follow=change.follow, field=field)
 
+    @_edit
     def inflate(self, **inflation) -> None:
         """The cost layer becomes the obstacles' inflation (``_world.inflated``: its radii,
         decay and factor); the running field follows it (``edit`` reason ``cost``)."""
         with self.lock:
             self.update(cost=inflated(self._world, **inflation))
 
+    @_edit
     def randomize(self, density: float, *, seed=None, shape=None) -> None:
         """Seeded random obstacles (``core.random_map``) on a grid of ``shape`` (default the
         current one); the start and goal stay free when they fit, else they are cleared."""
