@@ -160,6 +160,7 @@ def plan_json(body, settings, library) -> dict:
         body.engine,
         position_tolerance=body.position_tolerance,
         heading_tolerance=body.heading_tolerance,
+        keep_field=bool(body.include_field),  # the field engine's one wave gives both
     )
     out = result.to_dict()
     out["time"] = time.perf_counter() - began
@@ -168,11 +169,13 @@ def plan_json(body, settings, library) -> dict:
     if body.nav_path:
         out["nav_path"] = result.to_nav_path(body.frame_id)
     if body.include_field:
-        cost = space.cost_to_goal(
-            goal,
-            position_tolerance=body.position_tolerance,
-            heading_tolerance=body.heading_tolerance,
-        )
+        cost = result.cost_field
+        if cost is None:  # a search planned: the field's wave runs for the picture alone
+            cost = space.cost_to_goal(
+                goal,
+                position_tolerance=body.position_tolerance,
+                heading_tolerance=body.heading_tolerance,
+            )
         out["field"] = wire.lta_base64(cost)
         out["field_shape"] = list(cost.shape)
         out["field_encoding"] = "base64"

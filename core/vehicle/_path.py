@@ -33,6 +33,8 @@ class CarPath:
     ticks : int or None -- the field's ticks until the start's neuron fired
     start, goal : dict -- the pose asked for, the lattice state it snapped to and by how much
     reason : str or None -- why not reached
+    cost_field : (H, W, headings) float64 or None -- the lattice cost [m] to the goal from every
+        state (``inf``: unreachable), kept by ``plan(..., keep_field=True)`` on the field
     """
 
     reached: bool
@@ -49,6 +51,7 @@ class CarPath:
     goal: dict
     reason: str | None = None
     warnings: list = field(default_factory=list)
+    cost_field: np.ndarray | None = field(default=None, repr=False)
 
     @property
     def cusps(self) -> int:

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 import functools
 import heapq
 import itertools
@@ -508,6 +509,10 @@ class CarSpace:
         direction-change penalty, the cheaper of the two gears."""
         goals = self.goal_states(goal, position_tolerance, heading_tolerance)
         d, _ = self._wave(goals, np.zeros(0, dtype=np.int64))
+        return self._in_metres(d)
+
+    def _in_metres(self, d: np.ndarray) -> np.ndarray:
+        """The wave's first firing ticks ``d`` (``-1``: never) as :meth:`cost_to_goal`."""
         d = d.reshape((self.gears, *self.free.shape)).astype(np.float64)
         d[d < 0] = np.inf
         return d.min(axis=0) * self.resolution / self.ticks_per_cell
@@ -520,6 +525,7 @@ class CarSpace:
         *,
         position_tolerance=0.0,
         heading_tolerance=0.0,
+        keep_field=False,
     ) -> CarPath:
         """A cheapest path on the lattice from pose ``start`` to pose ``goal``
         (``(x, y, theta)`` [m, m, rad]), snapped to their lattice states.
@@ -528,6 +534,10 @@ class CarSpace:
         ``core.vehicle``), ``"field"`` (the neural field's wave from the goal, and the
         robot's climb) or ``"auto"`` (``"astar"``); all three find the same cost.  With a
         tolerance any free state within it of ``goal`` ends the path.
+
+        ``keep_field`` (engine ``"field"``): the wave runs to its end, not only until the
+        start fires, and the path keeps it as ``cost_field`` (:meth:`cost_to_goal`'s array), so
+        a caller who shows the field runs one wave, not two.
         """
         engine = check_choice(engine, "engine", ENGINES)
         if engine == "auto":
@@ -557,11 +567,19 @@ class CarSpace:
             self._pad,
         )
         ticks = None
+        kept = None
         if engine == "field":
-            d, ticks = self._wave(goals, starts)
+            if keep_field:  # the whole wave; the start fired the tick after its first D
+                d, _ = self._wave(goals, np.zeros(0, dtype=np.int64))
+                fired = d[starts][d[starts] >= 0]
+                ticks = int(fired.min()) + 1 if fired.size else -1
+                kept = self._in_metres(d)
+            else:
+                d, ticks = self._wave(goals, starts)
             expansions = int(np.count_nonzero(d >= 0))
             if ticks < 0:
-                return self._unreached(engine, expansions, None, start, goal, s_state, g_state)
+                lost = self._unreached(engine, expansions, None, start, goal, s_state, g_state)
+                return dataclasses.replace(lost, cost_field=kept)
             first = starts[np.argmin(np.where(d[starts] >= 0, d[starts], INF))]
             via = climb(
                 *common,
@@ -619,7 +637,8 @@ class CarSpace:
                 return self._unreached(engine, expansions, ticks, start, goal, s_state, g_state)
             prim_ids = [int(p) for p in via]
             total = int(total)
-        return self._build(prim_ids, total, engine, int(expansions), ticks, start, goal, s_state)
+        path = self._build(prim_ids, total, engine, int(expansions), ticks, start, goal, s_state)
+        return path if kept is None else dataclasses.replace(path, cost_field=kept)
 
     def _search(self, *args):
         """:func:`best_first` on this space's work arrays (made on first use)."""

@@ -145,6 +145,36 @@ def test_field_lta_is_n_minus_the_lattice_cost_at_every_tick(kind, seed):
     assert np.allclose(d[np.isfinite(d)], by_state[np.isfinite(by_state)], rtol=0, atol=1e-9)
 
 
+@pytest.mark.parametrize("kind", ["forward", "penalties"])
+@pytest.mark.parametrize("seed", [0, 3])
+def test_a_kept_field_is_the_same_plan_and_the_whole_wave(kind, seed):
+    # keep_field runs the field's wave to its end once: the same path and ticks as the
+    # wave stopped at the start, and the array cost_to_goal's second wave gives
+    space, _rng = make_space(12, 14, seed, 0.04, kind, 8)
+    states = free_states_list(space)
+    middle = sorted(states, key=lambda s: (abs(s[0] - 6) + abs(s[1] - 7), s))
+    for cand in middle:  # a goal near the middle that many states reach
+        goal = space.pose(cand)
+        to_goal = space.cost_to_goal(goal)
+        if np.isfinite(to_goal).sum() > 100:
+            break
+    far = max(
+        states,
+        key=lambda s: (np.isfinite(to_goal[s]), to_goal[s] if np.isfinite(to_goal[s]) else 0),
+    )
+    start = space.pose(far)  # the farthest state with a way to the goal
+    stopped = space.plan(start, goal, engine="field")
+    kept = space.plan(start, goal, engine="field", keep_field=True)
+    assert stopped.cost_field is None
+    assert np.array_equal(kept.cost_field, to_goal)
+    assert kept.reached == stopped.reached and kept.ticks == stopped.ticks
+    assert kept.expansions >= stopped.expansions  # every neuron the wave fires, to its end
+    assert stopped.reached  # these maps have a way: the paths are compared
+    assert kept.cost == stopped.cost and np.array_equal(kept.poses, stopped.poses)
+    assert kept.cost_field[far] == pytest.approx(kept.cost, abs=1e-9) and kept.cost > 0
+    assert space.plan(start, goal, engine="astar", keep_field=True).cost_field is None
+
+
 @pytest.mark.parametrize("delay", [1, 2, 5])
 def test_the_reference_needs_the_bound_on_a_star_of_couplings(delay):
     """The tight case of docs/cost_field.md on an explicit graph: a goal hearing K
