@@ -6,14 +6,13 @@ session's cost layer and replans when it is edited."""
 from __future__ import annotations
 
 import base64
-import json
 import math
-import time
 
 import numpy as np
 import pytest
 from neurofield.core.vehicle import Vehicle
 from serversupport import http
+from test_car_live import car_events
 from test_live import format_rows
 from websockets.sync.client import connect
 
@@ -107,21 +106,6 @@ def test_bad_cost_layers_are_422s_naming_cost(live_server, cost, detail):
     status, out = http("POST", f"{live_server.url}/api/car/plan", body(free, cost=cost))
     assert status == 422, out
     assert detail in out["detail"], out["detail"]
-
-
-def car_events(ws, until, timeout=90.0):
-    out = []
-    deadline = time.monotonic() + timeout
-    while time.monotonic() < deadline:
-        msg = ws.recv(timeout=max(deadline - time.monotonic(), 0.01))
-        if isinstance(msg, bytes):
-            continue
-        event = json.loads(msg)
-        if event["type"] == "car":
-            out.append(event)
-            if until(event):
-                return out
-    raise AssertionError(f"timed out; car events so far: {out[-5:]}")
 
 
 def test_a_sessions_car_plans_on_its_cost_layer_and_replans_on_cost_edits(live_server):
