@@ -17,6 +17,7 @@ from typing import Any
 
 from neurofield.core.mapf import Instance, parse_scenario
 from neurofield.core.maps import parse_movingai_scen
+from neurofield.server.errors import NotFound
 from neurofield.server.library import check_name
 
 _SCHEMA = """
@@ -141,3 +142,32 @@ class ScenarioLibrary:
             cur = conn.execute("DELETE FROM scenarios WHERE name = ?", (name,))
         if cur.rowcount == 0:
             raise KeyError(name)
+
+
+def agents_of(body, free, scenarios: ScenarioLibrary, *, max_agents: int, where: str):
+    """``(starts, goals, how core's starts[i] is named in an error)`` of a request that
+    gives ``agents`` (each with ``start`` and ``goal``) or the first ``agents_count`` of
+    the stored ``scenario`` (``NotFound`` for an unknown one; ``ValueError`` for both or
+    neither, more than ``max_agents``, or a scenario for another map size than ``free``'s,
+    which is ``where``: e.g. ``"the grid"``)."""
+    if (body.agents is None) == (body.scenario is None):
+        raise ValueError("agents: give exactly one of `agents` and `scenario`")
+    if body.agents is not None:
+        if body.agents_count is not None:
+            raise ValueError("agents_count: only with `scenario` (agents lists them all)")
+        return [a.start for a in body.agents], [a.goal for a in body.agents], r"agents[\2].\1"
+    try:
+        info, inst = scenarios.instance(body.scenario, body.agents_count)
+    except KeyError:
+        raise NotFound(f"scenario: no scenario named {body.scenario!r}") from None
+    if len(inst.starts) > max_agents:
+        raise ValueError(
+            f"agents_count: scenario {body.scenario!r} has {len(inst.starts)} agents, at most "
+            f"{max_agents} plan in one request; give agents_count"
+        )
+    if (info["height"], info["width"]) != free.shape:
+        raise ValueError(
+            f"scenario: {body.scenario!r} is for {info['map']}, a {info['height']} x "
+            f"{info['width']} map; {where} is {free.shape[0]} x {free.shape[1]}"
+        )
+    return inst.starts, inst.goals, rf"scenario {body.scenario!r} agent \2's \1"

@@ -10,6 +10,7 @@ from neurofield.core.mapf import solve
 from neurofield.server.deps import grid_to_free
 from neurofield.server.errors import NotFound, error_responses
 from neurofield.server.offload import json_bytes, json_response, planned
+from neurofield.server.scenarios import agents_of
 from neurofield.server.schemas import MAX_AGENTS, MapfRequest, MapfResponse
 
 router = APIRouter(prefix="/api", tags=["mapf"])
@@ -31,40 +32,14 @@ def _free(body: MapfRequest, settings, library):
     return free
 
 
-def _agents(body: MapfRequest, free, scenarios) -> tuple[list, list, str]:
-    """``(starts, goals, how core's starts[i] is named in an error)``: the request's agents
-    or the first ``agents_count`` of its stored scenario, checked to be for the map's size."""
-    if (body.agents is None) == (body.scenario is None):
-        raise ValueError("agents: give exactly one of `agents` and `scenario`")
-    if body.agents is not None:
-        if body.agents_count is not None:
-            raise ValueError("agents_count: only with `scenario` (agents lists them all)")
-        return [a.start for a in body.agents], [a.goal for a in body.agents], r"agents[\2].\1"
-    try:
-        info, inst = scenarios.instance(body.scenario, body.agents_count)
-    except KeyError:
-        raise NotFound(f"scenario: no scenario named {body.scenario!r}") from None
-    if len(inst.starts) > MAX_AGENTS:
-        raise ValueError(
-            f"agents_count: scenario {body.scenario!r} has {len(inst.starts)} agents, at most "
-            f"{MAX_AGENTS} plan in one request; give agents_count"
-        )
-    if (info["height"], info["width"]) != free.shape:
-        where = f"map {body.map!r}" if body.map is not None else "the grid"
-        raise ValueError(
-            f"scenario: {body.scenario!r} is for {info['map']}, a {info['height']} x "
-            f"{info['width']} map; {where} is {free.shape[0]} x {free.shape[1]}"
-        )
-    return inst.starts, inst.goals, rf"scenario {body.scenario!r} agent \2's \1"
-
-
 def _mapf_json(body: MapfRequest, settings, library, scenarios) -> bytes:
     limit = settings.mapf_max_seconds
     time_limit = limit if body.time_limit is None else body.time_limit
     if time_limit > limit:
         raise ValueError(f"time_limit: at most {limit:g} s on this server, got {time_limit:g}")
     free = _free(body, settings, library)
-    starts, goals, named = _agents(body, free, scenarios)
+    where = f"map {body.map!r}" if body.map is not None else "the grid"
+    starts, goals, named = agents_of(body, free, scenarios, max_agents=MAX_AGENTS, where=where)
     try:
         r = solve(free, starts, goals, time_limit=time_limit, solver=body.solver, seed=body.seed)
     except ValueError as exc:

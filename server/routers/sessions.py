@@ -22,6 +22,7 @@ from neurofield.server.offload import (
     json_response,
     until_done_or_gone,
 )
+from neurofield.server.scenarios import agents_of
 from neurofield.server.schemas import (
     CarPut,
     DemoRequest,
@@ -43,6 +44,7 @@ from neurofield.server.schemas import (
     SessionSummary,
     StepRequest,
 )
+from neurofield.server.schemas.fleet import MAX_FLEET_AGENTS
 from neurofield.server.sessions import FLEET_TIME_LIMIT, Session
 from neurofield.server.viewers import Viewer
 from neurofield.server.wire import lta_base64_chunks, lta_json_chunks
@@ -387,9 +389,11 @@ def clear_movers(session_id: str, sessions: SessionsDep) -> dict:
     return session.summary(rows=False)
 
 
-@router.put("/{session_id}/fleet", response_model=SessionSummary, responses=E404_422)
+@router.put(
+    "/{session_id}/fleet", response_model=SessionSummary, responses=error_responses(404, 422)
+)
 def put_fleet(
-    session_id: str, body: FleetPut, sessions: SessionsDep, settings: SettingsDep
+    session_id: str, body: FleetPut, request: Request, sessions: SessionsDep, settings: SettingsDep
 ) -> dict:
     """Put a fleet on a 2-D session (replacing one there): agents with a start and a goal
     each, planned together by ``core.mapf`` (as ``POST /api/mapf``) on the session's grid.
@@ -397,13 +401,23 @@ def put_fleet(
     of the map (a paint, a new grid) replans the fleet from where its agents stand. Viewers
     get ``fleet`` events. A cell off the map or on an obstacle, two agents on one cell or a
     goal its agent cannot reach is a 422 naming ``agents[i]``; no plan within
-    ``time_limit`` is not an error (the fleet is ``blocked``, its ``reason`` says why)."""
+    ``time_limit`` is not an error (the fleet is ``blocked``, its ``reason`` says why).
+    Instead of ``agents``, ``scenario`` and ``agents_count`` take the first agents of a
+    stored MovingAI scenario (``PUT /api/scenarios/{name}``; 404 for an unknown one, 422
+    for one made for another map size)."""
     limit = settings.mapf_max_seconds
     time_limit = min(FLEET_TIME_LIMIT, limit) if body.time_limit is None else body.time_limit
     if time_limit > limit:
         raise ValueError(f"time_limit: at most {limit:g} s on this server, got {time_limit:g}")
     session = sessions.get(session_id)
-    agents = [(a.start, a.goal) for a in body.agents]
+    starts, goals, _ = agents_of(
+        body,
+        session.world.free,
+        request.app.state.scenarios,
+        max_agents=MAX_FLEET_AGENTS,
+        where="the session's grid",
+    )
+    agents = list(zip(starts, goals, strict=True))
     session.set_fleet(agents, solver=body.solver, time_limit=time_limit, seed=body.seed)
     return session.summary(rows=False)
 

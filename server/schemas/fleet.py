@@ -14,9 +14,20 @@ MAX_FLEET_AGENTS = 1024
 
 
 class FleetPut(BaseModel):
-    """Agents with a start and a goal each, planned together on the session's grid."""
+    """Agents with a start and a goal each (``agents``), or the first ``agents_count`` of a
+    stored scenario (``scenario``), planned together on the session's grid."""
 
-    agents: list[MapfAgent] = Field(min_length=1, max_length=MAX_FLEET_AGENTS)
+    agents: list[MapfAgent] | None = Field(None, min_length=1, max_length=MAX_FLEET_AGENTS)
+    scenario: str | None = Field(
+        None,
+        min_length=1,
+        max_length=64,
+        description="a stored scenario (PUT /api/scenarios/{name}) instead of agents",
+    )
+    agents_count: whole(ge=1, le=MAX_FLEET_AGENTS) | None = Field(
+        None,
+        description="with scenario: its first agents_count agents (default: all of them)",
+    )
     solver: MapfSolver = Field("lacam", description="as POST /api/mapf's")
     time_limit: float | None = Field(
         None,

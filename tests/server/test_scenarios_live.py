@@ -214,3 +214,36 @@ def test_a_scenario_over_the_request_limit_needs_a_count(live_server):
     status, out = call(live_server, "POST", "/api/mapf", {**body, "agents_count": 3})
     assert status == 200 and out["solved"] and len(out["paths"]) == 3, out
     assert call(live_server, "DELETE", "/api/scenarios/big")[0] == 204
+
+
+def test_a_sessions_fleet_takes_a_stored_scenarios_first_agents(live_server, stored):
+    # issue 23's gap: a fleet on a session from a stored scenario, as POST /api/mapf takes one
+    free, inst, _ = stored
+    status, s = call(live_server, "POST", "/api/sessions", {"map": "random-32-32-20"})
+    assert status == 201, s
+    sid = s["id"]
+    body = {"scenario": "r1", "agents_count": 20}
+    status, s = call(live_server, "PUT", f"/api/sessions/{sid}/fleet", body)
+    assert status == 200, s
+    fleet = s["fleet"]
+    starts = [list(c) for c in inst.starts[:20]]
+    goals = [list(c) for c in inst.goals[:20]]
+    assert [a["start"] for a in fleet["agents"]] == starts
+    assert [a["goal"] for a in fleet["agents"]] == goals
+    assert fleet["solved"] and fleet["cells"] == starts
+    check = validate(free, inst.starts[:20], inst.goals[:20], fleet["paths"])
+    assert check.sum_of_costs == fleet["sum_of_costs"]
+    # the same words as POST /api/mapf's for what is wrong
+    bad = [
+        ({"scenario": "nope"}, 404, "scenario: no scenario named 'nope'"),
+        ({"scenario": "r1", "agents": [{"start": [0, 0], "goal": [0, 1]}]}, 422, "agents: give"),
+        ({"agents_count": 3}, 422, "agents: give exactly one of `agents` and `scenario`"),
+    ]
+    for body, code, detail in bad:
+        status, out = call(live_server, "PUT", f"/api/sessions/{sid}/fleet", body)
+        assert status == code and out["detail"].startswith(detail), (body, out)
+    status, small = call(live_server, "POST", "/api/sessions", {"grid": {"rows": ["...."] * 4}})
+    status, out = call(live_server, "PUT", f"/api/sessions/{small['id']}/fleet", {"scenario": "r1"})
+    assert status == 422 and out["detail"] == (
+        "scenario: 'r1' is for random-32-32-20.map, a 32 x 32 map; the session's grid is 4 x 4"
+    ), out
