@@ -26,6 +26,7 @@ from fastapi.responses import FileResponse, HTMLResponse, JSONResponse
 from fastapi.staticfiles import StaticFiles
 from neurofield.experiments import ExperimentRuns
 from neurofield.server import __version__, bodies, errors, memory, offload
+from neurofield.server.carscenes import CarScenes
 from neurofield.server.db import Database
 from neurofield.server.fastplan import PlanShortcut
 from neurofield.server.library import PAPER_DEMO, MapLibrary
@@ -207,6 +208,7 @@ def create_app(
             except OSError as exc:  # e.g. the port is taken: the page and API still work
                 log.warning("3-D scene not started on port %s: %s", settings.viser_port, exc)
         app.state.scene = scene
+        app.state.car_scenes = CarScenes(settings.car_scenes)
         running.set()  # first: a warm-up ending from now on freezes its kernels too
         if settings.freeze_heap:
             memory.freeze_heap()
@@ -219,6 +221,7 @@ def create_app(
             if settings.freeze_heap:
                 memory.thaw_heap()
             try:
+                app.state.car_scenes.close_all()
                 scene.stop()
             finally:
                 app.state.plan_pool.shutdown(wait=False, cancel_futures=True)

@@ -129,6 +129,13 @@ class Settings(BaseSettings):
         description="lattice states (cells x headings x gears) of a session's car; more is a "
         "413 (PUT /api/sessions/{id}/car)",
     )
+    car_scenes: int = Field(
+        2,
+        ge=1,
+        le=16,
+        description="configuration-space scenes (POST /api/car/scene, each a viser server "
+        "on 127.0.0.1) open at once; one more stops the oldest",
+    )
     mapf_max_seconds: float = Field(
         10.0, gt=0, description="the longest time_limit of one POST /api/mapf [s] (its default)"
     )

@@ -1,9 +1,11 @@
-"""The session's own robot, its moving obstacles and its fleet on the scene, from their
-events (``robot``, ``movers``, ``fleet``): every viewer of the session sees the same robot
-walk and re-route as the map changes (the page draws them too), and the fleet's plan in
-space-time: each agent's path a line going up one ``factor`` a tick (time up) from where
-the plan was made, in the agent's colour (the fleet page's), and the agents as points on
-their lines at the step they have walked to."""
+"""The session's own robot, its moving obstacles, its fleet and its car on the scene, from
+their events (``robot``, ``movers``, ``fleet``, ``car``): every viewer of the session sees
+the same robot walk and re-route as the map changes (the page draws them too), the fleet's
+plan in space-time: each agent's path a line going up one ``factor`` a tick (time up) from
+where the plan was made, in the agent's colour (the fleet page's), and the agents as points
+on their lines at the step they have walked to; and the car driving on the surface: its
+footprint a prism at its pose (in its state's colour), its path a line over the surface,
+forward and reverse runs in the car page's colours."""
 
 from __future__ import annotations
 
@@ -11,6 +13,7 @@ import colorsys
 import itertools
 
 import numpy as np
+from neurofield.server.scene._car_display import heading_wxyz, outline_of, prism, scene_xy
 from neurofield.server.scene._field_nodes import FieldNodes
 
 STATE_RGB = {
@@ -23,6 +26,16 @@ MOVER_RGB = (180, 120, 255)
 GOLDEN = 137.50776405003785  # [deg] the fleet page's hues, a golden angle apart
 FLEET_TUBES = "/neurofield/fleet/tubes"
 FLEET_AGENTS = "/neurofield/fleet/agents"
+CAR_PATH = "/neurofield/car/path"
+CAR_BODY = "/neurofield/car/body"
+CAR_STATE_RGB = {  # the page's colours of a car's states (static/js/common/car.js)
+    "planning": (201, 210, 227),
+    "driving": (90, 209, 255),
+    "reached": (76, 211, 138),
+    "blocked": (255, 93, 115),
+}
+CAR_FORWARD_RGB = (94, 200, 229)
+CAR_REVERSE_RGB = (255, 138, 101)
 
 
 def agent_rgb(i: int) -> tuple[int, int, int]:
@@ -55,6 +68,8 @@ class LiveDisplay:
         self._mover_nodes: list = []
         self._fleet_nodes: list = []
         self._fleet_z0 = 0.0  # the height of the lines' tick 0
+        self.car: dict | None = None  # the session's car JSON (pose and state kept current)
+        self._car_nodes: dict = {}
 
     def clear(self) -> None:
         if self._robot_node is not None:
@@ -64,6 +79,12 @@ class LiveDisplay:
             node.remove()
         self._mover_nodes = []
         self._clear_fleet()
+        self._clear_car()
+
+    def _clear_car(self) -> None:
+        for node in self._car_nodes.values():
+            node.remove()
+        self._car_nodes = {}
 
     def _clear_fleet(self) -> None:
         for node in self._fleet_nodes:
@@ -73,13 +94,81 @@ class LiveDisplay:
     def forget(self) -> None:
         """Another session: nothing of the old one's robot, movers and fleet stays."""
         self.clear()
-        self.robot, self.movers, self.fleet = None, [], None
+        self.robot, self.movers, self.fleet, self.car = None, [], None, None
 
     def show(self) -> None:
         """Draw what is known (after a rebuild too)."""
         self.show_robot(self.robot)
         self.show_movers(self.movers)
         self.show_fleet(self.fleet)
+        self.show_car(self.car)
+
+    # -- the car -----------------------------------------------------------------------
+    def car_event(self, event: dict) -> None:
+        """A ``car`` event: the whole car (set, planning, replanned, gone) or a tick's step."""
+        if event.get("reason") == "step":
+            if self.car is not None:
+                keys = ("pose", "index", "reverse", "state", "steps")
+                self.car = {**self.car, **{k: event[k] for k in keys}}
+                self._show_car_body()
+            return
+        self.show_car(event.get("car"))
+
+    def _surface_at(self, xy) -> float:
+        """The surface's height under scene point ``xy`` (0 off the map)."""
+        cell = self.field.layout.cell_at(*xy)
+        return 0.0 if cell is None else self.field.top_at(cell)
+
+    def car_xy(self, pose) -> tuple[float, float]:
+        """The scene point of a pose [m] of the car (its world frame)."""
+        car = self.car
+        return scene_xy(float(pose[0]), float(pose[1]), car["resolution"], car["origin"])
+
+    def show_car(self, car: dict | None) -> None:
+        self.car = car
+        self._clear_car()
+        layout = self.field.layout
+        if car is None or layout is None:
+            return
+        path = car.get("path")
+        lift = 0.3 * layout.factor
+        if path and len(path["poses"]) >= 2:
+            points = []
+            for pose in path["poses"]:
+                xy = self.car_xy(pose)
+                points.append((*xy, self._surface_at(xy) + lift))
+            segments = np.asarray(list(itertools.pairwise(points)), dtype=np.float32)
+            gears = np.asarray(path["reverse"][1:], dtype=bool)
+            rgb = np.where(gears[:, None], CAR_REVERSE_RGB, CAR_FORWARD_RGB).astype(np.uint8)
+            self._car_nodes["path"] = self.field.client.scene.add_line_segments(
+                CAR_PATH,
+                points=segments,
+                colors=np.repeat(rgb[:, None, :], 2, axis=1),
+                thickness=3.0,
+                thickness_units="screen",
+            )
+        outline = outline_of(car["vehicle"]) / car["resolution"]
+        vertices, faces = prism(outline, max(1.0, 0.4 * float(np.ptp(outline[:, 1]))))
+        self._car_nodes["body"] = self.field.client.scene.add_mesh_simple(
+            CAR_BODY,
+            vertices,
+            faces,
+            color=CAR_STATE_RGB.get(car.get("state"), IDLE_RGB),
+            flat_shading=True,
+            cast_shadow=False,
+            receive_shadow=False,
+        )
+        self._show_car_body()
+
+    def _show_car_body(self) -> None:
+        """The car's prism at its pose, on the surface, in its state's colour."""
+        node, car = self._car_nodes.get("body"), self.car
+        if node is None or car is None:
+            return
+        xy = self.car_xy(car["pose"])
+        node.position = (*xy, self._surface_at(xy))
+        node.wxyz = heading_wxyz(float(car["pose"][2]))
+        node.color = CAR_STATE_RGB.get(car.get("state"), IDLE_RGB)
 
     def fleet_event(self, event: dict) -> None:
         """A ``fleet`` event: a whole fleet (set, replanned, gone) or a tick's step."""

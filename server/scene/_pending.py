@@ -11,7 +11,8 @@ from __future__ import annotations
 import threading
 from dataclasses import dataclass, fields
 
-FLEET_KEEP = 8  # fleet events a view keeps unshown (older steps are superseded anyway)
+FLEET_KEEP = 8  # fleet (and car) events a view keeps unshown (older steps are superseded)
+KEPT_IN_ORDER = ("fleet_events", "car_events")
 
 
 @dataclass
@@ -31,6 +32,7 @@ class Pending:
     robot_event: dict | None = None  # the session's robot moved or changed state
     movers: list | None = None  # the session's moving obstacles moved (None: no news)
     fleet_events: list | None = None  # the session's fleet events, in order (None: none)
+    car_events: list | None = None  # the session's car events, in order (None: none)
     info: bool = False  # the panel's info text is stale
     params: bool = False  # the session's params may differ from the panel
     message: str | None = None  # a new line for the panel (None: keep the current one)
@@ -40,9 +42,10 @@ class Pending:
         """Fold ``newer`` (recorded after this batch) into this one."""
         for f in fields(self):
             value = getattr(newer, f.name)
-            if f.name == "fleet_events":
+            if f.name in KEPT_IN_ORDER:
                 if value:
-                    self.fleet_events = [*(self.fleet_events or []), *value][-FLEET_KEEP:]
+                    kept = [*(getattr(self, f.name) or []), *value][-FLEET_KEEP:]
+                    setattr(self, f.name, kept)
                 continue
             if isinstance(value, bool):
                 setattr(self, f.name, getattr(self, f.name) or value)
@@ -104,11 +107,10 @@ class Inbox:
                     self.note(robot_event=event)
                 elif kind == "movers":
                     self.note(movers=list(event.get("movers") or []))
-                elif kind == "fleet":  # every one, in order: a step needs the plan before it
-                    self._pending.fleet_events = [
-                        *(self._pending.fleet_events or []),
-                        event,
-                    ][-FLEET_KEEP:]
+                elif kind in ("fleet", "car"):  # every one, in order: a step needs the plan
+                    name = f"{kind}_events"
+                    kept = [*(getattr(self._pending, name) or []), event][-FLEET_KEEP:]
+                    setattr(self._pending, name, kept)
                 elif kind == "reached":
                     self.note(info=True, pause=we_play)
                 elif kind == "status":

@@ -205,8 +205,12 @@ class ClientView:
             self.live.show_robot(robot)
         if todo.fleet_events:
             events, todo.fleet_events = todo.fleet_events, None
-            for event in _last_whole_fleet_on(events):
+            for event in _last_whole_on(events):
                 self.live.fleet_event(event)
+        if todo.car_events:
+            events, todo.car_events = todo.car_events, None
+            for event in _last_whole_on(events):
+                self.live.car_event(event)
         quiet = now - self.actions.param_touch >= PARAMS_QUIET_SECONDS
         if todo.params and session is not None and quiet:
             # Not while the user is moving a control: an older reset would move it back.
@@ -251,6 +255,7 @@ class ClientView:
         if session is not None and len(session.shape) == 2:
             self.live.robot, self.live.movers = session.robot_json(), session.movers_json()
             self.live.fleet = session.fleet.json()
+            self.live.car = session.car.json()
         self._rebuild(new_session=True)
         if session is not None:
             self._show_last_plan(session)
@@ -312,9 +317,10 @@ class ClientView:
         )
 
 
-def _last_whole_fleet_on(events: list) -> list:
-    """The fleet events worth showing: from the last whole fleet on, and of the steps after
-    it only the newest (each step carries every agent's cell)."""
+def _last_whole_on(events: list) -> list:
+    """The fleet (or car) events worth showing: from the last whole fleet (car) on, and of
+    the steps after it only the newest (a fleet's step carries every agent's cell, a car's
+    its pose)."""
     whole = [i for i, e in enumerate(events) if e.get("reason") != "step"]
     events = events[whole[-1] :] if whole else events
     head = [e for e in events if e.get("reason") != "step"]

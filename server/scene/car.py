@@ -7,8 +7,13 @@ own (``127.0.0.1`` by default; the API's Host rule applies to its page).
 
     from neurofield.server.scene.car import start_car_scene
     handle = start_car_scene(space, space.plan(start, goal), port=0)  # handle.port
-    ...
+    handle.show_pose(10)  # the car at the path's pose 10 (the panel's "pose" slider)
     handle.stop()
+
+The car drives along the plan: its footprint as a prism on the map under the stack (at
+``z = 0``) and a sphere on the path's line at its ``(x, y, theta)``, at the pose the
+panel's ``pose`` slider names; ``drive`` plays the slider through the poses, a pose a frame
+(``DRIVE_FPS`` a second), from the start again at the end.
 
 Scene units are cells: state ``(row, col, b)`` is the voxel centred at ``x = col + 1/2``,
 ``y = H - row - 1/2`` (the map's frame, as the 2-D scene lies) and ``z = (b + 1/2) *
@@ -23,9 +28,11 @@ are drawn instead (a block is blocked when any of its states is).
 from __future__ import annotations
 
 import math
+import threading
 from dataclasses import dataclass, field
 
 import numpy as np
+from neurofield.server.scene._car_display import heading_wxyz, prism, scene_xy
 
 #: The most voxels drawn (more: blocks of states).
 MAX_VOXELS = 150_000
@@ -35,7 +42,10 @@ FORWARD_RGB = (40, 150, 220)
 REVERSE_RGB = (240, 110, 60)
 START_RGB = (60, 200, 120)
 GOAL_RGB = (242, 193, 78)
+CAR_RGB = (90, 210, 255)
 PREFIX = "/neurofield/car"
+#: Poses a second the ``drive`` checkbox moves the car by.
+DRIVE_FPS = 30.0
 
 
 def layer_height(shape) -> float:
@@ -142,17 +152,71 @@ def state_xyz(space, state, dz: float) -> tuple[float, float, float]:
     return (col + 0.5, h - row - 0.5, (b + 0.5) * dz)
 
 
+def car_mesh(space, height: float | None = None) -> tuple[np.ndarray, np.ndarray]:
+    """The vehicle's footprint as a prism in scene cells (its frame: ``x`` along the
+    heading), ``height`` cells tall (default: a third of its width, at least one cell)."""
+    vehicle = space.vehicle
+    outline = np.asarray(vehicle.outline, dtype=np.float64) / space.resolution
+    if height is None:
+        height = max(1.0, vehicle.width / space.resolution / 3.0)
+    return prism(outline, height)
+
+
+def pose_xyz(space, pose, dz: float) -> tuple[float, float, float]:
+    """The scene point of a pose ``(x, y, theta)`` [m, m, rad] in the C-space (the path's
+    line: ``theta`` up, as :func:`path_segments`)."""
+    x, y = scene_xy(float(pose[0]), float(pose[1]), space.resolution, space.origin)
+    z = (float(pose[2]) % (2 * math.pi)) / space.bin_width * dz + 0.5 * dz
+    return (x, y, z)
+
+
 @dataclass
 class CarSceneHandle:
-    """A running car scene: ``port``, the viser ``server``, the ``nodes`` it added."""
+    """A running car scene: ``port``, the viser ``server``, the ``nodes`` it added; with a
+    path, its ``poses`` and the ``index`` of the one the car stands at."""
 
     port: int
     server: object
     voxels: CarVoxels
     nodes: dict = field(default_factory=dict)
+    gui: dict = field(default_factory=dict)
+    space: object = None
+    poses: np.ndarray | None = None
+    index: int = 0
+    _halt: threading.Event = field(default_factory=threading.Event)
+    _driver: threading.Thread | None = None
+
+    def show_pose(self, index: int) -> None:
+        """The car at pose ``index`` of the path (clipped to the path)."""
+        if self.poses is None or self.server is None:
+            return
+        k = int(min(max(index, 0), len(self.poses) - 1))
+        self.index = k
+        pose = self.poses[k]
+        x, y = scene_xy(float(pose[0]), float(pose[1]), self.space.resolution, self.space.origin)
+        wxyz = heading_wxyz(float(pose[2]))
+        with self.server.atomic():
+            self.nodes["car"].position = (x, y, 0.0)
+            self.nodes["car"].wxyz = wxyz
+            self.nodes["car_state"].position = pose_xyz(self.space, pose, self.voxels.dz)
+        slider = self.gui.get("pose")
+        if slider is not None and int(slider.value) != k:
+            slider.value = k  # (its callback comes back here with k: nothing more)
+
+    def _drive(self) -> None:
+        """Advance the slider while ``drive`` is ticked (the scene's own thread)."""
+        while not self._halt.wait(1.0 / DRIVE_FPS):
+            box = self.gui.get("drive")
+            if box is not None and box.value and self.poses is not None:
+                self.show_pose((self.index + 1) % len(self.poses))
 
     def stop(self) -> None:
-        """Stop the viser server; frees the port.  Safe to call twice."""
+        """Stop the viser server and the car's driving; frees the port.  Safe to call
+        twice."""
+        self._halt.set()
+        driver, self._driver = self._driver, None
+        if driver is not None and driver is not threading.current_thread():
+            driver.join(timeout=5)
         server, self.server = self.server, None
         if server is not None:
             server.stop()
@@ -179,7 +243,7 @@ def start_car_scene(space, result=None, *, host: str = "127.0.0.1", port: int = 
     server.gui.configure_theme(show_share_button=False, dark_mode=False)
     server.scene.set_up_direction("+z")
     vox = car_voxels(space.free)
-    handle = CarSceneHandle(port=server.get_port(), server=server, voxels=vox)
+    handle = CarSceneHandle(port=server.get_port(), server=server, voxels=vox, space=space)
     scene = server.scene
     h, w, bins = space.free.shape
     n = len(vox.centres)
@@ -227,7 +291,31 @@ def start_car_scene(space, result=None, *, host: str = "127.0.0.1", port: int = 
                 color=rgb,
                 position=state_xyz(space, state, vox.dz),
             )
+    if result is not None and result.reached:
+        _add_car(handle, space, result)
     side = float(max(h, w))
     server.initial_camera.look_at = (w / 2.0, h / 2.0, bins * vox.dz / 2.0)
     server.initial_camera.position = (w / 2.0 - 0.9 * side, h / 2.0 - 1.1 * side, 0.9 * side)
     return handle
+
+
+def _add_car(handle: CarSceneHandle, space, result) -> None:
+    """The car on the map and on the path's line, the ``pose`` slider and ``drive``."""
+    server = handle.server
+    handle.poses = np.asarray(result.poses, dtype=np.float64).reshape(-1, 3)
+    vertices, faces = car_mesh(space)
+    handle.nodes["car"] = server.scene.add_mesh_simple(
+        f"{PREFIX}/car", vertices, faces, color=CAR_RGB, flat_shading=True, cast_shadow=False
+    )
+    handle.nodes["car_state"] = server.scene.add_icosphere(
+        f"{PREFIX}/car_state", radius=0.5, color=CAR_RGB
+    )
+    last = len(handle.poses) - 1
+    slider = server.gui.add_slider("pose", min=0, max=max(last, 1), step=1, initial_value=0)
+    slider.disabled = last == 0
+    slider.on_update(lambda _event: handle.show_pose(int(slider.value)))
+    handle.gui["pose"] = slider
+    handle.gui["drive"] = server.gui.add_checkbox("drive", initial_value=False)
+    handle.show_pose(0)
+    handle._driver = threading.Thread(target=handle._drive, name="car-scene-drive", daemon=True)
+    handle._driver.start()

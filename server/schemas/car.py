@@ -249,3 +249,21 @@ class CarOut(BaseModel):
     path: CarPathOut | None = Field(
         description="the current plan, from the lattice state it was made at (null: blocked)"
     )
+
+
+class CarSceneOut(BaseModel):
+    """A configuration-space scene the server opened (``POST /api/car/scene``)."""
+
+    id: str = Field(description="the scene's id (DELETE /api/car/scene/{id} stops it)")
+    url: str = Field(
+        description="the viser page of the scene, on 127.0.0.1 (a browser on the server's machine)"
+    )
+    port: int
+    reached: bool = Field(description="the plan reached the goal (else: voxels, no path)")
+    reason: str | None
+    voxels: int = Field(description="voxels drawn (the blocked states' surface)")
+    factor: int = Field(description="states per voxel side (1: every state)")
+    poses: int = Field(description="poses of the path the car drives along (0: no path)")
+    open: int = Field(description="scenes open now")
+    limit: int = Field(description="the most scenes open at once (car_scenes)")
+    closed: list[str] = Field(description="ids of the oldest scenes stopped to stay at limit")

@@ -1,8 +1,12 @@
 // The car page: a car-like robot on a 2-D map, planned by POST /api/car/plan on the heading
-// lattice. Wiring only: the problem (model.js), the canvas (view.js), the toolbar, the θ
-// slider; `window.neurofieldCar` exposes a read-only state for the tests.
+// lattice, or run live on a server session of its own (common/live.js: PUT
+// /api/sessions/{id}/car, the car driving a pose a tick, a painted wall replanning it), and
+// its configuration space opened in 3-D (POST /api/car/scene). Wiring only: the problem
+// (model.js), the canvas (view.js), the toolbar, the θ slider; `window.neurofieldCar`
+// exposes a read-only state for the tests.
 
-import { api } from "../api.js";
+import { api, request } from "../api.js";
+import { LiveSession } from "../common/live.js";
 import { CarModel } from "./model.js";
 import { CarView } from "./view.js";
 
@@ -15,6 +19,9 @@ let drag = null; // {anchor: [x, y] m, pose} while a pose is dragged
 let planning = false;
 let plans = 0; // answers shown so far (reached, not reached or refused)
 let lastBody = null;
+let live = null; // a LiveSession while the car drives on a session of its own
+let liveStarting = false;
+let scenes = 0; // C-space scenes the server opened for this page
 const MIN_DRAG_PX = 4; // a shorter drag keeps the pose's heading
 
 function say(text, kind = "info") {
@@ -23,18 +30,50 @@ function say(text, kind = "info") {
   m.dataset.kind = kind;
 }
 
+const number = (id, name, { positive = true } = {}) => {
+  const text = $(id).value.trim();
+  const v = Number(text);
+  if (text === "" || !Number.isFinite(v) || (positive && v <= 0)) {
+    const what = positive ? "a positive number" : "a number";
+    throw new Error(`${name}: ${what}, got ${text || "nothing"}`);
+  }
+  return v;
+};
+
+// The polygon of the footprint input ("x,y x,y ..." [m], commas or spaces between numbers,
+// spaces or semicolons between vertices), or null when it is empty (the rectangle). Its
+// shape (at least 3 vertices, edges that do not cross) is the server's to judge.
+export function parseFootprint(text) {
+  const trimmed = text.trim();
+  if (!trimmed) return null;
+  const numbers = trimmed.split(/[\s,;]+/).filter(Boolean);
+  const values = numbers.map(Number);
+  const bad = numbers.findIndex((t, i) => !Number.isFinite(values[i]));
+  if (bad >= 0) throw new Error(`vehicle.footprint: ${JSON.stringify(numbers[bad])} is not a number of metres`);
+  if (values.length % 2) throw new Error(`vehicle.footprint: ${values.length} numbers are not x,y pairs`);
+  const out = [];
+  for (let i = 0; i < values.length; i += 2) out.push([values[i], values[i + 1]]);
+  return out;
+}
+
 function vehicle() {
-  const number = (id, name) => {
-    const v = Number($(id).value);
-    if (!Number.isFinite(v) || v <= 0) throw new Error(`${name}: a positive number of metres, got ${$(id).value || "nothing"}`);
-    return v;
-  };
+  const polygon = parseFootprint($("car-footprint").value);
+  const shape = polygon
+    ? { footprint: polygon }
+    : { length: number("car-length", "vehicle.length"), width: number("car-width", "vehicle.width") };
   return {
-    length: number("car-length", "length"),
-    width: number("car-width", "width"),
-    turning_radius: number("car-radius", "turning radius"),
+    ...shape,
+    turning_radius: number("car-radius", "vehicle.turning_radius"),
     reverse: $("car-reverse").checked,
     headings: Number($("car-headings").value),
+  };
+}
+
+// The goal's tolerances as the API names them (their range is the server's to judge).
+function tolerances() {
+  return {
+    position_tolerance: number("goal-position-tol", "position_tolerance", { positive: false }),
+    heading_tolerance: number("goal-heading-tol", "heading_tolerance", { positive: false }),
   };
 }
 
@@ -54,7 +93,7 @@ function bin() {
 }
 
 function redraw() {
-  view.draw(model, currentVehicle(), bin());
+  view.draw(model, live ? live.current?.vehicle || currentVehicle() : currentVehicle(), bin(), live && live.current);
   document.body.dataset.draws = String(Number(document.body.dataset.draws || 0) + 1);
 }
 
@@ -91,6 +130,7 @@ function showFigures() {
   if (model.start) parts.push(`start ${poseText(model.start)}`);
   if (model.goal) parts.push(`goal ${poseText(model.goal)}`);
   $("poses-readout").textContent = parts.length ? parts.join(", ") : "drag a start pose";
+  showCspace();
 }
 
 function showTheta() {
@@ -104,6 +144,7 @@ function showTheta() {
 
 // Anything that changes the problem drops the plan shown.
 function problemChanged() {
+  if (live) return; // the live car keeps what it was put with (paint walls to replan it)
   model.clearPlan();
   lastBody = null;
   showFigures();
@@ -116,13 +157,17 @@ function poseAt(point) {
 }
 
 function pressed(point) {
-  if (planning) return;
+  if (planning || liveStarting) return;
   if (tool === "walls") {
     const cell = [Math.floor(point.row), Math.floor(point.col)];
     if (!inside(cell)) return;
     paintWall = model.isFree(cell);
     paintAt(cell);
     drag = { cell };
+    return;
+  }
+  if (live) {
+    say("stop the live run first: the live car keeps its start and goal (paint walls to replan it)", "error");
     return;
   }
   const [x, y] = poseAt(point);
@@ -166,6 +211,10 @@ function inside([r, c]) {
 }
 
 function paintAt(cell) {
+  if (live) {
+    livePaint(cell);
+    return;
+  }
   if (model.paint(cell, paintWall)) {
     view.gridChanged(model);
     problemChanged();
@@ -178,6 +227,7 @@ function setTool(name) {
 }
 
 async function chooseMap(value) {
+  if (live) await stopLive(); // a new map ends the live run
   if (value.startsWith("blank:")) {
     const [h, w] = value.slice(6).split("x").map(Number);
     model.blank(h, w);
@@ -228,9 +278,13 @@ async function plan() {
     say("drag a start pose and a goal pose first (press on the position, drag towards the heading)", "error");
     return;
   }
+  if (live) {
+    say("stop the live run first", "error");
+    return;
+  }
   let body;
   try {
-    body = model.body(vehicle());
+    body = model.body(vehicle(), tolerances());
   } catch (err) {
     say(err.message, "error");
     return;
@@ -254,7 +308,7 @@ async function plan() {
   } finally {
     planning = false;
     delete document.body.dataset.planning;
-    $("btn-plan").disabled = false;
+    $("btn-plan").disabled = !!live;
     plans++;
     document.body.dataset.plans = String(plans);
     showFigures();
@@ -272,6 +326,7 @@ $("resolution").addEventListener("change", (e) => {
     say(`m/cell: a positive number, got ${e.target.value || "nothing"}`, "error");
     return;
   }
+  if (live) stopLive();
   model.resolution = v;
   model.start = null;
   model.goal = null;
@@ -279,10 +334,156 @@ $("resolution").addEventListener("change", (e) => {
   problemChanged();
   say(`${v} m a cell: drag the start and the goal again`);
 });
-for (const id of ["car-length", "car-width", "car-radius", "car-reverse", "car-headings"]) {
+for (const id of ["car-length", "car-width", "car-radius", "car-reverse", "car-headings", "car-footprint", "goal-position-tol", "goal-heading-tol"]) {
   $(id).addEventListener("change", problemChanged);
 }
+// -- live: the car on a session of its own ---------------------------------------------------
+// The session's car's plan as the page's plan (null while it is blocked).
+function planOf(car) {
+  return car && car.path ? { ...car.path, time: car.plan_time } : null;
+}
+
+function showLive() {
+  const car = live && live.current;
+  const button = $("btn-live");
+  button.dataset.live = String(!!live);
+  button.textContent = live ? "Stop live" : "Run live";
+  $("btn-plan").disabled = planning || !!live;
+  const link = $("live-link");
+  link.hidden = !live;
+  if (live) link.href = `/?session=${encodeURIComponent(live.id)}`;
+  const status = $("live-status");
+  if (!car) {
+    status.textContent = liveStarting ? "starting…" : "";
+    document.body.dataset.live = liveStarting ? "starting" : "off";
+    return;
+  }
+  const why = car.state === "blocked" && car.reason ? ` (${car.reason})` : "";
+  status.textContent = `live: ${car.state}${why}, pose ${car.index}, ${car.steps} ticks driven, ${car.replans} replan${car.replans === 1 ? "" : "s"}`;
+  document.body.dataset.live = car.state;
+  document.body.dataset.liveReplans = String(car.replans);
+  document.body.dataset.liveSteps = String(car.steps);
+  document.body.dataset.liveIndex = String(car.index);
+}
+
+function liveCar(car, reason) {
+  if (!car) {
+    say(`the session dropped the car (${reason})`, "error");
+    stopLive();
+    return;
+  }
+  model.clearPlan();
+  model.plan = planOf(car);
+  if (reason === "replan") {
+    say(car.path ? `replanned from where the car stood (${car.replans})` : `blocked: ${car.reason}`, car.path ? "info" : "error");
+  }
+  showFigures();
+  showLive();
+  redraw();
+}
+
+function liveStep() {
+  showLive();
+  redraw();
+}
+
+async function startLive() {
+  if (!model.start || !model.goal) {
+    say("drag a start pose and a goal pose first (press on the position, drag towards the heading)", "error");
+    return;
+  }
+  let body;
+  try {
+    body = model.carBody(vehicle(), tolerances());
+  } catch (err) {
+    say(err.message, "error");
+    return;
+  }
+  liveStarting = true;
+  showLive();
+  const runner = new LiveSession("car", { onWhole: liveCar, onStep: liveStep });
+  const put = (id) => request("PUT", `/api/sessions/${encodeURIComponent(id)}/car`, { json: body });
+  try {
+    await runner.start({ grid: { rows: model.rows() } }, put, Number($("live-fps").value));
+    live = runner;
+    liveCar(runner.current, "set");
+    say(`live on session ${runner.id.slice(0, 8)}: paint walls to make the car replan`);
+  } catch (err) {
+    await runner.stop(); // the session goes with the failed start
+    say(err.message, "error");
+  } finally {
+    liveStarting = false;
+    showLive();
+  }
+}
+
+async function stopLive() {
+  const runner = live;
+  live = null;
+  model.clearPlan();
+  showFigures();
+  showLive();
+  redraw();
+  if (runner) await runner.stop();
+}
+
+// A click or drag on the live map paints a wall (or erases one) on the session; the server
+// refuses a wall under the car (422, shown in its words) and the cell stays as it was.
+async function livePaint(cell) {
+  if (model.isFree(cell) !== paintWall) return;
+  model.paint(cell, paintWall);
+  view.gridChanged(model);
+  redraw();
+  const runner = live;
+  try {
+    await runner.paint(cell, paintWall);
+  } catch (err) {
+    model.paint(cell, !paintWall);
+    view.gridChanged(model);
+    redraw();
+    say(err.message, "error");
+  }
+}
+
+// -- the configuration space in 3-D -----------------------------------------------------------
+// The server opens a viser scene of the last plan's lattice (its own port on 127.0.0.1) and
+// answers its address; the page links it.
+async function openCspace() {
+  if (!lastBody || !model.plan || !model.plan.reached) return;
+  const button = $("btn-cspace");
+  button.disabled = true;
+  document.body.dataset.cspace = "opening";
+  say("opening the configuration space in 3-D…");
+  try {
+    const body = { ...lastBody };
+    delete body.include_field;
+    const out = await request("POST", "/api/car/scene", { json: body });
+    scenes++;
+    const link = $("cspace-link");
+    link.href = out.url;
+    link.textContent = `the C-space scene (${out.url})`;
+    link.hidden = false;
+    document.body.dataset.cspace = out.url;
+    say(`the configuration space is at ${out.url} (${out.voxels} voxels, ${out.poses} poses to drive)`);
+  } catch (err) {
+    document.body.dataset.cspace = "error";
+    say(err.message, "error");
+  } finally {
+    showCspace();
+  }
+}
+
+function showCspace() {
+  $("btn-cspace").disabled = !lastBody || !model.plan || !model.plan.reached || !!live;
+}
+
 $("btn-plan").addEventListener("click", plan);
+$("btn-live").addEventListener("click", () => (live ? stopLive() : liveStarting ? null : startLive()));
+$("btn-cspace").addEventListener("click", openCspace);
+$("goal-heading-tol").addEventListener("input", (e) => {
+  const v = Number(e.target.value);
+  $("goal-heading-deg").textContent = Number.isFinite(v) ? degrees(v) : "–";
+});
 $("theta").addEventListener("input", () => {
   showTheta();
   redraw();
@@ -311,6 +512,8 @@ window.neurofieldCar = Object.freeze({
     planning,
     plans,
     drawn: copy(view.drawn),
+    live: live && live.current && { id: live.id, ...copy(live.current) },
+    scenes,
   }),
   // page coordinates of a point in metres
   clientXY: (x, y) => view.clientXY(...model.toCells(x, y)),

@@ -74,8 +74,9 @@ export class CarModel {
     return [x / this.resolution, this.height - y / this.resolution];
   }
 
-  // The body of POST /api/car/plan for this problem (the field when it is small enough).
-  body(vehicle) {
+  // The body of POST /api/car/plan for this problem (the field when it is small enough);
+  // `goal`: the goal's tolerances ({position_tolerance, heading_tolerance}).
+  body(vehicle, goal = {}) {
     const states = this.height * this.width * vehicle.headings;
     return {
       grid: { rows: this.rows() },
@@ -83,7 +84,19 @@ export class CarModel {
       vehicle: { ...vehicle },
       start: { ...this.start },
       goal: { ...this.goal },
+      ...goal,
       include_field: states <= MAX_FIELD_STATES,
+    };
+  }
+
+  // The body of PUT /api/sessions/{id}/car for this problem on a session of this grid.
+  carBody(vehicle, goal = {}) {
+    return {
+      vehicle: { ...vehicle },
+      start: { ...this.start },
+      goal: { ...this.goal },
+      ...goal,
+      resolution: this.resolution,
     };
   }
 
@@ -105,36 +118,4 @@ export class CarModel {
 export function decodeFloat32(text) {
   const bytes = Uint8Array.from(atob(text), (ch) => ch.charCodeAt(0));
   return new Float32Array(bytes.buffer, 0, bytes.length / 4); // little-endian, as every browser
-}
-
-// The vehicle's rectangle corners [m] at pose (x, y, theta), counter-clockwise from the rear
-// right (core.vehicle.Vehicle.footprint).
-export function footprint(vehicle, [x, y, theta]) {
-  const hl = vehicle.length / 2;
-  const hw = vehicle.width / 2;
-  const c = Math.cos(theta);
-  const s = Math.sin(theta);
-  return [
-    [-hl, -hw],
-    [hl, -hw],
-    [hl, hw],
-    [-hl, hw],
-  ].map(([u, v]) => [x + c * u - s * v, y + s * u + c * v]);
-}
-
-// Indices of the poses to draw the footprint at: the first, one every `spacing` metres of
-// path, and the last.
-export function footprintStops(poses, spacing) {
-  if (poses.length === 0) return [];
-  const stops = [0];
-  let since = 0;
-  for (let i = 1; i < poses.length; i++) {
-    since += Math.hypot(poses[i][0] - poses[i - 1][0], poses[i][1] - poses[i - 1][1]);
-    if (since >= spacing - 1e-12) {
-      stops.push(i);
-      since = 0;
-    }
-  }
-  if (stops[stops.length - 1] !== poses.length - 1) stops.push(poses.length - 1);
-  return stops;
 }

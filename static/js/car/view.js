@@ -3,11 +3,18 @@
 // and goal poses as footprints with an arrow. `drawn` keeps what the last draw put on the
 // canvas, in metres, for the tests.
 
+import {
+  CAR_STATE_COLOURS,
+  footprint,
+  footprintStops,
+  FORWARD,
+  gearRuns,
+  REVERSE,
+  vehicleLength,
+} from "../common/car.js";
 import { fitCells, gridBackground } from "../common/cellcanvas.js";
-import { footprint, footprintStops } from "./model.js";
 
-export const FORWARD = [94, 200, 229];
-export const REVERSE = [255, 138, 101];
+export { FORWARD, REVERSE };
 const START = "#4cd38a";
 const GOAL = "#f2c14e";
 const MAX_SIDE = 720;
@@ -34,7 +41,7 @@ export class CarView {
     this.background = null;
     this.heat = null; // {bin, canvas} of the field layer drawn
     this.showField = true;
-    this.drawn = { path: [], gears: [], footprints: [], bin: null };
+    this.drawn = { path: [], gears: [], footprints: [], bin: null, car: null };
     this.dragging = false;
     canvas.addEventListener("pointerdown", (e) => {
       e.preventDefault();
@@ -115,7 +122,8 @@ export class CarView {
     return [col * this.cell, row * this.cell];
   }
 
-  outline(model, vehicle, pose, colour, width) {
+  // The footprint at `pose` stroked in `colour` (and filled in `fill` when given).
+  outline(model, vehicle, pose, colour, width, fill = null) {
     const { ctx } = this;
     ctx.strokeStyle = colour;
     ctx.lineWidth = width;
@@ -126,12 +134,16 @@ export class CarView {
       else ctx.lineTo(px, py);
     });
     ctx.closePath();
+    if (fill) {
+      ctx.fillStyle = fill;
+      ctx.fill();
+    }
     ctx.stroke();
   }
 
   arrow(model, vehicle, [x, y, theta], colour) {
     const { ctx } = this;
-    const reach = Math.max(vehicle.length * 0.8, (6 * model.resolution * 8) / this.cell);
+    const reach = Math.max(vehicleLength(vehicle) * 0.8, (6 * model.resolution * 8) / this.cell);
     const [ax, ay] = this.pixel(model, x, y);
     const [bx, by] = this.pixel(model, x + reach * Math.cos(theta), y + reach * Math.sin(theta));
     ctx.strokeStyle = colour;
@@ -153,11 +165,13 @@ export class CarView {
     ctx.fill();
   }
 
-  draw(model, vehicle, bin) {
+  // `car`: a session's car driving live ({pose, state, ...}; null: none), drawn filled at
+  // its pose in its state's colour.
+  draw(model, vehicle, bin, car = null) {
     const { ctx } = this;
     ctx.clearRect(0, 0, this.canvas.width, this.canvas.height);
     if (this.background) ctx.drawImage(this.background, 0, 0);
-    this.drawn = { path: [], gears: [], footprints: [], bin: null };
+    this.drawn = { path: [], gears: [], footprints: [], bin: null, car: null };
     if (model.field && this.showField && bin != null) {
       ctx.imageSmoothingEnabled = false;
       ctx.globalAlpha = 0.7;
@@ -169,7 +183,7 @@ export class CarView {
     if (plan && plan.reached) {
       const poses = plan.poses;
       // the footprint every car length along the path, in the colour of its gear
-      for (const i of footprintStops(poses, Math.max(vehicle.length, model.resolution))) {
+      for (const i of footprintStops(poses, Math.max(vehicleLength(vehicle), model.resolution))) {
         const colour = `rgba(${(plan.reverse[i] ? REVERSE : FORWARD).join(", ")}, 0.55)`;
         this.outline(model, vehicle, poses[i], colour, 1.25);
         this.drawn.footprints.push([...poses[i]]);
@@ -177,19 +191,12 @@ export class CarView {
       // the path: one polyline per run of one gear (a cusp starts the next run)
       ctx.lineWidth = Math.max(2, this.cell / 4);
       ctx.lineJoin = "round";
-      let i = 0;
-      while (i < poses.length - 1) {
-        const gear = plan.reverse[i + 1];
-        ctx.strokeStyle = `rgb(${(gear ? REVERSE : FORWARD).join(", ")})`;
+      for (const run of gearRuns(plan.reverse)) {
+        ctx.strokeStyle = `rgb(${(run.reverse ? REVERSE : FORWARD).join(", ")})`;
         ctx.beginPath();
-        ctx.moveTo(...this.pixel(model, poses[i][0], poses[i][1]));
-        let j = i + 1;
-        while (j < poses.length && plan.reverse[j] === gear) {
-          ctx.lineTo(...this.pixel(model, poses[j][0], poses[j][1]));
-          j++;
-        }
+        ctx.moveTo(...this.pixel(model, poses[run.from][0], poses[run.from][1]));
+        for (let j = run.from + 1; j <= run.to; j++) ctx.lineTo(...this.pixel(model, poses[j][0], poses[j][1]));
         ctx.stroke();
-        i = j - 1;
       }
       this.drawn.path = poses.map((p) => [p[0], p[1]]);
       this.drawn.gears = [...plan.reverse];
@@ -203,6 +210,11 @@ export class CarView {
       const g = [model.goal.x, model.goal.y, model.goal.theta];
       this.outline(model, vehicle, g, GOAL, 2);
       this.arrow(model, vehicle, g, GOAL);
+    }
+    if (car) {
+      const colour = CAR_STATE_COLOURS[car.state] || CAR_STATE_COLOURS.planning;
+      this.outline(model, car.vehicle, car.pose, "#0b0d12", 2, colour);
+      this.drawn.car = { pose: [...car.pose], state: car.state, outline: footprint(car.vehicle, car.pose) };
     }
   }
 }

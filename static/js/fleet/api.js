@@ -9,11 +9,6 @@ const enc = encodeURIComponent;
 export const api = {
   getMap: (name) => request("GET", `/api/maps/${enc(name)}?grid=rows`),
   mapf: (body) => request("POST", "/api/mapf", { json: body }),
-  // a fleet run live on a session of its own (PUT /api/sessions/{id}/fleet)
-  createSession: (body) => request("POST", "/api/sessions", { json: body }),
-  deleteSession: (id) => request("DELETE", `/api/sessions/${enc(id)}`),
+  // a fleet run live on a session of its own (common/live.js)
   putFleet: (id, body) => request("PUT", `/api/sessions/${enc(id)}/fleet`, { json: body }),
-  paint: (id, body) => request("POST", `/api/sessions/${enc(id)}/paint`, { json: body }),
-  play: (id, fps) => request("POST", `/api/sessions/${enc(id)}/play`, { json: { fps } }),
-  pause: (id) => request("POST", `/api/sessions/${enc(id)}/pause`),
 };
