@@ -82,6 +82,7 @@ model.addEventListener("change", (e) => {
     const walking = robot && (robot.state === "walking" || robot.state === "blocked");
     setText($("btn-robot"), walking ? "Robot stop" : "Robot walk");
   }
+  if (e.detail === "car") showCar();
   if (e.detail === "plan" && !model.plan) renderer.startWalk(null);
   if (["grid", "cost", "markers", "sta", "lta", "plan"].includes(e.detail)) syncRenderer();
   else if (e.detail === "status" && renderer.model && renderer.model.mode !== effectiveMode()) {
@@ -106,6 +107,25 @@ model.addEventListener("change", (e) => {
       : "not connected to the server: reconnecting";
   }
 });
+// The session's car (put from the car page's Run live, or PUT /api/sessions/{id}/car):
+// drawn over the map from its events, its state in the stage bar.
+function showCar() {
+  const car = model.car;
+  renderer.car = car && !model.volume ? car : null;
+  renderer.request();
+  const box = $("car-status");
+  box.hidden = !car;
+  setText(box, car ? carText(car) : "");
+  setData(document.body, "car", car ? `${car.state}:${car.index}` : "");
+}
+
+function carText(car) {
+  const [x, y, th] = car.pose;
+  const why = car.state === "blocked" && car.reason ? ` (${car.reason})` : "";
+  return `car ${car.state}${why} at (${x.toFixed(2)}, ${y.toFixed(2)} m, ${((th * 180) / Math.PI).toFixed(0)}°), ` +
+    `pose ${car.index}${car.path ? ` of ${car.path.poses.length - 1}` : ""}, ${car.replans} replan${car.replans === 1 ? "" : "s"}`;
+}
+
 // The session went away (deleted elsewhere, evicted after being idle, the server
 // stopping): say so and go on with a fresh one, so the page never sits on a dead session.
 model.addEventListener("change", async (e) => {
@@ -320,6 +340,8 @@ window.neurofield = {
       view: { ...renderer.view },
       walking: !!renderer.walk && !renderer.walkPosition()?.done,
       // frames received on the websocket and their bytes as sent (deltas are small)
+      car: model.car ? JSON.parse(JSON.stringify(model.car)) : null,
+      carDrawn: renderer.car ? renderer.carDrawn || null : null,
       frames: model.stream ? model.stream.frames : 0,
       frameBytes: model.stream ? model.stream.frameBytes : 0,
     };

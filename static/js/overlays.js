@@ -1,11 +1,13 @@
 // What the map draws over its cells, one layer each: grid lines (zoomed in), the planned
-// path, the early stops, the start and goal markers, the walking robot. A layer is
+// path, the early stops, the start and goal markers, the walking robot, the session's car. A layer is
 // `{ name, draw(ctx, renderer, size), boxes(renderer) }`; the renderer draws LAYERS in order
 // (render.js `addLayer` puts new ones, e.g. a cost layer or moving obstacles, among them).
 // `boxes` gives the canvas rectangles [x0, y0, x1, y1] (CSS pixels) its drawing covers: a
 // paint redraws only its part of the canvas unless that touches one (an antialiased shape
 // drawn under a clip comes out a shade different); null, or no `boxes`: anywhere (the
 // canvas is then redrawn whole).
+
+import { CAR_STATE_COLOURS, footprint, FORWARD, gearRuns, REVERSE, vehicleLength } from "./common/car.js";
 
 // The square of half-side `half` around a cell's centre.
 const around = (r, cell, half) => {
@@ -249,6 +251,57 @@ export const serverRobotLayer = {
   },
 };
 
+// The session's car (PUT /api/sessions/{id}/car), from its car events: the planned path
+// (forward runs and reverse runs in the car page's colours) and the footprint at its pose,
+// filled in its state's colour, with a tick towards its heading. Poses are metres in the
+// car's frame (its resolution and origin: ROS map_server's, row 0 at the top).
+export function carCanvasPoint(r, car, [x, y]) {
+  const v = r.view;
+  const col = (x - car.origin[0]) / car.resolution;
+  const row = r.model.grid.height - (y - car.origin[1]) / car.resolution;
+  return [v.ox + col * v.scale, v.oy + row * v.scale];
+}
+
+export const carLayer = {
+  name: "car",
+  boxes: (r) => (r.car ? null : []), // a footprint at any angle: redraw it all
+  draw(ctx, r) {
+    const car = r.car;
+    if (!car || !r.model?.grid) return;
+    const at = (p) => carCanvasPoint(r, car, p);
+    ctx.save();
+    ctx.lineJoin = "round";
+    const path = car.path;
+    if (path && path.poses.length > 1) {
+      ctx.lineWidth = Math.max(2, r.view.scale / 4);
+      for (const run of gearRuns(path.reverse)) {
+        ctx.strokeStyle = `rgb(${(run.reverse ? REVERSE : FORWARD).join(", ")})`;
+        ctx.beginPath();
+        ctx.moveTo(...at(path.poses[run.from]));
+        for (let j = run.from + 1; j <= run.to; j++) ctx.lineTo(...at(path.poses[j]));
+        ctx.stroke();
+      }
+    }
+    const outline = footprint(car.vehicle, car.pose).map(at);
+    ctx.fillStyle = CAR_STATE_COLOURS[car.state] || CAR_STATE_COLOURS.planning;
+    ctx.strokeStyle = "#0b0d12";
+    ctx.lineWidth = 2;
+    ctx.beginPath();
+    outline.forEach(([px, py], k) => (k === 0 ? ctx.moveTo(px, py) : ctx.lineTo(px, py)));
+    ctx.closePath();
+    ctx.fill();
+    ctx.stroke();
+    const [cx, cy] = at(car.pose);
+    const reach = Math.max(8, (vehicleLength(car.vehicle) / car.resolution) * r.view.scale * 0.6);
+    ctx.beginPath();
+    ctx.moveTo(cx, cy);
+    ctx.lineTo(cx + reach * Math.cos(car.pose[2]), cy - reach * Math.sin(car.pose[2]));
+    ctx.stroke();
+    ctx.restore();
+    r.carDrawn = { pose: [...car.pose], state: car.state, outline, path: path ? path.poses.length : 0 };
+  },
+};
+
 export const LAYERS = [
   gridLines,
   pathLayer,
@@ -257,4 +310,5 @@ export const LAYERS = [
   markersLayer,
   robotLayer,
   serverRobotLayer,
+  carLayer,
 ];

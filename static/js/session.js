@@ -4,7 +4,7 @@
 // events mean (session/follow.js). The model runs the user's commands through them and
 // announces every change with a "change" event whose detail says what changed ("grid",
 // "cost", "markers", "params", "status", "sta", "lta", "plan", "volume", "movers", "robot",
-// "warnings", "session" (another session attached), "closed", "stream-open",
+// "car", "warnings", "session" (another session attached), "closed", "stream-open",
 // "stream-closed"). The state's fields read through
 // the model (model.grid, model.plan, ...) and are changed only by the model's parts.
 
@@ -19,7 +19,7 @@ import { SessionWire } from "./session/wire.js";
 const STATE_FIELDS = [
   "grid", "start", "goal", "goals", "cost", "params", "tick", "activeCount", "startActive",
   "reachedTick", "settled", "playing", "fps", "viewers", "sta", "lta", "ltaMin", "ltaMax", "ltaTick",
-  "plan", "warnings", "planCount", "movers", "robot", "volume", "z", "start3", "goal3",
+  "plan", "warnings", "planCount", "movers", "robot", "car", "volume", "z", "start3", "goal3",
   "goals3", "frame3", "lta3", "plan3", "closedReason", "startCell", "goalCell", "goalCells",
   "resolution", "origin", "unknown",
 ];

@@ -22,6 +22,7 @@ let lastBody = null;
 let live = null; // a LiveSession while the car drives on a session of its own
 let liveStarting = false;
 let scenes = 0; // C-space scenes the server opened for this page
+let lastScene = null; // the answer of the last POST /api/car/scene
 const MIN_DRAG_PX = 4; // a shorter drag keeps the pose's heading
 
 function say(text, kind = "info") {
@@ -69,12 +70,14 @@ function vehicle() {
   };
 }
 
-// The goal's tolerances as the API names them (their range is the server's to judge).
+// The goal's tolerances as the API names them, those not 0 (the API's default; their range
+// is the server's to judge).
 function tolerances() {
-  return {
+  const out = {
     position_tolerance: number("goal-position-tol", "position_tolerance", { positive: false }),
     heading_tolerance: number("goal-heading-tol", "heading_tolerance", { positive: false }),
   };
+  return Object.fromEntries(Object.entries(out).filter(([, v]) => v !== 0));
 }
 
 // The vehicle to draw with: the inputs, or the last good ones while an input is being typed.
@@ -404,7 +407,7 @@ async function startLive() {
   const runner = new LiveSession("car", { onWhole: liveCar, onStep: liveStep });
   const put = (id) => request("PUT", `/api/sessions/${encodeURIComponent(id)}/car`, { json: body });
   try {
-    await runner.start({ grid: { rows: model.rows() } }, put, Number($("live-fps").value));
+    await runner.start(model.sessionBody(), put, Number($("live-fps").value));
     live = runner;
     liveCar(runner.current, "set");
     say(`live on session ${runner.id.slice(0, 8)}: paint walls to make the car replan`);
@@ -459,6 +462,7 @@ async function openCspace() {
     delete body.include_field;
     const out = await request("POST", "/api/car/scene", { json: body });
     scenes++;
+    lastScene = out;
     const link = $("cspace-link");
     link.href = out.url;
     link.textContent = `the C-space scene (${out.url})`;
@@ -514,6 +518,7 @@ window.neurofieldCar = Object.freeze({
     drawn: copy(view.drawn),
     live: live && live.current && { id: live.id, ...copy(live.current) },
     scenes,
+    scene: copy(lastScene),
   }),
   // page coordinates of a point in metres
   clientXY: (x, y) => view.clientXY(...model.toCells(x, y)),

@@ -89,15 +89,14 @@ export class CarModel {
     };
   }
 
-  // The body of PUT /api/sessions/{id}/car for this problem on a session of this grid.
+  // The body of POST /api/sessions for a session of this grid in this frame, and of PUT
+  // /api/sessions/{id}/car for this problem on it.
+  sessionBody() {
+    return { grid: { rows: this.rows() }, resolution: this.resolution };
+  }
+
   carBody(vehicle, goal = {}) {
-    return {
-      vehicle: { ...vehicle },
-      start: { ...this.start },
-      goal: { ...this.goal },
-      ...goal,
-      resolution: this.resolution,
-    };
+    return { vehicle: { ...vehicle }, start: { ...this.start }, goal: { ...this.goal }, ...goal };
   }
 
   setPlan(answer) {

@@ -13,6 +13,16 @@ export class EventFollower {
         model.state.robot = { cell: e.cell, state: e.state, step: e.step };
         model.emit("robot");
       },
+      // the whole car (set, planning, replanned; null: cleared or dropped) or a tick's step
+      car: (e) => {
+        const s = model.state;
+        if (e.reason !== "step") s.car = e.car ?? null;
+        else if (s.car) {
+          const { pose, index, reverse, state, steps } = e;
+          s.car = { ...s.car, pose, index, reverse, state, steps };
+        } else return;
+        model.emit("car");
+      },
       movers: (e) => {
         model.state.movers = Array.isArray(e.movers) ? e.movers : [];
         model.emit("movers");

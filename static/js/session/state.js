@@ -2,7 +2,7 @@
 // params, the field's tick and activity, the latest STA frame, the LTA and the plan. It
 // does no I/O and announces nothing itself: every method that changes it returns the
 // names of what changed ("volume", "grid", "cost", "markers", "params", "status", "sta",
-// "lta", "plan", "movers", "robot", "warnings"), in the order they are to be announced.
+// "lta", "plan", "movers", "robot", "car", "warnings"), in the order they are to be announced.
 //
 // A 3-D session (a grid of shape [depth, height, width], axis 0 up) is shown one slice at a
 // time: `z` picks the slice; `grid`, `start`, `goal`, `goals`, `sta`, `lta` and `plan.path`
@@ -79,6 +79,7 @@ export class SessionState {
     this.viewers = null;
     this.movers = null;
     this.robot = null;
+    this.car = null; // the session's car (its JSON: pose, state, path, ...; null: none)
     this.closedReason = null; // why the server closed the session (its "closed" event)
     this.warnings = []; // the server's warnings about the session's field (contract C2)
     this.planCount = 0; // plans received so far (tests and the walk animation key on it)
@@ -174,6 +175,10 @@ export class SessionState {
     if ("robot" in s) {
       this.robot = s.robot ? { cell: s.robot.cell, state: s.robot.state, step: s.robot.steps } : null;
       changed.push("robot");
+    }
+    if ("car" in s) {
+      this.car = s.car ?? null;
+      changed.push("car");
     }
     if (Array.isArray(s.warnings)) {
       this.warnings = s.warnings;
