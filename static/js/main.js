@@ -242,6 +242,7 @@ function showSession() {
   url.searchParams.set("session", id);
   history.replaceState(null, "", url);
   document.body.dataset.session = id;
+  $("link-car").href = `/car?session=${encodeURIComponent(id)}`; // a car for this session
   rememberSession(id);
   controls.showFps(model.fps);
   syncRenderer();

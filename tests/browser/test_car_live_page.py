@@ -262,3 +262,65 @@ def test_the_cspace_button_opens_a_3d_scene_of_the_plan_on_localhost(browser, li
     r = httpx.delete(f"{live_server.url}/api/car/scene/{scene['id']}", timeout=30)
     assert r.status_code == 204
     assert page.errors == []
+
+
+def test_the_main_pages_car_link_drives_a_car_on_its_own_session_in_its_frame(browser, live_server):
+    rows = ["." * 40] * 20  # 4 x 2 m at 0.1 m, its lower-left corner at (1, 2) m
+    body = {"grid": {"rows": rows}, "resolution": 0.1, "origin": [1.0, 2.0]}
+    r = httpx.post(f"{live_server.url}/api/sessions", json=body, timeout=30)
+    assert r.status_code == 201, r.text
+    sid = r.json()["id"]
+    main = open_page(browser, live_server, session_id=sid)
+    assert main.get_attribute("#link-car", "href") == f"/car?session={sid}"
+    main.click("#link-car")
+    main.wait_for_url(f"**/car?session={sid}")
+    main.wait_for_function("document.body.dataset.ready === 'true'", timeout=60_000)
+    page = main
+    s = state(page)
+    assert (s["height"], s["width"], s["resolution"]) == (20, 40, 0.1)
+    assert s["rows"] == rows and page.is_disabled("#resolution")
+    assert page.evaluate("window.neurofieldCar.state().attached") == sid
+    set_input(page, "#car-length", "0.4")
+    set_input(page, "#car-width", "0.2")
+    set_input(page, "#car-radius", "0.5")
+    page.select_option("#car-headings", "16")
+    start = drag_pose(page, "start", (1.5, 3.0), (1.9, 3.0))
+    drag_pose(page, "goal", (4.5, 3.0), (4.9, 3.0))
+    assert start["x"] == pytest.approx(1.5, abs=0.01) and start["y"] == pytest.approx(3.0, abs=0.01)
+    # a wall painted before the run: Run live makes the page's map the session's
+    page.click("#tool-walls")
+    wall = (2, 20)  # row 2 (y = 3.75 m), far from the way
+    page.mouse.click(*xy(page, 1.0 + 20.5 * 0.1, 2.0 + (20 - 2 - 0.5) * 0.1))
+    page.wait_for_function(f"window.neurofieldCar.state().rows[{wall[0]}][{wall[1]}] === '#'")
+    page.click("#btn-live")
+    page.wait_for_function("document.body.dataset.live === 'reached'", timeout=PLAN_MS)
+    live = state(page)["live"]
+    assert live["id"] == sid and live["owned"] is False
+    session = httpx.get(f"{live_server.url}/api/sessions/{sid}", timeout=30).json()
+    assert session["grid"]["rows"][wall[0]][wall[1]] == "#"
+    car = session["car"]
+    assert car["resolution"] == 0.1 and car["origin"] == [1.0, 2.0] and car["state"] == "reached"
+    assert car["start"] == start
+    # the poses are in the session's frame: the car ends near the goal dragged, in metres
+    assert car["pose"][0] == pytest.approx(4.5, abs=0.1) and car["pose"][1] == pytest.approx(
+        3.0, abs=0.1
+    )
+    # the main page on the session draws it where it stands
+    other = open_page(browser, live_server, session_id=sid)
+    other.wait_for_function("(document.body.dataset.car || '').startsWith('reached:')")
+    m = other.evaluate("window.neurofield.state()")
+    view = m["view"]
+    x, y = car["pose"][0], car["pose"][1]
+    expected = [
+        view["ox"] + (x - 1.0) / 0.1 * view["scale"],
+        view["oy"] + (20 - (y - 2.0) / 0.1) * view["scale"],
+    ]
+    drawn = np.mean(m["carDrawn"]["outline"], axis=0)  # the rectangle's centre is its pose
+    assert np.allclose(drawn, expected, atol=1e-6)
+    # Stop live takes the car off; the session stays
+    page.click("#btn-live")
+    page.wait_for_function("document.body.dataset.live === 'off'")
+    other.wait_for_function("document.body.dataset.car === ''", timeout=60_000)
+    r = httpx.get(f"{live_server.url}/api/sessions/{sid}", timeout=30)
+    assert r.status_code == 200 and r.json()["car"] is None
+    assert page.errors == [] and other.errors == []

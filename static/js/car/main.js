@@ -231,6 +231,13 @@ function setTool(name) {
 
 async function chooseMap(value) {
   if (live) await stopLive(); // a new map ends the live run
+  if (value.startsWith("session:")) {
+    await loadSession(value.slice(8));
+    return;
+  }
+  attached = null;
+  model.origin = [0, 0];
+  $("resolution").disabled = false;
   if (value.startsWith("blank:")) {
     const [h, w] = value.slice(6).split("x").map(Number);
     model.blank(h, w);
@@ -405,12 +412,27 @@ async function startLive() {
   liveStarting = true;
   showLive();
   const runner = new LiveSession("car", { onWhole: liveCar, onStep: liveStep });
-  const put = (id) => request("PUT", `/api/sessions/${encodeURIComponent(id)}/car`, { json: body });
+  const fps = Number($("live-fps").value);
   try {
-    await runner.start(model.sessionBody(), put, Number($("live-fps").value));
+    if (attached) {
+      const id = attached.id;
+      const rows = model.rows();
+      if (rows.join("\n") !== attached.rows.join("\n")) {
+        // walls painted here first: the page's map becomes the session's
+        await request("PATCH", `/api/sessions/${encodeURIComponent(id)}`, { json: { grid: { rows } } });
+        attached.rows = rows;
+      }
+      const put = (sid) => request("PUT", `/api/sessions/${encodeURIComponent(sid)}/car`, {
+        json: attached.frame ? body : { ...body, resolution: model.resolution },
+      });
+      await runner.attach(id, put, fps);
+    } else {
+      const put = (sid) => request("PUT", `/api/sessions/${encodeURIComponent(sid)}/car`, { json: body });
+      await runner.start(model.sessionBody(), put, fps);
+    }
     live = runner;
     liveCar(runner.current, "set");
-    say(`live on session ${runner.id.slice(0, 8)}: paint walls to make the car replan`);
+    say(`live on session ${runner.id.slice(0, 8)}${runner.owned ? "" : " (the main page's)"}: paint walls to make the car replan`);
   } catch (err) {
     await runner.stop(); // the session goes with the failed start
     say(err.message, "error");
@@ -440,6 +462,7 @@ async function livePaint(cell) {
   const runner = live;
   try {
     await runner.paint(cell, paintWall);
+    if (attached && attached.id === runner.id) attached.rows = model.rows();
   } catch (err) {
     model.paint(cell, !paintWall);
     view.gridChanged(model);
@@ -516,7 +539,8 @@ window.neurofieldCar = Object.freeze({
     planning,
     plans,
     drawn: copy(view.drawn),
-    live: live && live.current && { id: live.id, ...copy(live.current) },
+    live: live && live.current && { id: live.id, owned: live.owned, ...copy(live.current) },
+    attached: attached && attached.id,
     scenes,
     scene: copy(lastScene),
   }),
@@ -540,8 +564,60 @@ window.neurofieldCar = Object.freeze({
   },
 });
 
-view.setGrid(model);
-problemChanged();
-listLibrary().finally(() => {
+// -- a session of the main page (/car?session=ID) ----------------------------------------------
+// Its grid and world frame become the page's map; Run live drives the car on that session
+// (its grid first made the page's, when painted here) and Stop live takes the car off it.
+let attached = null; // {id, frame: the session has a world frame} while the map is a session's
+
+async function loadSession(id) {
+  document.body.dataset.loading = "true";
+  try {
+    const s = await request("GET", `/api/sessions/${encodeURIComponent(id)}?grid=rows`);
+    if (s.shape.length !== 2 || s.periodic.some(Boolean)) {
+      throw new Error(`session ${id.slice(0, 8)} is not a 2-D map without wrap-around: a car cannot drive it`);
+    }
+    model.loadRows(s.grid.rows, null);
+    if (s.resolution) {
+      model.resolution = s.resolution;
+      model.origin = [...s.origin];
+      $("resolution").value = String(s.resolution);
+    } else {
+      model.origin = [0, 0];
+    }
+    $("resolution").disabled = !!s.resolution; // a world frame is the session's own
+    attached = { id, frame: !!s.resolution, rows: s.grid.rows };
+    view.setGrid(model);
+    problemChanged();
+    say(`session ${id.slice(0, 8)} (${s.height} × ${s.width}, ${model.resolution} m a cell): drag the start and the goal, Run live drives the car on it`);
+  } catch (err) {
+    attached = null;
+    say(`cannot open session ${id.slice(0, 8)}: ${err.message}`, "error");
+  } finally {
+    delete document.body.dataset.loading;
+    showLive();
+  }
+}
+
+// The map picker's entry for the session, chosen.
+function addSessionOption(id) {
+  const option = document.createElement("option");
+  option.value = `session:${id}`;
+  option.textContent = `session ${id.slice(0, 8)}`;
+  $("map-select").prepend(option);
+  $("map-select").value = option.value;
+}
+
+async function boot() {
+  view.setGrid(model);
+  problemChanged();
+  const id = new URL(location.href).searchParams.get("session");
+  if (id) {
+    addSessionOption(id);
+    await loadSession(id);
+  }
+  await listLibrary();
+}
+
+boot().finally(() => {
   document.body.dataset.ready = "true";
 });

@@ -1,6 +1,7 @@
 // The car page's problem: a 2-D grid in metres (ROS map_server's frame: x right, y up, row 0
-// at the top, the lower-left corner at the origin (0, 0)), a start and a goal pose, the
-// vehicle, and the answer of POST /api/car/plan with its field decoded.
+// at the top, the lower-left corner at `origin`, (0, 0) but for a session's own frame), a
+// start and a goal pose, the vehicle, and the answer of POST /api/car/plan with its field
+// decoded.
 
 // The most lattice states the server sends a field for (server.schemas.car.MAX_FIELD_STATES).
 export const MAX_FIELD_STATES = 3_000_000;
@@ -8,6 +9,7 @@ export const MAX_FIELD_STATES = 3_000_000;
 export class CarModel {
   constructor() {
     this.resolution = 0.05;
+    this.origin = [0, 0];
     this.blank(40, 60);
   }
 
@@ -67,11 +69,16 @@ export class CarModel {
 
   // The metres of a cell-unit point ([col, row] as fractions, row 0 at the top) and back.
   toWorld(col, row) {
-    return [col * this.resolution, (this.height - row) * this.resolution];
+    return [this.origin[0] + col * this.resolution, this.origin[1] + (this.height - row) * this.resolution];
   }
 
   toCells(x, y) {
-    return [x / this.resolution, this.height - y / this.resolution];
+    return [(x - this.origin[0]) / this.resolution, this.height - (y - this.origin[1]) / this.resolution];
+  }
+
+  // The origin as a body's field (none at (0, 0), the API's default).
+  originField() {
+    return this.origin[0] || this.origin[1] ? { origin: [...this.origin] } : {};
   }
 
   // The body of POST /api/car/plan for this problem (the field when it is small enough);
@@ -81,6 +88,7 @@ export class CarModel {
     return {
       grid: { rows: this.rows() },
       resolution: this.resolution,
+      ...this.originField(),
       vehicle: { ...vehicle },
       start: { ...this.start },
       goal: { ...this.goal },
@@ -92,7 +100,7 @@ export class CarModel {
   // The body of POST /api/sessions for a session of this grid in this frame, and of PUT
   // /api/sessions/{id}/car for this problem on it.
   sessionBody() {
-    return { grid: { rows: this.rows() }, resolution: this.resolution };
+    return { grid: { rows: this.rows() }, resolution: this.resolution, ...this.originField() };
   }
 
   carBody(vehicle, goal = {}) {

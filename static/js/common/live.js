@@ -1,9 +1,10 @@
-// A page's problem run live on a server session of its own (the fleet page's fleet, the car
-// page's car): the page's grid becomes a session, the thing is put on it (`put(id)`: PUT
-// /api/sessions/{id}/fleet or /car, answering the session's JSON), and the session plays;
-// the websocket's events of that thing's type (`kind`: "fleet" or "car") bring it whole (set,
-// replanned, dropped: null) or a tick's step, whose fields are merged into the whole one.
-// Stopping deletes the session.
+// A page's problem run live on a server session (the fleet page's fleet, the car page's
+// car): the page's grid becomes a session of its own (start), or the thing goes on a session
+// that exists (attach); the thing is put on it (`put(id)`: PUT /api/sessions/{id}/fleet or
+// /car, answering the session's JSON), and the session plays; the websocket's events of that
+// thing's type (`kind`: "fleet" or "car") bring it whole (set, replanned, dropped: null) or a
+// tick's step, whose fields are merged into the whole one. Stopping deletes a session of its
+// own, and takes the thing off a session it attached to (DELETE /api/sessions/{id}/kind).
 
 import { request } from "../api.js";
 
@@ -18,6 +19,7 @@ export class LiveSession {
     this.onWhole = onWhole;
     this.onStep = onStep;
     this.id = null;
+    this.owned = false; // the session is this run's own (stop deletes it)
     this.ws = null;
     this.current = null;
   }
@@ -26,6 +28,18 @@ export class LiveSession {
   async start(sessionBody, put, fps) {
     const session = await request("POST", "/api/sessions", { json: sessionBody });
     this.id = session.id;
+    this.owned = true;
+    return this.run(put, fps);
+  }
+
+  // On session `id`, which exists (and stays when the run stops).
+  attach(id, put, fps) {
+    this.id = id;
+    this.owned = false;
+    return this.run(put, fps);
+  }
+
+  async run(put, fps) {
     try {
       const out = await put(this.id);
       this.current = out[this.kind];
@@ -78,6 +92,8 @@ export class LiveSession {
       this.ws = null; // its messages are ignored from now on
       ws.close();
     }
-    if (id) await request("DELETE", `/api/sessions/${enc(id)}`).catch(() => null);
+    if (!id) return;
+    const path = this.owned ? `/api/sessions/${enc(id)}` : `/api/sessions/${enc(id)}/${this.kind}`;
+    await request("DELETE", path).catch(() => null);
   }
 }
