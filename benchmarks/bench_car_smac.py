@@ -8,11 +8,13 @@ install: the Smac figures are published C++ numbers, compared on paper).
    147,456 cells (384 x 384) with 72 headings, in C++.  Ours on the same size: a warehouse-like
    map at 0.05 m per cell (19.2 m square; racks as blocked rectangles with 1 m aisles), a 0.5 x
    0.3 m car turning at 1 m, forward only (Smac's default Dubins model) and forward and
-   reverse (Reeds-Shepp), start and goal in opposite corners.  Printed: the lattice build
-   (the C-space: a footprint test per state), the cold plan (its 2-D heuristic computed, as
-   Smac computes its obstacle heuristic per goal) and the warm plan (the 2-D heuristic
-   cached: what a second plan to the same goal costs, min of 5), each with the states
-   expanded.
+   reverse (Reeds-Shepp), start and goal in opposite corners; and the same racks with 2 m
+   aisles.  Printed: the lattice build (the C-space: a footprint test per state), then for
+   the exact A* and the ``"hybrid"`` engine (weighted A*, with and without analytic
+   expansions, Smac's two shortcuts) the cold plan (its 2-D heuristic computed, as Smac
+   computes its obstacle heuristic per goal; the kernels compiled beforehand) and the warm
+   plan (the 2-D heuristic cached: what a second plan to the same goal costs, min of 3),
+   the states expanded, the curves tried and the length over the exact one.
 2. **nav2's planner benchmark style.** Random 100 x 100 maps at 0.1 m per cell with 10 / 15
    / 20 % of the cells blocked (blocks of 3 x 3 cells, so the corridors are a car's size),
    ``--seeds`` maps each, a 0.3 x 0.2 m car turning at 0.5 m (forward only), start and goal
@@ -37,13 +39,13 @@ import numpy as np
 from neurofield.core.vehicle import Vehicle
 
 
-def warehouse(h: int = 384, w: int = 384, res: float = 0.05) -> np.ndarray:
-    """Racks (1.5 x 0.4 m blocked rectangles) in rows with 1 m aisles, walls around."""
+def warehouse(h: int = 384, w: int = 384, res: float = 0.05, aisle_m: float = 1.0) -> np.ndarray:
+    """Racks (1.5 x 0.4 m blocked rectangles) in rows with ``aisle_m`` aisles, walls around."""
     free = np.ones((h, w), bool)
     free[:2, :] = free[-2:, :] = False
     free[:, :2] = free[:, -2:] = False
     rack_h, rack_w = int(0.4 / res), int(1.5 / res)
-    aisle = int(1.0 / res)
+    aisle = int(aisle_m / res)
     for r0 in range(int(1.5 / res), h - int(1.5 / res), rack_h + aisle):
         for c0 in range(int(1.5 / res), w - int(1.5 / res) - rack_w, rack_w + aisle // 2):
             free[r0 : r0 + rack_h, c0 : c0 + rack_w] = False
@@ -72,29 +74,67 @@ def timed(fn):
     return out, time.process_time() - t
 
 
-def smac_size(quick: bool) -> None:
-    free = warehouse()
-    res = 0.05
-    print(
-        f"## 384 x 384 warehouse ({free.size:,} cells, {(~free).mean():.0%} blocked), 72 headings,"
-        " 0.5 x 0.3 m car turning at 1 m"
-    )
-    start, goal = (1.0, 1.0, 0.0), (18.2, 18.2, math.pi / 2)
+#: The options compared with the exact A*: ``(heuristic_weight, analytic_expansion)``.
+HYBRID = ((1.0, True), (1.5, False), (1.5, True), (2.0, False), (2.0, True), (3.0, True))
+
+
+def warm_kernels() -> None:
+    """Compile (or load from numba's cache) every kernel on a small map, so that "cold"
+    below means the 2-D heuristic not yet cached, not the JIT."""
     for reverse in (False, True):
-        car = Vehicle(0.5, 0.3, 1.0, reverse=reverse, headings=72)
-        space, build = timed(lambda car=car: car.cspace(free, resolution=res))
-        r, cold = timed(lambda space=space: space.plan(start, goal, "astar"))
-        warm = min(timed(lambda space=space: space.plan(start, goal, "astar"))[1] for _ in range(5))
-        model = "reeds-shepp" if reverse else "dubins"
-        if not r.reached:
-            print(f"{model:<12} no lattice path ({r.reason})")
-            continue
+        small = Vehicle(0.5, 0.3, 1.0, reverse=reverse, headings=72)
+        space = small.cspace(np.ones((40, 60), bool), resolution=0.05)
+        for engine in ("astar", "hybrid"):
+            space.plan((0.5, 0.5, 0.0), (2.5, 1.5, math.pi / 2), engine)
+
+
+def cold_warm(space, start, goal, engine, warm_runs, **kw):
+    """``(result, cold, warm)``: the plan with the 2-D heuristic computed (the cache
+    emptied first, as a new goal finds it) and the best of ``warm_runs`` with it cached."""
+    space._flat_cache.clear()
+    r, cold = timed(lambda: space.plan(start, goal, engine, **kw))
+    warm = min(timed(lambda: space.plan(start, goal, engine, **kw))[1] for _ in range(warm_runs))
+    return r, cold, warm
+
+
+def smac_size(quick: bool, aisles=(1.0, 2.0)) -> None:
+    res = 0.05
+    start, goal = (1.0, 1.0, 0.0), (18.2, 18.2, math.pi / 2)
+    warm_kernels()
+    for aisle in aisles:
+        free = warehouse(aisle_m=aisle)
         print(
-            f"{model:<12} lattice build {build:.3f} s; plan cold {1e3 * cold:.1f} ms, warm "
-            f"(2-D heuristic cached) {1e3 * warm:.1f} ms; {r.expansions:,} states expanded; "
-            f"length {r.length:.2f} m; Smac's published 2-20 ms: ratio warm / 20 ms "
-            f"{warm / 0.020:.2f}"
+            f"## 384 x 384 warehouse, {aisle:g} m aisles ({free.size:,} cells, "
+            f"{(~free).mean():.0%} blocked), 72 headings, 0.5 x 0.3 m car turning at 1 m; "
+            "Smac's published Hybrid-A* figure is 2-20 ms (C++)"
         )
+        print(
+            f"{'model':<12} {'engine':<22} {'cold ms':>9} {'warm ms':>9} {'expanded':>10} "
+            f"{'curves':>7} {'length m':>9} {'/ exact':>8} {'warm / 20 ms':>13}"
+        )
+        for reverse in (False, True):
+            car = Vehicle(0.5, 0.3, 1.0, reverse=reverse, headings=72)
+            space, build = timed(lambda car=car, free=free: car.cspace(free, resolution=res))
+            model = "reeds-shepp" if reverse else "dubins"
+            print(f"{model:<12} lattice build {build:.3f} s")
+            ex, cold, warm = cold_warm(space, start, goal, "astar", 1 if quick else 3)
+            if not ex.reached:
+                print(f"{model:<12} no lattice path ({ex.reason})")
+                continue
+            rows = [("astar (exact)", ex, cold, warm)]
+            for weight, analytic in HYBRID:
+                kw = dict(heuristic_weight=weight, analytic_expansion=analytic)
+                r, cold, warm = cold_warm(space, start, goal, "hybrid", 1 if quick else 3, **kw)
+                name = f"hybrid w={weight:g}" + (" +curve" if analytic else "")
+                rows.append((name, r, cold, warm))
+            for name, r, cold, warm in rows:
+                print(
+                    f"{model:<12} {name:<22} {1e3 * cold:>9.1f} {1e3 * warm:>9.1f} "
+                    f"{r.expansions:>10,} {r.analytic_tries:>7} {r.length:>9.2f} "
+                    f"{r.length / ex.length:>8.3f} {warm / 0.020:>13.2f}"
+                )
+            if quick:
+                break
         if quick:
             break
 

@@ -161,6 +161,8 @@ def plan_json(body, settings, library) -> dict:
         position_tolerance=body.position_tolerance,
         heading_tolerance=body.heading_tolerance,
         keep_field=bool(body.include_field),  # the field engine's one wave gives both
+        heuristic_weight=body.heuristic_weight,
+        analytic_expansion=body.analytic_expansion,
     )
     out = result.to_dict()
     out["time"] = time.perf_counter() - began

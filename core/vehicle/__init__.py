@@ -7,6 +7,7 @@ footprints, and the neural field planning on it.
     space = car.cspace(free, resolution=0.05, origin=(0.0, 0.0))  # free: bool (H, W)
     space.free                    # bool (H, W, headings); axis 2 = heading bin, periodic
     r = space.plan((x0, y0, th0), (x1, y1, th1), engine="auto")  # "exact" | "astar" | "field"
+    r = space.plan(a, b, "hybrid", heuristic_weight=2.0)  # Smac-like, cost <= 2 x optimum
     r.reached, r.cost, r.poses, r.reverse, r.to_nav_path()
 
 **Poses** are metres in the map's frame, ROS map_server's convention: cell ``(row, col)`` of
@@ -72,6 +73,12 @@ field's theorem (``docs/cost_field.md``: it needs only whole delays >= 1 and ``A
 D)`` with ``D`` the lattice cost to the goal, so the climb is a cheapest path.
 :func:`reference_field` runs Eq. 4 and 5 literally on the lattice's explicit graph
 (:func:`lattice_edges`); the compiled wave is tested against it tick by tick.
+
+``"hybrid"`` (:mod:`._hybrid`) is not optimal, on purpose: nav2 Smac Hybrid-A*'s two
+shortcuts on the same lattice, A* with its bound times ``heuristic_weight`` and analytic
+expansions (an obstacle-free Dubins / Reeds-Shepp curve to the goal pose, sampled and tested
+like a primitive, ends the path when it is free), with the cost kept within
+``heuristic_weight`` times the lattice optimum (``r.optimal``, ``r.weight``).
 """
 
 from ._field_reference import lattice_edges, reference_field

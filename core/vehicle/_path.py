@@ -28,13 +28,18 @@ class CarPath:
     states : (m, 3) int64 -- the lattice states passed, ``(row, col, heading bin)``
     primitives : list of dict -- the moves between them (start and end bin, ``dx, dy``
         [cells], ``word``, ``reverse``, ``length`` [m])
-    engine : str -- ``"exact"``, ``"astar"`` or ``"field"``
+    engine : str -- ``"exact"``, ``"astar"``, ``"field"`` or ``"hybrid"``
     expansions : int -- states expanded (searches) or neurons fired (field)
     ticks : int or None -- the field's ticks until the start's neuron fired
     start, goal : dict -- the pose asked for, the lattice state it snapped to and by how much
     reason : str or None -- why not reached
     cost_field : (H, W, headings) float64 or None -- the lattice cost [m] to the goal from every
         state (``inf``: unreachable), kept by ``plan(..., keep_field=True)`` on the field
+    optimal : bool -- the cost is the lattice optimum (every engine but ``"hybrid"``)
+    weight : float -- the cost is at most this times the lattice optimum (``"hybrid"``'s
+        ``heuristic_weight``; 1 for the exact engines)
+    analytic_tries : int -- ``"hybrid"``: obstacle-free curves to the goal tried (the last
+        moves are such a curve when they are marked ``analytic``)
     """
 
     reached: bool
@@ -52,6 +57,9 @@ class CarPath:
     reason: str | None = None
     warnings: list = field(default_factory=list)
     cost_field: np.ndarray | None = field(default=None, repr=False)
+    optimal: bool = True
+    weight: float = 1.0
+    analytic_tries: int = 0
 
     @property
     def cusps(self) -> int:
@@ -77,6 +85,9 @@ class CarPath:
             "goal": self.goal,
             "reason": self.reason,
             "warnings": list(self.warnings),
+            "optimal": bool(self.optimal),
+            "weight": float(self.weight),
+            "analytic_tries": int(self.analytic_tries),
         }
 
     def to_nav_path(self, frame_id: str = "map") -> dict:

@@ -13,13 +13,14 @@ import threading
 import numpy as np
 
 from .._delays import MAX_DELAY
-from .._validate import check_choice, check_cost, check_free_2d, check_int
+from .._validate import check_bool, check_choice, check_cost, check_free_2d, check_int
 from ._geometry import shape_cells
+from ._hybrid import DEFAULT_WEIGHT, add_curve, check_weight, plan_hybrid
 from ._path import CarPath
 from ._primitives import build_primitives, footprint_cells, pack_runs
 from ._search import INF, best_first, blocked_prefix, climb, field_wave, free_states
 
-ENGINES = ("auto", "exact", "astar", "field")
+ENGINES = ("auto", "exact", "astar", "field", "hybrid")
 #: Samples along a primitive every this many cells of arc length.
 STEP = 0.25
 #: The most lattice states (cells x headings x gears) one space may have.
@@ -391,6 +392,9 @@ class CarSpace:
         gx, gy, gth = self._check_pose(goal, "goal")
         state = self.snap(goal, "goal")
         h, w, bins = self.free.shape
+        if pos_tol == 0 and head_tol == 0:  # the state alone: no mask over the lattice
+            flat = (state[0] * w + state[1]) * bins + state[2]
+            return np.array([flat] if self.free[state] else [], dtype=np.int64)
         mask = np.zeros(self.free.shape, dtype=bool)
         mask[state] = True
         if pos_tol > 0 or head_tol > 0:
@@ -526,6 +530,8 @@ class CarSpace:
         position_tolerance=0.0,
         heading_tolerance=0.0,
         keep_field=False,
+        heuristic_weight=None,
+        analytic_expansion=None,
     ) -> CarPath:
         """A cheapest path on the lattice from pose ``start`` to pose ``goal``
         (``(x, y, theta)`` [m, m, rad]), snapped to their lattice states.
@@ -538,10 +544,27 @@ class CarSpace:
         ``keep_field`` (engine ``"field"``): the wave runs to its end, not only until the
         start fires, and the path keeps it as ``cost_field`` (:meth:`cost_to_goal`'s array), so
         a caller who shows the field runs one wave, not two.
+        ``"hybrid"`` is not optimal (nav2 Smac Hybrid-A*'s shortcuts, :mod:`._hybrid`): A*
+        with the bound times ``heuristic_weight`` (default 2) and, with
+        ``analytic_expansion`` (default on), obstacle-free Dubins / Reeds-Shepp curves shot
+        to the goal pose, the path then ending with that curve (moves marked ``analytic``).
+        Its cost is at most ``heuristic_weight`` times the lattice optimum (``r.weight``;
+        ``r.optimal`` is false unless the weight is 1 and no curve was taken).
         """
         engine = check_choice(engine, "engine", ENGINES)
         if engine == "auto":
             engine = "astar"
+        if engine != "hybrid":
+            for name, value in (
+                ("heuristic_weight", heuristic_weight),
+                ("analytic_expansion", analytic_expansion),
+            ):
+                if value is not None:
+                    raise ValueError(f'{name}: only engine "hybrid" takes it, not {engine!r}')
+        weight = check_weight(DEFAULT_WEIGHT if heuristic_weight is None else heuristic_weight)
+        analytic = check_bool(
+            True if analytic_expansion is None else analytic_expansion, "analytic_expansion"
+        )
         start = self._check_pose(start, "start")
         goal = self._check_pose(goal, "goal")
         self._check_fits()
@@ -602,7 +625,7 @@ class CarSpace:
             mask = np.zeros(layer, dtype=np.bool_)
             mask[goals] = True
             cells = np.unique(goals // bins)
-            if engine == "astar":
+            if engine in ("astar", "hybrid"):
                 flat = self.flat_bound(np.stack([cells // w, cells % w], 1))
                 mode = 3 if tolerant else (2 if self.vehicle.reverse else 1)
             else:
@@ -610,6 +633,21 @@ class CarSpace:
                 mode = 0
             gx = float(g_state[1])
             gy = float(-g_state[0])
+            if engine == "hybrid":
+                return self._plan_hybrid(
+                    common,
+                    mask,
+                    mode,
+                    flat,
+                    starts,
+                    (gx, gy),
+                    g_state,
+                    start,
+                    goal,
+                    s_state,
+                    weight,
+                    analytic and bool(self.free[g_state]),
+                )
             with self._lock:
                 found, total, via, expansions = self._search(
                     *common,
@@ -640,8 +678,68 @@ class CarSpace:
         path = self._build(prim_ids, total, engine, int(expansions), ticks, start, goal, s_state)
         return path if kept is None else dataclasses.replace(path, cost_field=kept)
 
-    def _search(self, *args):
-        """:func:`best_first` on this space's work arrays (made on first use)."""
+    def _moves(self, starts, mask, mode, flat, goal_cells, g_state) -> tuple:
+        """The arguments :func:`best_first` takes after ``common``."""
+        gx, gy = goal_cells
+        return (
+            self.free,
+            self._by_start,
+            self._drow,
+            self._dcol,
+            self._end,
+            self._delay,
+            self._rev,
+            self._ptr,
+            self._runs,
+            self._change,
+            *self._costing,
+            starts,
+            mask,
+            mode,
+            flat,
+            float(self.ticks_per_cell),  # flat_bound holds its kappas
+            np.array([gx, gy, g_state[2] * self.bin_width]),
+            self.vehicle.turning_radius / self.resolution,
+            float(self.ticks_per_cell) * self._free_scale,  # the Dubins bound's
+        )
+
+    def _plan_hybrid(
+        self,
+        common,
+        mask,
+        mode,
+        flat,
+        starts,
+        goal_cells,
+        g_state,
+        start,
+        goal,
+        s_state,
+        weight,
+        analytic,
+    ) -> CarPath:
+        """The ``"hybrid"`` engine (:mod:`._hybrid`)."""
+        import dataclasses
+
+        args = self._moves(starts, mask, mode, flat, goal_cells, g_state)
+        with self._lock:
+            found, total, via, expansions, tries, curve = plan_hybrid(
+                self, common, args, weight=weight, analytic=analytic, step=STEP
+            )
+        if found < 0:
+            r = self._unreached("hybrid", expansions, None, start, goal, s_state, g_state)
+            return dataclasses.replace(r, optimal=False, weight=weight)
+        prim_ids = [int(p) for p in via]
+        r = self._build(prim_ids, int(total), "hybrid", int(expansions), None, start, goal, s_state)
+        if curve is not None:  # from the state the moves reach on to the goal
+            g_state = tuple(int(v) for v in g_state)
+            r = add_curve(self, r, *curve, g_state, self._snap_report(goal, g_state), STEP)
+        return dataclasses.replace(
+            r, optimal=weight == 1.0 and curve is None, weight=weight, analytic_tries=int(tries)
+        )
+
+    def _search_arrays(self) -> None:
+        """The searches' per-state work arrays (made on first use, kept clean)."""
         if self._work is None:
             n = self.gears * self.free.size
             self._work = (
@@ -653,6 +751,10 @@ class CarSpace:
                 np.full(n, -1, dtype=np.int64),
                 np.empty(n, dtype=np.int64),
             )
+
+    def _search(self, *args):
+        """:func:`best_first` on this space's work arrays."""
+        self._search_arrays()
         return best_first(*args, *self._work)
 
     def _unreached(self, engine, expansions, ticks, start, goal, s_state, g_state) -> CarPath:

@@ -14,7 +14,7 @@ from pydantic import BaseModel, ConfigDict, Field
 
 Metres = Annotated[float, Field(allow_inf_nan=False)]
 Positive = Annotated[float, Field(gt=0, allow_inf_nan=False)]
-CAR_ENGINES = ("auto", "exact", "astar", "field")
+CAR_ENGINES = ("auto", "exact", "astar", "field", "hybrid")
 
 
 class Pose(_Body):
@@ -83,6 +83,20 @@ class CarPlanRequest(OnMap):
     start: Pose
     goal: Pose
     engine: Literal[CAR_ENGINES] = "auto"
+    heuristic_weight: float | None = Field(
+        None,
+        ge=1.0,
+        le=100.0,
+        allow_inf_nan=False,
+        description='engine "hybrid" only: A* keys g + weight * h, so the cost is at most '
+        "weight times the lattice optimum (default 2)",
+    )
+    analytic_expansion: bool | None = Field(
+        None,
+        description='engine "hybrid" only: shoot obstacle-free Dubins / Reeds-Shepp curves to '
+        "the goal pose now and then, ending the path with the first free one the bound allows "
+        "(default true)",
+    )
     position_tolerance: float = Field(0.0, ge=0.0, le=1e6, allow_inf_nan=False)
     heading_tolerance: float = Field(0.0, ge=0.0, le=7.0, allow_inf_nan=False)
     nav_path: bool = Field(False, description="add the path as a ROS nav_msgs/Path (JSON)")
@@ -130,6 +144,11 @@ class Move(BaseModel):
     word: str
     reverse: bool
     length: float
+    analytic: bool = Field(
+        False,
+        description="a segment of the obstacle-free curve the hybrid engine ended with "
+        "(start / end: the heading bins nearest its ends; dx / dy: the cells between them)",
+    )
 
 
 class CarPathOut(BaseModel):
@@ -154,6 +173,11 @@ class CarPathOut(BaseModel):
     goal: Snap
     reason: str | None
     warnings: list[str]
+    optimal: bool = Field(
+        True, description="the cost is the lattice optimum (every engine but hybrid)"
+    )
+    weight: float = Field(1.0, description="the cost is at most weight times the lattice optimum")
+    analytic_tries: int = Field(0, description="hybrid: obstacle-free curves to the goal tried")
 
 
 class CarPlanResponse(CarPathOut):

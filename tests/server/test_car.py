@@ -134,6 +134,15 @@ def test_an_unreachable_goal_is_an_answer_not_an_error(live_server):
         ({"resolution": None}, 422, "resolution: required"),
         ({"grid": {"shape": [2, 2, 2], "packed": "/w=="}}, 422, "grid.shape"),
         ({"origin": [0.0, 0.0, 0.5]}, 422, "origin: a rotated map"),
+        ({"engine": "hybrid", "heuristic_weight": 0.5}, 422, "heuristic_weight"),
+        ({"engine": "hybrid", "heuristic_weight": 101}, 422, "heuristic_weight"),
+        ({"engine": "hybrid", "heuristic_weight": "2"}, 422, "heuristic_weight"),
+        ({"engine": "hybrid", "analytic_expansion": 1}, 422, "analytic_expansion"),
+        (
+            {"engine": "astar", "heuristic_weight": 2.0},
+            422,
+            'heuristic_weight: only engine "hybrid" takes it',
+        ),
     ],
 )
 def test_bad_requests_get_a_detail_naming_the_problem(live_server, change, status, detail):
@@ -151,6 +160,34 @@ def test_bad_requests_get_a_detail_naming_the_problem(live_server, change, statu
     got, out = http("POST", f"{live_server.url}/api/car/plan", body)
     assert got == status, out
     assert detail in out["detail"], out["detail"]
+
+
+def test_the_hybrid_engine_is_bounded_by_its_weight_and_ends_with_an_analytic_curve(live_server):
+    free, rows = wall_rows()
+    body = {
+        "grid": {"rows": rows},
+        "resolution": 0.05,
+        "vehicle": CAR,
+        "start": {"x": 0.5, "y": 0.5, "theta": 0.0},
+        "goal": {"x": 3.5, "y": 2.5, "theta": math.pi / 2},
+    }
+    status, exact = http("POST", f"{live_server.url}/api/car/plan", body)
+    assert status == 200 and exact["optimal"] is True and exact["weight"] == 1.0
+    assert not any(m["analytic"] for m in exact["primitives"])
+    for weight in (1.5, 2):
+        hybrid = body | {"engine": "hybrid", "heuristic_weight": weight}
+        status, out = http("POST", f"{live_server.url}/api/car/plan", hybrid)
+        assert status == 200, out
+        check(free, out, CAR)
+        assert out["engine"] == "hybrid" and out["optimal"] is False and out["weight"] == weight
+        assert out["cost"] <= weight * exact["cost"] + 1e-9
+        assert out["analytic_tries"] >= 1
+        assert out["primitives"][-1]["analytic"] is True  # the curve to the goal ends it
+        assert out["poses"][-1][:2] == pytest.approx(exact["poses"][-1][:2], abs=1e-6)
+    off = body | {"engine": "hybrid", "analytic_expansion": False}
+    status, out = http("POST", f"{live_server.url}/api/car/plan", off)
+    assert status == 200 and out["weight"] == 2.0 and out["analytic_tries"] == 0
+    assert not any(m["analytic"] for m in out["primitives"])
 
 
 def test_an_unknown_map_is_a_404(live_server):
