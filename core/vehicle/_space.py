@@ -804,6 +804,7 @@ class CarSpace:
                     "word": p.label,
                     "reverse": bool(p.reverse),
                     "length": p.length * res,
+                    "analytic": False,
                 }
             )
         g_state = states[-1]

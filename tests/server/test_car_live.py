@@ -305,7 +305,7 @@ def test_a_car_drives_a_session_without_a_goal_or_frame(live_server):
             (0.55, 1.55, 0.0),
             (5.55, 1.55, 0.0),
             {"engine": "dijkstra"},
-            "engine: Input should be 'auto', 'exact', 'astar' or 'field'",
+            "engine: Input should be 'auto', 'exact', 'astar', 'field' or 'hybrid'",
         ),
     ],
 )
