@@ -560,7 +560,7 @@ class CarSpace:
                 ("analytic_expansion", analytic_expansion),
             ):
                 if value is not None:
-                    raise ValueError(f'{name}: only engine "hybrid" takes it, not {engine!r}')
+                    raise ValueError(f"{name}: needs engine='hybrid', not {engine!r}")
         weight = check_weight(DEFAULT_WEIGHT if heuristic_weight is None else heuristic_weight)
         analytic = check_bool(
             True if analytic_expansion is None else analytic_expansion, "analytic_expansion"

@@ -198,7 +198,7 @@ def test_bad_hybrid_arguments_are_value_errors_naming_them(kwargs, match):
 @pytest.mark.parametrize("name", ["heuristic_weight", "analytic_expansion"])
 def test_the_exact_engines_refuse_the_hybrid_arguments(name):
     value = 2.0 if name == "heuristic_weight" else True
-    with pytest.raises(ValueError, match=f'{name}: only engine "hybrid" takes it'):
+    with pytest.raises(ValueError, match=f"{name}: needs engine='hybrid', not 'astar'"):
         open_space().plan((0.5, 0.5, 0.0), (1.5, 1.0, 0.0), "astar", **{name: value})
 
 

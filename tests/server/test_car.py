@@ -141,7 +141,7 @@ def test_an_unreachable_goal_is_an_answer_not_an_error(live_server):
         (
             {"engine": "astar", "heuristic_weight": 2.0},
             422,
-            'heuristic_weight: only engine "hybrid" takes it',
+            "heuristic_weight: needs engine='hybrid', not 'astar'",
         ),
     ],
 )
