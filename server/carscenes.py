@@ -55,6 +55,8 @@ class CarScenes:
             body.engine,
             position_tolerance=body.position_tolerance,
             heading_tolerance=body.heading_tolerance,
+            heuristic_weight=body.heuristic_weight,
+            analytic_expansion=body.analytic_expansion,
         )
         handle = start_car_scene(space, result, host=HOST, port=0, settings=settings)
         scene_id = secrets.token_hex(6)

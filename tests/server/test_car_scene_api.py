@@ -73,6 +73,15 @@ def test_scenes_open_on_localhost_at_most_the_limit_and_close(server_factory):
     d = open_scene(server, walled).json()
     assert not d["reached"] and d["poses"] == 0 and d["reason"]
     assert d["closed"] == [] and d["open"] == 2  # (b was closed)
+    # the hybrid engine's arguments reach the scene's plan as they reach POST /api/car/plan
+    default = {**BODY, "engine": "hybrid"}  # weight 2, with curves
+    d_plan = httpx.post(f"{server.url}/api/car/plan", json=default, timeout=300).json()
+    hybrid = {**default, "heuristic_weight": 1.0, "analytic_expansion": False}
+    h_plan = httpx.post(f"{server.url}/api/car/plan", json=hybrid, timeout=300).json()
+    assert d_plan["primitives"][-1]["analytic"] and not h_plan["primitives"][-1]["analytic"]
+    assert len(h_plan["poses"]) != len(d_plan["poses"])
+    e = open_scene(server, hybrid).json()
+    assert e["reached"] and e["poses"] == len(h_plan["poses"])
     assert server.stop() == 0
     assert can_listen(d["port"])  # shutdown stopped the open scenes
 
