@@ -136,6 +136,8 @@ def put_car(session, body, settings) -> None:
         "start": body.start.model_dump(),
         "goal": body.goal.model_dump(),
         "engine": body.engine,
+        "heuristic_weight": body.heuristic_weight,
+        "analytic_expansion": body.analytic_expansion,
         "position_tolerance": body.position_tolerance,
         "heading_tolerance": body.heading_tolerance,
     }

@@ -59,6 +59,26 @@ class CarVehicle(_Body):
     direction_change_penalty: float = Field(0.0, ge=0.0, le=1e6, allow_inf_nan=False)
 
 
+def _weight_field():
+    return Field(
+        None,
+        ge=1.0,
+        le=100.0,
+        allow_inf_nan=False,
+        description='engine "hybrid" only: A* keys g + weight * h, so the cost is at most '
+        "weight times the lattice optimum (default 2)",
+    )
+
+
+def _analytic_field():
+    return Field(
+        None,
+        description='engine "hybrid" only: shoot obstacle-free Dubins / Reeds-Shepp curves to '
+        "the goal pose now and then, ending the path with the first free one the bound allows "
+        "(default true)",
+    )
+
+
 class CarPlanRequest(OnMap):
     """Plan a car from ``start`` to ``goal`` on ``grid`` (or the stored map ``map``)."""
 
@@ -83,20 +103,8 @@ class CarPlanRequest(OnMap):
     start: Pose
     goal: Pose
     engine: Literal[CAR_ENGINES] = "auto"
-    heuristic_weight: float | None = Field(
-        None,
-        ge=1.0,
-        le=100.0,
-        allow_inf_nan=False,
-        description='engine "hybrid" only: A* keys g + weight * h, so the cost is at most '
-        "weight times the lattice optimum (default 2)",
-    )
-    analytic_expansion: bool | None = Field(
-        None,
-        description='engine "hybrid" only: shoot obstacle-free Dubins / Reeds-Shepp curves to '
-        "the goal pose now and then, ending the path with the first free one the bound allows "
-        "(default true)",
-    )
+    heuristic_weight: float | None = _weight_field()
+    analytic_expansion: bool | None = _analytic_field()
     position_tolerance: float = Field(0.0, ge=0.0, le=1e6, allow_inf_nan=False)
     heading_tolerance: float = Field(0.0, ge=0.0, le=7.0, allow_inf_nan=False)
     nav_path: bool = Field(False, description="add the path as a ROS nav_msgs/Path (JSON)")
@@ -216,6 +224,8 @@ class CarPut(_Body):
     start: Pose
     goal: Pose
     engine: Literal[CAR_ENGINES] = "auto"
+    heuristic_weight: float | None = _weight_field()
+    analytic_expansion: bool | None = _analytic_field()
     position_tolerance: float = Field(0.0, ge=0.0, le=1e6, allow_inf_nan=False)
     heading_tolerance: float = Field(0.0, ge=0.0, le=7.0, allow_inf_nan=False)
     resolution: Positive | None = Field(
@@ -264,6 +274,8 @@ class CarOut(BaseModel):
     start: Pose = Field(description="where it was put")
     goal: Pose
     engine: Literal[CAR_ENGINES]
+    heuristic_weight: float | None = Field(description='engine "hybrid": as put (null: 2)')
+    analytic_expansion: bool | None = Field(description='engine "hybrid": as put (null: true)')
     position_tolerance: float
     heading_tolerance: float
     resolution: float

@@ -52,7 +52,7 @@ DEFAULT_MAX_STATES = 4_000_000
 @dataclasses.dataclass
 class CarState:
     vehicle: Vehicle
-    spec: dict  # what was put: vehicle (JSON), start, goal, engine, tolerances
+    spec: dict  # what was put: vehicle (JSON), start, goal, engine (and hybrid's), tolerances
     resolution: float
     origin: tuple[float, float]
     space: CarSpace
@@ -90,6 +90,8 @@ class CarState:
             "start": spec["start"],
             "goal": spec["goal"],
             "engine": spec["engine"],
+            "heuristic_weight": spec.get("heuristic_weight"),
+            "analytic_expansion": spec.get("analytic_expansion"),
             "position_tolerance": spec["position_tolerance"],
             "heading_tolerance": spec["heading_tolerance"],
             "resolution": self.resolution,
@@ -299,4 +301,6 @@ def _plan(space: CarSpace, start, spec: dict):
         spec["engine"],
         position_tolerance=spec["position_tolerance"],
         heading_tolerance=spec["heading_tolerance"],
+        heuristic_weight=spec.get("heuristic_weight"),
+        analytic_expansion=spec.get("analytic_expansion"),
     )
