@@ -92,3 +92,43 @@ def http(method: str, url: str, body=None, timeout: float = 120.0):
             return r.status, (json.loads(raw) if raw else None)
     except urllib.error.HTTPError as exc:
         return exc.code, json.loads(exc.read() or b"null")
+
+
+def create_session(server, free: np.ndarray, start=None, goal=None, **extra) -> str:
+    """The id of a new session on ``server`` over ``free`` (rows), with ``start`` / ``goal``
+    when given and any other body fields (``resolution``, ``params``)."""
+    from neurofield.core.maps import format_rows
+
+    body = {"grid": {"rows": format_rows(free)}, **extra}
+    if start is not None:
+        body["start"] = list(start)
+    if goal is not None:
+        body["goal"] = list(goal)
+    status, out = http("POST", f"{server.url}/api/sessions", body)
+    assert status == 201, out
+    return out["id"]
+
+
+def call(server, method: str, sid: str, path: str, body=None):
+    """``http`` on ``/api/sessions/{sid}{path}``."""
+    return http(method, f"{server.url}/api/sessions/{sid}{path}", body)
+
+
+def stream_events(ws, kind: str, until, timeout: float = 60.0) -> list[dict]:
+    """The ``kind`` events ("car", "fleet", "robot") a session's stream sends until
+    ``until(event)`` is true (that one included); binary frames and other events skipped."""
+    import json
+    import time
+
+    out = []
+    deadline = time.monotonic() + timeout
+    while time.monotonic() < deadline:
+        msg = ws.recv(timeout=max(deadline - time.monotonic(), 0.01))
+        if isinstance(msg, bytes):
+            continue
+        event = json.loads(msg)
+        if event["type"] == kind:
+            out.append(event)
+            if until(event):
+                return out
+    raise AssertionError(f"timed out; {kind} events so far: {out[-5:]}")

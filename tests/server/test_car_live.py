@@ -7,16 +7,14 @@ blocks it until an edit opens one, a wall under its footprint is refused, and ba
 
 from __future__ import annotations
 
-import json
 import math
-import time
 
 import numpy as np
 import pytest
+from neurofield.core.maps import format_rows
 from neurofield.server.sessions import CAR_MAX_STATES
 from neurofield.server.settings import Settings
-from serversupport import packed
-from test_live import format_rows, http
+from serversupport import call, create_session, http, packed, stream_events
 from vehiclesupport import footprint_hits
 from websockets.sync.client import connect
 
@@ -29,29 +27,11 @@ LENGTH, WIDTH = CAR["length"], CAR["width"]
 
 def car_events(ws, until, timeout=90.0):
     """Car events until ``until(event)`` is true (that one included)."""
-    out = []
-    deadline = time.monotonic() + timeout
-    while time.monotonic() < deadline:
-        msg = ws.recv(timeout=max(deadline - time.monotonic(), 0.01))
-        if isinstance(msg, bytes):
-            continue
-        event = json.loads(msg)
-        if event["type"] == "car":
-            out.append(event)
-            if until(event):
-                return out
-    raise AssertionError(f"timed out; car events so far: {out[-5:]}")
+    return stream_events(ws, "car", until, timeout)
 
 
 def session(server, free, **extra) -> str:
-    body = {"grid": {"rows": format_rows(free)}, "resolution": RES, **extra}
-    status, s = http("POST", f"{server.url}/api/sessions", body)
-    assert status == 201, s
-    return s["id"]
-
-
-def call(server, method, sid, path, body=None):
-    return http(method, f"{server.url}/api/sessions/{sid}{path}", body)
+    return create_session(server, free, resolution=RES, **extra)
 
 
 def put_car(server, sid, start, goal, **extra):

@@ -6,15 +6,12 @@ naming the agent."""
 
 from __future__ import annotations
 
-import json
-import time
-
 import numpy as np
 import pytest
 from neurofield.core.mapf import validate
 from neurofield.server.schemas.fleet import MAX_FLEET_AGENTS
 from neurofield.server.sessions import MAX_FLEET_AGENTS as SESSION_MAX
-from test_live import create_session, http
+from serversupport import call, create_session, http, stream_events
 from websockets.sync.client import connect
 
 pytestmark = pytest.mark.slow
@@ -22,27 +19,12 @@ pytestmark = pytest.mark.slow
 
 def fleet_events(ws, until, timeout=60.0):
     """Fleet events until ``until(event)`` is true (that one included)."""
-    out = []
-    deadline = time.monotonic() + timeout
-    while time.monotonic() < deadline:
-        msg = ws.recv(timeout=max(deadline - time.monotonic(), 0.01))
-        if isinstance(msg, bytes):
-            continue
-        event = json.loads(msg)
-        if event["type"] == "fleet":
-            out.append(event)
-            if until(event):
-                return out
-    raise AssertionError(f"timed out; fleet events so far: {out[-5:]}")
+    return stream_events(ws, "fleet", until, timeout)
 
 
 def put_fleet(server, sid, pairs, **extra):
     agents = [{"start": list(s), "goal": list(g)} for s, g in pairs]
     return http("PUT", f"{server.url}/api/sessions/{sid}/fleet", {"agents": agents, **extra})
-
-
-def call(server, method, sid, path, body=None):
-    return http(method, f"{server.url}/api/sessions/{sid}{path}", body)
 
 
 def walked_the_plan(events, plan):

@@ -13,10 +13,17 @@ import numpy as np
 import pytest
 from neurofield.core.maps import format_rows, parse_rows
 from neurofield.server import wire
-from serversupport import hop_distance, http
+from serversupport import create_session, hop_distance, http
 from websockets.sync.client import connect
 
 pytestmark = pytest.mark.slow
+
+
+@pytest.fixture(scope="module")
+def live_server(own_live_server):
+    """A server of this module's own: it reads the server's log and what a first start
+    serves (the shared one has served other modules)."""
+    return own_live_server
 
 
 def closed_form(n: int, rho: np.ndarray) -> np.ndarray:
@@ -30,16 +37,6 @@ def maze(h: int = 24, w: int = 40) -> np.ndarray:
     free[0:16, 26] = False
     free[12, 12:26] = False
     return free
-
-
-def create_session(server, free, start, goal) -> str:
-    status, body = http(
-        "POST",
-        f"{server.url}/api/sessions",
-        {"grid": {"rows": format_rows(free)}, "start": list(start), "goal": list(goal)},
-    )
-    assert status == 201, body
-    return body["id"]
 
 
 def recv_until_frame(ws, timeout=10.0):

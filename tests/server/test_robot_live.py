@@ -13,7 +13,7 @@ import pytest
 from neurofield.core import exact_distance
 from neurofield.core.maps import format_rows
 from neurofield.server import wire
-from test_live import create_session, http
+from serversupport import create_session, http, stream_events
 from websockets.sync.client import connect
 
 from neurofield import core
@@ -23,18 +23,7 @@ pytestmark = pytest.mark.slow
 
 def robot_events(ws, until, timeout=30.0):
     """Robot events until ``until(event)`` is true (that one included)."""
-    out = []
-    deadline = time.monotonic() + timeout
-    while time.monotonic() < deadline:
-        msg = ws.recv(timeout=deadline - time.monotonic())
-        if isinstance(msg, bytes):
-            continue
-        event = json.loads(msg)
-        if event["type"] == "robot":
-            out.append(event)
-            if until(event):
-                return out
-    raise AssertionError(f"timed out; robot events so far: {out[-5:]}")
+    return stream_events(ws, "robot", until, timeout)
 
 
 def robot(server, sid, **body):
