@@ -319,17 +319,21 @@ def pytest_runtest_setup(item):
         _CHROMIUM.close()
 
 
+def pytest_runtest_teardown(item, nextitem):
+    # the contexts a module left open go with it, as they did with a browser of its own
+    if nextitem is None or getattr(nextitem, "module", None) is not getattr(item, "module", None):
+        _CHROMIUM.close_contexts()
+
+
 def pytest_sessionfinish(session):
     _CHROMIUM.close()
 
 
-@pytest.fixture(scope="module")
+@pytest.fixture
 def browser():
-    """A headless Debian Chromium driven by Python Playwright; consecutive browser modules
-    share one (every test opens its own context: no cookies, storage or pages carry over;
-    the contexts a module left open are closed after it, as closing its browser did)."""
-    yield _CHROMIUM.get()
-    _CHROMIUM.close_contexts()
+    """A headless Debian Chromium driven by Python Playwright; consecutive browser tests
+    share one (every test opens its own context: no cookies, storage or pages carry over)."""
+    return _CHROMIUM.get()
 
 
 @pytest.fixture
