@@ -7,7 +7,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from test_car_live import call, collision_free, pose, put_car, session
+from test_car_live import call, collision_free, put_car, session
 
 pytestmark = pytest.mark.slow
 
