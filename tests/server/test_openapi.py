@@ -22,6 +22,8 @@ from schemathesis.specs.openapi.checks import (
     unsupported_method,
 )
 
+from tests.conftest import reset_server
+
 pytestmark = pytest.mark.slow
 
 # Every path of the API. POST /api/experiments is left out of the fuzzing only: each call
@@ -156,6 +158,12 @@ def test_call_sequences_answer_within_the_schema_and_never_5xx(live_server):
     calls: list[tuple[str, str, int]] = []
 
     class Workflow(served.as_state_machine()):
+        def setup(self):
+            # every scenario starts from the server's first state: what the links offer
+            # (the maps listed, the sessions made) must not depend on the scenarios before,
+            # or Hypothesis sees one choice lead to different draws (FlakyStrategyDefinition)
+            reset_server(live_server)
+
         def get_call_kwargs(self, case):
             return {"timeout": 60}
 
