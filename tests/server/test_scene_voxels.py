@@ -8,7 +8,7 @@ import itertools
 
 import numpy as np
 import pytest
-from hypothesis import given, settings
+from hypothesis import example, given, settings
 from hypothesis import strategies as st
 from hypothesis.extra.numpy import arrays
 from neurofield.server.scene import _surface, _voxels
@@ -112,12 +112,13 @@ def pick_by_hand(blocked, top, o, d):
         if blocked[z, r, c]:
             t = _box_entry(o, d, lo, lo + 1)
             if t is not None:
-                hits.append((t, 0, "obstacle", (z, r, c)))
+                hits.append((t, 1, "obstacle", (z, r, c)))
         elif z in (top, 0) and d[2] < 0:
             t = (z - o[2]) / d[2]
             x, y = o[0] + t * d[0], o[1] + t * d[1]
             if t >= 0 and lo[0] <= x <= lo[0] + 1 and lo[1] <= y <= lo[1] + 1:
-                hits.append((t, 1, "cut" if z == top else "floor", (z, r, c)))
+                # a tile lies on the top face of an obstacle below it: at one t, the tile
+                hits.append((t, 0, "cut" if z == top else "floor", (z, r, c)))
     if not hits:
         return None
     t, _, kind, cell = min(hits)
@@ -143,8 +144,16 @@ rays = st.tuples(
 )
 
 
+def _tile_over_an_obstacle() -> np.ndarray:
+    blocked = np.zeros((5, 1, 6), dtype=bool)
+    blocked[3, 0, 4] = True  # under the free cell (4, 0, 4) of slice top
+    return blocked
+
+
 @settings(max_examples=300, deadline=None)
 @given(volumes, st.integers(0, 6), rays)
+# CI found it: the ray meets the tile of (4, 0, 4) where it lies on the obstacle's top face
+@example(_tile_over_an_obstacle(), 4, ((0.00137, 0.00291, 9.00413), (0.041, 0.0, -0.051)))
 def test_a_click_picks_what_the_ray_meets_first(blocked, top, ray):
     top = min(top, blocked.shape[0] - 1)
     layout = _voxels.VoxelLayout.for_shape(blocked.shape)

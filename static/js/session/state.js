@@ -176,7 +176,7 @@ export class SessionState {
       this.robot = s.robot ? { cell: s.robot.cell, state: s.robot.state, step: s.robot.steps } : null;
       changed.push("robot");
     }
-    if ("car" in s) {
+    if ("car" in s && (s.car || this.car)) { // no car before nor now: nothing to redraw
       this.car = s.car ?? null;
       changed.push("car");
     }
